@@ -9,9 +9,8 @@ own synaptic weights ``(n_edges, B)``. A synapse from a leaky integrator conduct
 Eq. 5 gate of its presynaptic potential; a synapse from a spiking neuron conducts ``g = 1`` in the
 unfold after a spike (the spike is what a LIF neuron transmits). One unfold costs
 O(neurons + synapses) per copy: the gates (once per neuron when sigma and mu are shared per source,
-else per synapse), a gather over the edges times the weights, and one CSR product that sums
-conductances into the targets (deterministic per column, so a copy's result does not depend on
-the batch it runs in).
+else per synapse), then each target sums its in-edges; the loop is compiled (:mod:`snn.kernel`)
+and a copy's result does not depend on the batch it runs in.
 """
 
 from __future__ import annotations
@@ -20,11 +19,11 @@ from dataclasses import dataclass, field
 from typing import NamedTuple
 
 import numpy as np
-import scipy.sparse as sp
 
 from topokit.errors import ConstraintError, UnknownNameError
 from topokit.layered import LAYERS, LayeredGraph
 
+from snn.kernel import advance
 from snn.neurons import NEURON_MODELS, NeuronConstants
 
 DEFAULT_MODELS = {"input": "lif", "hidden": "li", "motor": "lif"}
@@ -59,42 +58,34 @@ class Network:
     threshold: np.ndarray            # (n,) +inf for leaky integrators
     reset: np.ndarray                # (n,)
     unfolds: int = 6
-    _graded: np.ndarray = field(init=False, repr=False)     # edges from leaky integrators (Eq. 5 gate)
-    _spiking: np.ndarray = field(init=False, repr=False)    # edges from LIF neurons (spike-driven)
-    _sum: sp.csr_array = field(init=False, repr=False)         # columns: graded edges, then spiking ones
+    _in_ptr: np.ndarray = field(init=False, repr=False)      # CSR over targets: edges of neuron t are
+    _in_edges: np.ndarray = field(init=False, repr=False)    # _in_edges[_in_ptr[t]:_in_ptr[t + 1]]
+    _spiking: np.ndarray = field(init=False, repr=False)     # (n,) LIF neurons (finite threshold)
     _layers: dict = field(init=False, repr=False)
     _neuron_gate: tuple | None = field(init=False, repr=False)   # (sigma/2, mu) per source, if shared
 
     def __post_init__(self):
         if self.unfolds < 1:
             raise ConstraintError(f"unfolds must be >= 1, got {self.unfolds}")
-        spiking_edge = np.isfinite(self.threshold)[self.graph.sources]
-        graded, spiking = np.flatnonzero(~spiking_edge), np.flatnonzero(spiking_edge)
-        object.__setattr__(self, "_graded", graded)
-        object.__setattr__(self, "_spiking", spiking)
-        object.__setattr__(self, "_sum", self._summation(np.concatenate([graded, spiking])))
+        targets = self.graph.targets
+        object.__setattr__(self, "_spiking", np.isfinite(self.threshold))
+        object.__setattr__(self, "_in_edges", np.argsort(targets, kind="stable").astype(np.int64))
+        object.__setattr__(self, "_in_ptr", np.r_[0, np.cumsum(np.bincount(targets, minlength=self.n_neurons))])
         object.__setattr__(self, "_layers", {layer: self.graph.layer_indices(layer) for layer in LAYERS})
         object.__setattr__(self, "_neuron_gate", self._shared_gates())
 
     def _shared_gates(self):
-        """When every graded synapse of a neuron has the same sigma and mu (the default, and after
+        """When every synapse out of a leaky integrator has the same sigma and mu (the default, and after
         :func:`snn.policies.centre_gates`), the gate is a function of the presynaptic neuron alone:
         it is then computed once per neuron, not once per synapse (same arithmetic, same bits)."""
-        n, src = self.graph.n_nodes, self.graph.sources[self._graded]
+        n = self.graph.n_nodes
+        graded = np.flatnonzero(~self._spiking[self.graph.sources])
+        src = self.graph.sources[graded]
         half_sigma, mu = np.zeros(n, F32), np.zeros(n, F32)
-        half_sigma[src], mu[src] = 0.5 * self.sigma[self._graded], self.mu[self._graded]
-        if np.array_equal(half_sigma[src], 0.5 * self.sigma[self._graded]) and np.array_equal(mu[src], self.mu[self._graded]):
+        half_sigma[src], mu[src] = F32(0.5) * self.sigma[graded], self.mu[graded]
+        if np.array_equal(half_sigma[src], F32(0.5) * self.sigma[graded]) and np.array_equal(mu[src], self.mu[graded]):
             return half_sigma[:, None], mu[:, None]
         return None
-
-    def _summation(self, edges) -> sp.csr_array:
-        """CSR (2n, len(edges)): rows 0..n-1 sum ``w g`` into each target, rows n..2n-1 sum ``w g E``."""
-        n, k = self.graph.n_nodes, len(edges)
-        targets = self.graph.targets[edges]
-        rows = np.concatenate([targets, targets + n])
-        vals = np.concatenate([np.ones(k), self.reversal[edges]]).astype(F32)
-        cols = np.concatenate([np.arange(k), np.arange(k)])
-        return sp.csr_array((vals, (rows, cols)), shape=(2 * n, k))
 
     @classmethod
     def from_layered(cls, graph: LayeredGraph, *, models: dict[str, str] | None = None, unfolds: int = 6,
@@ -154,7 +145,7 @@ class Network:
 
     # -- dynamics -------------------------------------------------------------------------------
     def simulate(self, v, current, weights=None, *, fired=None, sigma=None, mu=None, gleak=None) -> Step:
-        """Advance B copies by one environment step.
+        """Advance B copies by one environment step (:func:`snn.kernel.advance`).
 
         ``v`` (n, B) potentials; ``current`` (n, B) external current held over the step;
         ``weights`` (m, B) or (m, 1) synaptic weights (default: the initial ones); ``fired`` (n, B)
@@ -164,52 +155,27 @@ class Network:
         A synapse from a leaky integrator conducts ``g = sigmoid(sigma (V_pre - mu))`` (Eq. 5); a
         synapse from a spiking (LIF) neuron conducts ``g = 1`` in the unfold after a spike, else 0.
         """
-        v = np.asarray(v, dtype=F32)
+        v = np.array(v, dtype=F32, order="C")               # a copy: the kernel advances it in place
         n, batch = v.shape
-        graded, spiking = self._graded, self._spiking
-        src_graded, src_spiking = self.graph.sources[graded], self.graph.sources[spiking]
-        w = self.weights[:, None] if weights is None else np.asarray(weights, F32)
-        w_spiking = w[spiking]
-        half_w = np.broadcast_to(0.5 * w[graded], (len(graded), batch))
-        per_neuron = self._neuron_gate if sigma is None and mu is None else None
-        if per_neuron is None:
-            half_sigma = 0.5 * (self.sigma[:, None] if sigma is None else np.asarray(sigma, F32))[graded]
-            mu = (self.mu[:, None] if mu is None else np.asarray(mu, F32))[graded]
+        per_copy = lambda a, rows: np.ascontiguousarray(np.broadcast_to(np.asarray(a, F32), (rows, batch)))
         gleak = self.gleak[:, None] if gleak is None else np.asarray(gleak, F32)
-        cm_dt = (self.cm * F32(self.unfolds))[:, None]
-        drive = gleak * self.vleak[:, None] + np.asarray(current, F32)   # gleak vleak + I
-        leak = cm_dt + gleak
-        threshold, reset = self.threshold[:, None], self.reset[:, None]
-        # graded: w g = w/2 (1 + tanh(sigma (V - mu) / 2)), the w/2 part is constant over the step
-        k = len(graded)
-        gate = np.empty((k + len(spiking), batch), F32)   # graded rows, then spiking rows
-        gate[:k] = half_w
-        gate[k:] = 0.0
-        base = self._sum @ gate
-        drive = drive + base[n:]                            # constant parts of the numerator
-        leak = leak + base[:n]                              # and of the denominator
-        spikes = np.zeros((n, batch), F32)
-        v_sum = np.zeros((n, batch), F32)
-        fired = np.zeros((n, batch), F32) if fired is None else np.asarray(fired, F32)
-        for _ in range(self.unfolds):
-            if per_neuron is not None:                      # tanh(sigma (V - mu) / 2) once per neuron
-                np.multiply(np.tanh((v - per_neuron[1]) * per_neuron[0])[src_graded], half_w, out=gate[:k])
-            else:
-                t = v[src_graded]                           # (fancy indexing beats np.take with out=)
-                t -= mu
-                t *= half_sigma
-                np.tanh(t, out=t)
-                np.multiply(t, half_w, out=gate[:k])
-            if spiking.size:                                # g = 1 in the unfold after a spike
-                np.multiply(fired[src_spiking], w_spiking, out=gate[k:])
-            sums = self._sum @ gate                         # [sum w g ; sum w g E], minus the constant parts
-            v = (cm_dt * v + drive + sums[n:]) / (leak + sums[:n])
-            spiked = v >= threshold
-            v = np.where(spiked, reset, v)
-            fired = spiked.astype(F32)
-            spikes += fired
-            v_sum += v
-        return Step(v, spikes, v_sum / F32(self.unfolds), fired > 0)
+        drive = per_copy(gleak * self.vleak[:, None] + np.asarray(current, F32), n)   # gleak vleak + I
+        cm_dt = self.cm * F32(self.unfolds)
+        leak = per_copy(cm_dt[:, None] + gleak, n)
+        w = per_copy(self.weights[:, None] if weights is None else weights, self.n_synapses)
+        per_synapse = sigma is not None or mu is not None or self._neuron_gate is None
+        if per_synapse:
+            half_sigma = per_copy(F32(0.5) * (self.sigma[:, None] if sigma is None else np.asarray(sigma, F32)),
+                                  self.n_synapses)
+            mu = per_copy(self.mu[:, None] if mu is None else mu, self.n_synapses)
+        else:
+            half_sigma, mu = self._neuron_gate
+        fired = np.zeros((n, batch), bool) if fired is None else np.array(np.asarray(fired) > 0, order="C")
+        spikes, v_sum = np.zeros((n, batch), F32), np.zeros((n, batch), F32)
+        advance(v, fired, drive, leak, w, self._in_ptr, self._in_edges, self.graph.sources, self.reversal,
+                self._spiking, self.threshold, self.reset, half_sigma, mu, per_synapse, cm_dt, self.unfolds,
+                spikes, v_sum)
+        return Step(v, spikes, v_sum / F32(self.unfolds), fired)
 
     def dense_weights(self, weights=None) -> np.ndarray:
         """The (n, n) weight matrix (rows = sources) of one copy; zero wherever the graph has no edge."""

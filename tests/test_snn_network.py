@@ -202,3 +202,32 @@ def test_per_neuron_gates_equal_per_synapse_gates():
     fast = net.simulate(v, current)
     slow = net.simulate(v, current, sigma=np.repeat(net.sigma[:, None], 3, 1), mu=np.repeat(net.mu[:, None], 3, 1))
     assert np.array_equal(fast.v, slow.v) and np.array_equal(fast.spikes, slow.spikes)
+
+
+def test_kernel_tanh_is_accurate_and_odd():
+    from snn.kernel import tanh
+
+    x = np.linspace(-20, 20, 400_001).astype(np.float32)
+    approx = np.array([tanh(np.float32(t)) for t in x[::97]], np.float32)
+    exact = np.tanh(x[::97].astype(np.float64))
+    assert np.max(np.abs(approx - exact)) < 4e-7
+    assert np.array_equal(approx, -np.array([tanh(np.float32(-t)) for t in x[::97]], np.float32))
+    assert tanh(np.float32(0.0)) == 0.0 and abs(tanh(np.float32(30.0))) <= 1.0
+
+
+@pytest.mark.parametrize("per_synapse", [False, True])
+def test_a_copy_gives_the_same_bits_in_any_batch(per_synapse):
+    """Each copy's arithmetic is independent of the batch it runs in (vectorised or not)."""
+    graph = random_graph(seed=7)
+    net = Network.from_layered(graph)
+    rng = np.random.default_rng(3)
+    batch = 11
+    w = (net.weights[:, None] * rng.uniform(0.5, 2.0, (graph.n_edges, batch))).astype(np.float32)
+    v = rng.uniform(-0.5, 0.8, (graph.n_nodes, batch)).astype(np.float32)
+    current = rng.normal(0.8, 1.0, (graph.n_nodes, batch)).astype(np.float32)
+    sigma = np.repeat(net.sigma[:, None], batch, 1) * rng.uniform(0.5, 2, (graph.n_edges, batch)).astype(np.float32)
+    kw = lambda cols: {"sigma": sigma[:, cols]} if per_synapse else {}
+    together = net.simulate(v, current, w, **kw(slice(None)))
+    for b in range(batch):
+        alone = net.simulate(v[:, b:b + 1], current[:, b:b + 1], w[:, b:b + 1], **kw(slice(b, b + 1)))
+        assert np.array_equal(alone.v[:, 0], together.v[:, b]) and np.array_equal(alone.v_mean[:, 0], together.v_mean[:, b])
