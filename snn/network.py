@@ -41,6 +41,12 @@ class Step(NamedTuple):
     fired: np.ndarray
 
 
+def _contiguous(a, shape) -> np.ndarray:
+    """``a`` as a C-contiguous float32 array of ``shape`` (broadcast and copied only when needed)."""
+    a = np.asarray(a, F32)
+    return a if a.shape == shape and a.flags.c_contiguous else np.ascontiguousarray(np.broadcast_to(a, shape))
+
+
 @dataclass(frozen=True, eq=False)
 class Network:
     """Structure and constants of a spiking network; :meth:`simulate` advances B copies by one
@@ -84,7 +90,7 @@ class Network:
         half_sigma, mu = np.zeros(n, F32), np.zeros(n, F32)
         half_sigma[src], mu[src] = F32(0.5) * self.sigma[graded], self.mu[graded]
         if np.array_equal(half_sigma[src], F32(0.5) * self.sigma[graded]) and np.array_equal(mu[src], self.mu[graded]):
-            return half_sigma[:, None], mu[:, None]
+            return np.ascontiguousarray(half_sigma[:, None]), np.ascontiguousarray(mu[:, None])
         return None
 
     @classmethod
@@ -157,7 +163,7 @@ class Network:
         """
         v = np.array(v, dtype=F32, order="C")               # a copy: the kernel advances it in place
         n, batch = v.shape
-        per_copy = lambda a, rows: np.ascontiguousarray(np.broadcast_to(np.asarray(a, F32), (rows, batch)))
+        per_copy = lambda a, rows: _contiguous(a, (rows, batch))
         gleak = self.gleak[:, None] if gleak is None else np.asarray(gleak, F32)
         drive = per_copy(gleak * self.vleak[:, None] + np.asarray(current, F32), n)   # gleak vleak + I
         cm_dt = self.cm * F32(self.unfolds)
