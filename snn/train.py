@@ -33,7 +33,7 @@ from snn.parallel import Evaluator
 from snn.tasks import ARSConfig, Protocol, get_task
 
 OPTIMIZERS = {"ars": ARS, "hillclimb": HillClimb}
-ALGORITHM_VERSION = 1  # bump when a change alters the numbers a configuration produces
+ALGORITHM_VERSION = 2  # 2: compiled SNN kernel (snn.kernel). Bump when a change alters the numbers a configuration produces
 
 
 @dataclass(frozen=True)
