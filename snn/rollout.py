@@ -1,7 +1,9 @@
 """Lockstep rollouts: B policies (e.g. the 2N perturbations of one ARS iteration) advance together,
-one batched policy step for all of them, each in its own environment; episodes end independently
-(the finished copies are dropped from the batch). An observation that is not finite (an unstable
-simulation) ends that episode without the reward of the faulty step, and is counted.
+one batched policy step for all of them, each in its own environment of one :mod:`snn.envbatch`
+batch (stepped through MuJoCo directly where that is bit-identical to gymnasium's ``env.step``);
+episodes end independently (the finished copies are dropped from the batch). An observation that
+is not finite (an unstable simulation) ends that episode without the reward of the faulty step,
+and is counted.
 """
 
 from __future__ import annotations
@@ -11,6 +13,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from snn.encoding import check_box, to_action_space
+from snn.envbatch import env_batch
 from snn.errors import SpecMismatchError
 from snn.policies import Policy
 from snn.tasks import Task, get_task
@@ -34,46 +37,36 @@ class EpisodeBatch:
 
 
 class RolloutWorker:
-    """A policy and a pool of environments of one task; :meth:`run` plays one episode per row of
-    ``params`` in lockstep. Used in-process, in worker processes and as a Ray actor."""
+    """A policy and a batch of environments of one task (:func:`~snn.envbatch.env_batch`); :meth:`run`
+    plays one episode per row of ``params`` in lockstep. Used in-process, in worker processes and as a Ray actor."""
 
     def __init__(self, policy: Policy, task: Task | str, env_factory=None):
         self.task = get_task(task) if env_factory is None else task
         self.policy = policy
         self._make = env_factory or self.task.make
-        self.envs = []
-        probe = self._env(1)[0]
-        obs_dim = check_box(probe.observation_space, "observation")
-        act_dim = check_box(probe.action_space, "action")
+        self.envs = env_batch(self._make)
+        obs_dim = check_box(self.envs.observation_space, "observation")
+        act_dim = check_box(self.envs.action_space, "action")
         if (obs_dim, act_dim) != (policy.obs_dim, policy.act_dim):
             raise SpecMismatchError(
                 f"the policy maps {policy.obs_dim} observations to {policy.act_dim} actions but the environment "
                 f"has {obs_dim} observations and {act_dim} actions; build the policy for this task "
                 "(e.g. SNNPolicy.from_graph(graph, *task.spaces()))")
-        self.low = probe.action_space.low.astype(np.float64)
-        self.high = probe.action_space.high.astype(np.float64)
-
-    def _env(self, count: int):
-        while len(self.envs) < count:
-            self.envs.append(self._make())
-        return self.envs
+        self.low = self.envs.action_space.low.astype(np.float64)
+        self.high = self.envs.action_space.high.astype(np.float64)
 
     def run(self, params, seeds, mean, std, *, max_steps: int, reward_shift: float = 0.0) -> EpisodeBatch:
         """One episode per row of ``params`` (B, P), environment ``b`` reset with ``seeds[b]``;
         observations normalised by ``(o - mean) / std``; ``reward_shift`` is subtracted per step."""
         params = np.atleast_2d(params)
         batch, dim = params.shape[0], self.policy.obs_dim
-        envs = self._env(batch)
-        obs = np.empty((batch, dim))
-        for i in range(batch):
-            obs[i] = envs[i].reset(seed=int(seeds[i]))[0]
+        obs = self.envs.reset(seeds[:batch])
         returns, lengths = np.zeros(batch), np.zeros(batch, np.int64)
         nan = ~np.isfinite(obs).all(axis=1)
         obs_sum, obs_sumsq = np.zeros((batch, dim)), np.zeros((batch, dim))
         active = np.flatnonzero(~nan)
         ctrl = self.policy.controller(params[active])
         mean, inv_std = np.asarray(mean, np.float64), 1.0 / np.asarray(std, np.float64)
-        rewards, ended = np.zeros(batch), np.zeros(batch, bool)
         for t in range(max_steps):
             if not active.size:
                 break
@@ -81,17 +74,13 @@ class RolloutWorker:
             obs_sum[active] += o
             obs_sumsq[active] += o * o
             actions = to_action_space(ctrl.act((o - mean) * inv_std), self.low, self.high)
-            k = active.size
-            for j in range(k):
-                i = active[j]
-                obs[i], rewards[j], term, trunc, _ = envs[i].step(actions[j])
-                ended[j] = term or trunc
-            bad = ~(np.isfinite(obs[active]).all(axis=1) & np.isfinite(rewards[:k]))
-            r = np.where(bad, 0.0, rewards[:k] - reward_shift)
+            obs[active], rewards, ended = self.envs.step(active, actions)
+            bad = ~(np.isfinite(obs[active]).all(axis=1) & np.isfinite(rewards))
+            r = np.where(bad, 0.0, rewards - reward_shift)
             returns[active] += r
             lengths[active] += 1
             nan[active] = bad
-            done = ended[:k] | bad
+            done = ended | bad
             if done.any():
                 keep = np.flatnonzero(~done)
                 active = active[keep]
@@ -99,6 +88,4 @@ class RolloutWorker:
         return EpisodeBatch(returns, lengths, nan, obs_sum, obs_sumsq)
 
     def close(self):
-        for env in self.envs:
-            env.close()
-        self.envs = []
+        self.envs.close()
