@@ -100,6 +100,26 @@ def test_resume_after_kill_9_equals_uninterrupted(tmp_path):
     assert a.iterations == b.iterations
 
 
+def test_sigterm_stops_parallel_jobs_and_keeps_checkpoints(tmp_path):
+    """`kill PID` on `topokit score --jobs 2` acts as Ctrl-C: exit 130, no worker trains on."""
+    cache = tmp_path / "cache"
+    proc = subprocess.Popen([sys.executable, "-m", "topokit.cli.main", "score", "linear", "--seeds", "2",
+                             "--steps", "1000000", "--eval-every", "1000000", "--eval-episodes", "1", "--jobs", "2",
+                             "--cache", str(cache), "--quiet"], cwd=Path(__file__).resolve().parents[1],
+                            stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
+    deadline = time.time() + 120
+    while time.time() < deadline and len(list(cache.glob("*.ckpt.npz"))) < 2:
+        time.sleep(0.05)
+    assert len(list(cache.glob("*.ckpt.npz"))) == 2, "both jobs should be training (checkpointing) by now"
+    proc.send_signal(signal.SIGTERM)
+    assert proc.wait(timeout=30) == 130
+    assert b"interrupted" in proc.stderr.read()
+    written = {p: p.stat().st_mtime_ns for p in cache.glob("*.ckpt.npz")}
+    time.sleep(2.0)   # an orphaned worker would rewrite its checkpoint after every ~0.1 s iteration
+    assert {p: p.stat().st_mtime_ns for p in cache.glob("*.ckpt.npz")} == written
+    assert not list(cache.glob("*.json")), "no job can have finished 1M steps"
+
+
 def test_cli_score_writes_table(tmp_path, capsys):
     graph = tmp_path / "g.json"
     small_graph("mine").save(graph)

@@ -19,7 +19,6 @@ default in snn.tasks) 300k steps are only 5 updates; `--directions 8 --top-direc
 from __future__ import annotations
 
 import argparse
-import signal
 from pathlib import Path
 
 from snn.study.grid import DEFAULT_SELECT_TOP, GYM_VERSIONS, PAPER_ARCHITECTURES, PAPER_TASKS
@@ -62,10 +61,6 @@ def register(subparsers) -> None:
     q.set_defaults(run=run)
 
 
-def _interrupt(signum, frame):
-    raise KeyboardInterrupt
-
-
 def run(args) -> int:
     from snn.study.grid import paper_grid
     from snn.study.report import write_report
@@ -78,7 +73,6 @@ def run(args) -> int:
                       ars={"n_directions": args.directions, "top_directions": args.top_directions,
                            "step_size": args.step_size, "noise": args.noise})
     status = 0
-    signal.signal(signal.SIGTERM, _interrupt)  # `kill PID` stops the workers and keeps finished jobs, as Ctrl-C does
     if not args.report_only:
         done = run_study(grid, args.out, backend=args.backend, jobs=args.jobs, workers=args.workers,
                          progress=not args.quiet, retry_failed=not args.no_retry)
