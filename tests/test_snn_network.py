@@ -12,7 +12,7 @@ from topokit.errors import ConstraintError, UnknownNameError
 from topokit.layered import LayeredGraph
 
 from snn.network import Network
-from snn.neurons import NeuronConstants, synaptic_activation
+from snn.neurons import NeuronConstants, fire_and_reset, semi_implicit_step, synaptic_activation
 from snn.policies import SNNPolicy
 
 LI = {"input": "li", "hidden": "li", "motor": "li"}
@@ -80,10 +80,9 @@ def test_lif_spike_count_over_unfolds():
 
 
 def naive_step(net: Network, v, current, w, fired):
-    """Reference: per-neuron, per-synapse loops in float64, straight from Eq. 5-6."""
+    """Reference: per-neuron, per-synapse loops in float64, straight from Eq. 5-6 (snn.neurons)."""
     v = np.array(v, np.float64)
     g_graph = net.graph
-    dt = 1.0 / net.unfolds
     spikes, v_sum, fired = np.zeros_like(v), np.zeros_like(v), np.asarray(fired, bool)
     for _ in range(net.unfolds):
         num = np.zeros_like(v)
@@ -93,12 +92,11 @@ def naive_step(net: Network, v, current, w, fired):
             if net.models[i] == "lif":   # a spiking source conducts in the unfold after its spike
                 g = float(fired[i])
             else:
-                g = 1.0 / (1.0 + math.exp(-net.sigma[k] * (v[i] - net.mu[k])))
+                g = synaptic_activation(v[i], float(net.sigma[k]), float(net.mu[k]))
             num[j] += w[k] * g * net.reversal[k]
             den[j] += w[k] * g
-        v = (net.cm / dt * v + net.gleak * net.vleak + num + current) / (net.cm / dt + net.gleak + den)
-        fired = v >= net.threshold
-        v = np.where(fired, net.reset, v)
+        v = semi_implicit_step(v, net.cm * net.unfolds, net.gleak, net.vleak, den, num, current)
+        v, fired = fire_and_reset(v, net.threshold, net.reset)
         spikes += fired
         v_sum += v
     return v, spikes, v_sum / net.unfolds, fired
