@@ -2,7 +2,9 @@
 
 - throughput: lockstep ARS rollouts of NET-46 on HalfCheetah-v5 (2N = 64 policies, 1000-step
   episodes) in env steps/s vs raw gymnasium ``env.step`` with random actions, same core (target >= 0.8x);
+  also against bare ``mujoco.mj_step`` (the physics floor no training loop can beat);
 - workers: the same batch with 2 worker processes vs 1 (target >= 1.7x; other users share the cores);
+- training_run: 3 whole ARS iterations (N = 32) of NET-46 on HalfCheetah-v5, steps/s vs raw;
 - network: NET-46 network step for B = 64 copies, us per copy per env step (6 unfolds; target <= 20);
 - memory: peak resident memory of a NET-46 HalfCheetah training run (target <= 2 GB);
 - learning: MountainCarContinuous-v0 NET-46 final evaluation over seeds (target >= 90 in 8 of 10
@@ -47,6 +49,37 @@ def raw_env_steps_per_s(env_id: str, seconds: float, n_envs: int = 1) -> float:
     return steps / elapsed
 
 
+def raw_physics_steps_per_s(env_id: str, seconds: float) -> float:
+    """The floor under any training loop: ``mujoco.mj_step(model, data, nstep=frame_skip)`` alone
+    with pre-drawn random controls (no observation, reward or Python of gymnasium's ``env.step``)."""
+    import gymnasium as gym
+    import mujoco
+
+    env = gym.make(env_id).unwrapped
+    env.reset(seed=0)
+    model, data, frame_skip = env.model, env.data, env.frame_skip
+    actions = np.random.default_rng(0).uniform(-1, 1, (4096,) + env.action_space.shape)
+    steps, start = 0, time.perf_counter()
+    while time.perf_counter() - start < seconds:
+        data.ctrl[:] = actions[steps % 4096]
+        mujoco.mj_step(model, data, nstep=frame_skip)
+        steps += 1
+        if steps % 1000 == 0:
+            env.reset()
+    elapsed = time.perf_counter() - start
+    env.close()
+    return steps / elapsed
+
+
+def env_batch_name(task) -> str:
+    """Which :mod:`snn.envbatch` class the rollouts of ``task`` step their environments with."""
+    from snn.envbatch import env_batch
+
+    batch = env_batch(task.make)
+    batch.close()
+    return type(batch).__name__
+
+
 def rollout_steps_per_s(policy, task, workers: int, batch: int, max_steps: int, repeats: int = 1) -> float:
     from snn.parallel import Evaluator
 
@@ -61,6 +94,20 @@ def rollout_steps_per_s(policy, task, workers: int, batch: int, max_steps: int, 
             out = ev.run(params, np.arange(batch) + 1000 * r, mean, std, max_steps=max_steps)
             best = max(best, out.lengths.sum() / (time.perf_counter() - start))
     return best
+
+
+def training_run_steps_per_s(policy, task, raw: float, quick: bool) -> dict:
+    """A whole ARS run with the task's defaults (HalfCheetah: N = 32, so 64 episodes per iteration),
+    3 iterations, one evaluation episode at the start and the end: training env steps per wall second,
+    everything included (rollouts, updates, normaliser), next to the raw ``env.step`` rate."""
+    from snn.tasks import Protocol
+    from snn.train import train
+
+    steps = 3 * 2 * task.ars.n_directions * (1000 if not quick else 100)
+    protocol = Protocol(steps=steps, eval_every=10 * steps, eval_episodes=1, max_episode_steps=1000 if not quick else 100)
+    run = train(policy, task, seed=0, protocol=protocol, progress=False)
+    return {"iterations": run.iterations, "train_steps": run.train_steps, "steps_per_s": run.steps_per_s,
+            "ratio_to_raw_env_step": run.steps_per_s / raw}
 
 
 def network_us_per_copy(policy, batch: int = 64, repeats: int = 300) -> dict:
@@ -115,10 +162,10 @@ def main(argv=None) -> int:
     ap = argparse.ArgumentParser(prog="python -m bench.snn")
     ap.add_argument("--quick", action="store_true", help="tiny learning budgets (smoke run)")
     ap.add_argument("--mc-seeds", type=int, default=10)
-    ap.add_argument("--hc-seeds", type=int, default=2)
+    ap.add_argument("--hc-seeds", type=int, default=10)
     ap.add_argument("--hc-steps", type=int, default=300_000)
     ap.add_argument("--jobs", type=int, default=2)
-    ap.add_argument("--rounds", type=int, default=3, help="interleaved repetitions of the throughput measurements")
+    ap.add_argument("--rounds", type=int, default=5, help="interleaved repetitions of the throughput measurements")
     ap.add_argument("--compare-only", action="store_true",
                     help="only NET-46 vs NET-Rand vs MLP vs LSTM (same ARS, same budget) -> snn_compare.json")
     ap.add_argument("--compare-task", default="HalfCheetah-v5")
@@ -138,23 +185,36 @@ def main(argv=None) -> int:
     policy = SNNPolicy.from_graph(graph, *cheetah.spaces())
     results["net46"] = {"n_edges": graph.n_edges, "n_params": policy.n_params}
 
-    # the machine is shared: interleave the contenders and keep each one's best of `rounds`
+    # the machine is shared and its speed drifts: each round measures raw env.step right before and
+    # right after the rollouts, and the ratios of the rounds are summarised (median, min, max)
     steps = 1000 if not args.quick else 200
-    best = {"raw": 0.0, "raw64": 0.0, "one": 0.0, "two": 0.0}
+    rounds = []
     for _ in range(args.rounds):
-        best["raw"] = max(best["raw"], raw_env_steps_per_s("HalfCheetah-v5", 3.0))
-        best["one"] = max(best["one"], rollout_steps_per_s(policy, cheetah, workers=1, batch=64, max_steps=steps))
-        best["raw64"] = max(best["raw64"], raw_env_steps_per_s("HalfCheetah-v5", 3.0, n_envs=64))
-        best["two"] = max(best["two"], rollout_steps_per_s(policy, cheetah, workers=2, batch=64, max_steps=steps))
-    raw, train_rate, raw64, two = best["raw"], best["one"], best["raw64"], best["two"]
-    results["throughput"] = {"raw_env_steps_per_s": raw, "ars_rollout_steps_per_s": train_rate,
-                             "ratio": train_rate / raw, "target_ratio": 0.8,
-                             "raw_64_envs_round_robin_steps_per_s": raw64, "ratio_to_64_envs": train_rate / raw64,
-                             "rounds": args.rounds, "note": "best of interleaved rounds on a shared machine"}
-    results["workers"] = {"one_worker_steps_per_s": train_rate, "two_workers_steps_per_s": two,
-                          "speedup": two / train_rate, "target_speedup": 1.7,
+        raw_before = raw_env_steps_per_s("HalfCheetah-v5", 2.0)
+        one = rollout_steps_per_s(policy, cheetah, workers=1, batch=64, max_steps=steps)
+        raw_after = raw_env_steps_per_s("HalfCheetah-v5", 2.0)
+        two = rollout_steps_per_s(policy, cheetah, workers=2, batch=64, max_steps=steps)
+        rounds.append({"raw": (raw_before + raw_after) / 2, "one": one, "two": two,
+                       "raw64": raw_env_steps_per_s("HalfCheetah-v5", 2.0, n_envs=64),
+                       "physics": raw_physics_steps_per_s("HalfCheetah-v5", 2.0)})
+    median = lambda key: float(np.median([r[key] for r in rounds]))
+    spread = lambda ratios: {"median": float(np.median(ratios)), "min": float(np.min(ratios)), "max": float(np.max(ratios))}
+    ratio = spread([r["one"] / r["raw"] for r in rounds])
+    results["throughput"] = {"raw_env_steps_per_s": median("raw"), "ars_rollout_steps_per_s": median("one"),
+                             "ratio": ratio["median"], "ratio_per_round": ratio, "target_ratio": 0.8,
+                             "raw_64_envs_round_robin_steps_per_s": median("raw64"),
+                             "ratio_to_64_envs": float(np.median([r["one"] / r["raw64"] for r in rounds])),
+                             "raw_mj_step_steps_per_s": median("physics"),
+                             "ratio_to_mj_step": float(np.median([r["one"] / r["physics"] for r in rounds])),
+                             "env_batch": env_batch_name(cheetah), "rounds": args.rounds,
+                             "note": "per round: rollouts vs the mean of raw env.step just before and after; medians over rounds"}
+    speedup = spread([r["two"] / r["one"] for r in rounds])
+    results["workers"] = {"one_worker_steps_per_s": median("one"), "two_workers_steps_per_s": median("two"),
+                          "speedup": speedup["median"], "speedup_per_round": speedup, "target_speedup": 1.7,
                           "note": "2-core machine shared with other users: the speedup is noisy"}
+    raw = results["throughput"]["raw_env_steps_per_s"]
     results["network"] = network_us_per_copy(policy)
+    results["training_run"] = training_run_steps_per_s(policy, cheetah, raw, quick=args.quick)
 
     hc_protocol = Protocol(steps=args.hc_steps, eval_every=10_000, eval_episodes=10 if not args.quick else 2)
     hc_ars = ARSConfig(8, 4, 0.02, 0.03)  # the ARS paper's N=32 leaves only ~5 iterations in 300k steps
@@ -166,7 +226,7 @@ def main(argv=None) -> int:
                          "train_steps_per_s_with_evals": run.steps_per_s, "wall_s": time.perf_counter() - start}
 
     if args.perf_only:
-        write_results("snn_perf", results)
+        write_results("snn_perf" if not args.quick else "snn_perf_quick", results)
         return 0
     with tempfile.TemporaryDirectory() as cache:
         mc = score({"NET-46": graph}, task="MountainCarContinuous-v0", seeds=args.mc_seeds,
