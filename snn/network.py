@@ -44,7 +44,11 @@ class Step(NamedTuple):
 def _contiguous(a, shape) -> np.ndarray:
     """``a`` as a C-contiguous float32 array of ``shape`` (broadcast and copied only when needed)."""
     a = np.asarray(a, F32)
-    return a if a.shape == shape and a.flags.c_contiguous else np.ascontiguousarray(np.broadcast_to(a, shape))
+    if a.shape == shape and a.flags.c_contiguous:
+        return a
+    out = np.empty(shape, F32)
+    out[...] = a            # broadcasts; much cheaper than np.broadcast_to on small arrays
+    return out
 
 
 @dataclass(frozen=True, eq=False)
