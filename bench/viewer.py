@@ -23,7 +23,6 @@ from atlas.viewer import app, scene, screenshot, views
 from atlas.viewer.app import Viewer
 from bench._common import repeat_seconds, write_results
 
-SOURCES = ("connectome", "net31", "net46", "net49", "net46-authors", "netrand", "community", "candidate")
 
 
 def naive_show(server, view: views.View, threshold: float = scene.DEFAULT_THRESHOLD) -> int:
@@ -77,7 +76,7 @@ def main(argv=None) -> dict:
     viewer = Viewer(port=0, quiet=True)
     per_view = {}
     try:
-        for source in [s for s in SOURCES if s in views.available_sources()]:
+        for source in views.SOURCES:
             t0 = time.perf_counter()
             view = views.build(source)
             build_s = time.perf_counter() - t0  # first build: computes and caches the view

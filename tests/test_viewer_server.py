@@ -110,8 +110,6 @@ def test_click_on_a_centroid_selects_its_region(viewer):
 
 
 def test_community_and_candidate_ranges():
-    if "community" not in views.available_sources():
-        pytest.skip("topokit.link_communities is not installed")
     with pytest.raises(ConstraintError, match="1.."):
         views.community(0.8, 100000)
 
@@ -125,11 +123,10 @@ def test_gui_switches_views_and_searches(viewer):
     assert viewer.selected.node == "MOp" and "Primary motor area" in w["info"].content
     w["source"].value = "NET-Rand"
     assert w["seed"].visible and viewer.view.name.startswith("NET-Rand")
-    if "community" in views.available_sources():  # memberships at the slider's height, for any view
-        part = views.community_cut(0.8)
-        expected = tuple(k + 1 for k, members in enumerate(part.node_sets)
-                         if views.connectome_graph().index("MOp") in set(members.tolist()))
-        assert viewer.select("MOp").clusters == expected and expected
+    part = views.community_cut(0.8)  # memberships at the slider's height, for any view
+    expected = tuple(k + 1 for k, members in enumerate(part.node_sets)
+                     if views.connectome_graph().index("MOp") in set(members.tolist()))
+    assert viewer.select("MOp").clusters == expected and expected
 
 
 def test_busy_port_moves_to_the_next_free_one():

@@ -22,12 +22,12 @@ def build_gui(viewer, *, initial: str = "connectome", path=None, height: float =
     """Add the control panel to ``viewer``'s server and show the ``initial`` source (with these
     parameters, see :func:`atlas.viewer.views.build`); returns the widget handles."""
     gui = viewer.server.gui
-    sources = views.available_sources() + (["file"] if path is not None else [])
+    sources = [*views.SOURCES, *(["file"] if path is not None else [])]
     labels = {LABELS[s] if s != "file" else f"File: {Path(path).name}": s for s in sources}
     w: dict = {}
     with gui.add_folder("View"):
         w["source"] = gui.add_dropdown("Show", list(labels), initial_value=_label(labels, initial))
-        w["height"] = gui.add_slider("Cut height", 0.05, 1.0, 0.05, height, visible="community" in sources,
+        w["height"] = gui.add_slider("Cut height", 0.05, 1.0, 0.05, height,
                                      hint="link-community cut (1 - similarity) for the community view and the "
                                      "region panel; the paper cuts at 0.8")
         w["community"] = gui.add_number("Community #", community_k, min=1, step=1, visible=False, hint="1 = largest")
@@ -94,9 +94,8 @@ def build_gui(viewer, *, initial: str = "connectome", path=None, height: float =
     w["clear"].on_click(lambda _: viewer.select(None))
     w["camera"].on_click(lambda _: viewer.set_camera(w["camera"].value.lower()))
     viewer.on_select(show_selected)
-    if "community" in sources:  # the panel lists a region's link communities at the chosen height
-        viewer.memberships = lambda node: views.memberships(views.community_cut(round(w["height"].value, 4)),
-                                                            [node])[node]
+    # the panel lists a region's link communities at the chosen height
+    viewer.memberships = lambda node: views.memberships(views.community_cut(round(w["height"].value, 4)), [node])[node]
     show()
     return w
 

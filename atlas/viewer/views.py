@@ -3,9 +3,7 @@
 Sources: the whole shipped connectome, the paper's presets NET-31/46/49 (``topokit.presets``; also
 the authors' own 720-edge NET-46 with their signs), NET-Rand (``topokit.netrand``), one link
 community at a cut height (``topokit.link_communities``), a ``topokit.select`` candidate, or any
-graph file. The link communities and the selection are imported inside the functions that need
-them, so the viewer still works, with fewer choices (see :func:`available_sources`), where they
-are missing.
+graph file (:data:`SOURCES`).
 
 A view of a :class:`~topokit.LayeredGraph` colours its regions by layer as the paper's Figure 3D-F
 (input as sensory, hidden as memory, motor as motor); a view of a graph by the regions' roles.
@@ -13,7 +11,6 @@ A view of a :class:`~topokit.LayeredGraph` colours its regions by layer as the p
 
 from __future__ import annotations
 
-import importlib
 from dataclasses import dataclass, field
 from functools import lru_cache
 from pathlib import Path
@@ -23,12 +20,15 @@ import pandas as pd
 
 from atlas.connectome import load_connectome, regions
 from topokit import netrand, presets
+from topokit.linkcomm import link_communities
 from topokit.errors import ConstraintError, UnknownNameError
 from topokit.graph import Graph
 from topokit.io import read_graph
 from topokit.layered import draw_signs
+from topokit.select import select
 
 PRESETS = {"net31": "NET-31", "net46": "NET-46", "net49": "NET-49", "net46-authors": "NET-46"}
+SOURCES = ("connectome", *PRESETS, "netrand", "community", "candidate")   # and "file" with a path
 LAYER_ROLE = {"input": "sensory", "hidden": "memory", "motor": "motor"}
 LEFT_SUFFIX = "_L"  # atlas.load_connectome(hemisphere="both") names left-hemisphere nodes ACAd_L
 
@@ -109,18 +109,6 @@ def placement(nodes, roles=None) -> pd.DataFrame:
 
 
 # -- sources ----------------------------------------------------------------------------------------
-def _optional(name: str):
-    """``topokit.<name>`` if that part of topokit is installed yet, else None."""
-    return getattr(importlib.import_module("topokit"), name, None)
-
-
-def available_sources() -> list[str]:
-    """The view sources this installation offers (``community`` and ``candidate`` need
-    ``topokit.link_communities`` and ``topokit.select``)."""
-    optional = [s for s, f in (("community", "link_communities"), ("candidate", "select")) if _optional(f)]
-    return ["connectome", *PRESETS, "netrand", *optional]
-
-
 @lru_cache(maxsize=1)
 def connectome_graph() -> Graph:
     return load_connectome().graph
@@ -150,18 +138,10 @@ def net_rand(seed: int = 0) -> View:
     return view_of(netrand.net_rand(presets.net46(connectome_graph()), seed=seed), f"NET-Rand (seed {seed})")
 
 
-def _require(name: str, source: str):
-    found = _optional(name)
-    if found is None:
-        raise UnknownNameError(f"view source (this installation has no topokit.{name})", source,
-                               available_sources())
-    return found
-
-
 @lru_cache(maxsize=1)
 def connectome_communities():
     """``topokit.link_communities`` of the shipped connectome, default settings (computed once)."""
-    return _require("link_communities", "community")(connectome_graph())
+    return link_communities(connectome_graph())
 
 
 @lru_cache(maxsize=8)
@@ -192,7 +172,6 @@ def community(height: float = 0.8, k: int = 1) -> View:
 
 @lru_cache(maxsize=1)
 def _candidates() -> tuple:
-    select = _require("select", "candidate")
     return tuple(select(connectome_graph(), link_communities=connectome_communities()).candidates)
 
 
@@ -214,7 +193,7 @@ def from_file(path) -> View:
 
 def build(source: str, *, height: float = 0.8, community_k: int = 1, rank: int = 1, seed: int = 0,
           path=None) -> View:
-    """The view of one source by name (see :func:`available_sources`; ``file`` needs ``path``)."""
+    """The view of one source by name (see :data:`SOURCES`; ``file`` needs ``path``)."""
     if source == "connectome":
         return connectome()
     if source in PRESETS:
@@ -227,4 +206,4 @@ def build(source: str, *, height: float = 0.8, community_k: int = 1, rank: int =
         return candidate(rank)
     if source == "file" and path is not None:
         return from_file(path)
-    raise UnknownNameError("view source", source, available_sources() + (["file"] if path else []))
+    raise UnknownNameError("view source", source, [*SOURCES, *(["file"] if path else [])])
