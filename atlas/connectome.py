@@ -60,8 +60,11 @@ def _known_acronyms() -> tuple[list[str], frozenset[str]]:
 
 
 def resolve_acronyms(acronyms) -> list[str]:
-    """Check region acronyms against the 213; an unknown one raises with the closest names."""
+    """Check region acronyms (a list, or one string) against the 213; an unknown one raises with the
+    closest names."""
     known, known_set = _known_acronyms()
+    if isinstance(acronyms, str):
+        acronyms = [acronyms]
     out = []
     for a in acronyms:
         if a not in known_set:

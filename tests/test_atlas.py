@@ -118,6 +118,7 @@ def test_unknown_acronym_suggests_case_insensitive_match_first(ipsi):
     assert info.value.suggestions[0] == "MOp"
     with pytest.raises(UnknownNameError, match="'VISp'"):
         atlas.resolve_acronyms(["visp"])
+    assert atlas.resolve_acronyms("MOp") == ["MOp"]  # one acronym, not its letters
 
 
 def test_bad_loader_arguments_raise_our_errors():

@@ -7,6 +7,7 @@ import signal
 import socket
 import subprocess
 import sys
+import threading
 import time
 from types import SimpleNamespace
 from importlib.resources import files
@@ -110,8 +111,24 @@ def test_click_on_a_centroid_selects_its_region(viewer):
 
 
 def test_community_and_candidate_ranges():
-    with pytest.raises(ConstraintError, match="1.."):
+    with pytest.raises(ConstraintError, match=r"must be in 1\.\.\d+ at height 0\.8, got 100000"):
         views.community(0.8, 100000)
+    with pytest.raises(ConstraintError, match=r"rank must be in 1\.\.\d+, got 1000000"):
+        views.candidate(10**6)
+
+
+def test_bad_viewer_options_fail_before_a_server_starts():
+    threads = threading.active_count()
+    with pytest.raises(UnknownNameError, match="'dorsl'; did you mean 'dorsal'"):
+        Viewer(server.LOOPBACK, 0, camera="dorsl", quiet=True)
+    with pytest.raises(UnknownNameError, match="colouring"):
+        Viewer(server.LOOPBACK, 0, color_by="colour", quiet=True)
+    assert threading.active_count() == threads
+
+
+def test_a_host_that_is_not_ours_is_named():
+    with pytest.raises(ConstraintError, match=r"cannot listen on 'nonsense\.invalid'.*--host"):
+        server.free_port("nonsense.invalid", 8080)
 
 
 def test_gui_switches_views_and_searches(viewer):

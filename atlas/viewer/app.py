@@ -16,6 +16,7 @@ from functools import lru_cache
 import numpy as np
 import trimesh
 
+from atlas import meshes
 from atlas.viewer import scene
 from atlas.viewer.server import LOOPBACK, start_server, url_of
 from atlas.viewer.views import View, placement
@@ -30,18 +31,8 @@ EDGE_PX, SELECTED_EDGE_PX = 2.0, 4.0
 OUTLINE_COLOR, OUTLINE_OPACITY, REGION_OPACITY = (150, 150, 160), 0.12, 0.45
 
 
-def _meshes():
-    """``atlas.meshes`` where the shipped meshes exist, else None (centroids only)."""
-    try:
-        from atlas import meshes
-    except ImportError:
-        return None
-    return meshes
-
-
 @lru_cache(maxsize=512)
 def _world_mesh(acronym: str | None, hemisphere: str = "right") -> tuple[np.ndarray, np.ndarray]:
-    meshes = _meshes()
     mesh = meshes.brain_outline() if acronym is None else meshes.region_mesh(acronym, hemisphere=hemisphere)
     return scene.ccf_to_world(mesh.vertices), np.asarray(mesh.faces, dtype=np.uint32)
 
@@ -75,11 +66,18 @@ class RegionInfo:
                 f"out-strength {self.out_strength:.3g} ({self.n_out} edges)  \n link communities: {clusters}")
 
 
+def _check_color_by(by: str) -> None:
+    if by not in scene.COLOR_BY:
+        raise UnknownNameError("colouring", by, scene.COLOR_BY)
+
+
 class Viewer:
     """A viser server showing one view at a time; every method is safe to call from GUI callbacks."""
 
     def __init__(self, host: str = LOOPBACK, port: int = 8080, *, threshold: float = scene.DEFAULT_THRESHOLD,
                  color_by: str = "role", camera: str = "oblique", quiet: bool = False):
+        _check_color_by(color_by)
+        scene.camera_pose(camera)  # checks the preset before a server is started
         self.server = start_server(host, port, quiet=quiet)
         self.threshold, self.color_by, self.camera = threshold, color_by, camera
         self.show_meshes = self.show_centroids = self.show_edges = True
@@ -94,11 +92,10 @@ class Viewer:
         self.server.scene.set_up_direction("+z")
         self.server.scene.configure_default_lights(cast_shadow=False)
         self._set_camera(self.server.initial_camera, camera)
-        if _meshes() is not None:
-            vertices, faces = _world_mesh(None)
-            self._add(self.server.scene.add_mesh_simple(
-                "/brain", vertices, faces, color=OUTLINE_COLOR, opacity=OUTLINE_OPACITY, side="back",
-                cast_shadow=False, receive_shadow=False))
+        vertices, faces = _world_mesh(None)
+        self._add(self.server.scene.add_mesh_simple(
+            "/brain", vertices, faces, color=OUTLINE_COLOR, opacity=OUTLINE_OPACITY, side="back",
+            cast_shadow=False, receive_shadow=False))
 
     @property
     def url(self) -> str:
@@ -108,10 +105,6 @@ class Viewer:
     def regions(self):
         """The current view's region table (node, acronym, name, division, role, centroid um)."""
         return self._places
-
-    @property
-    def has_meshes(self) -> bool:
-        return _meshes() is not None
 
     # -- drawing ----------------------------------------------------------------------------------
     def show(self, view: View) -> float:
@@ -137,14 +130,12 @@ class Viewer:
             batched_positions=self._positions, batched_colors=colors, lod="off", cast_shadow=False,
             receive_shadow=False, visible=self.show_centroids))
         spheres.on_click(self._clicked_sphere)
-        if self.has_meshes:
-            for node, acronym, side, color in zip(self._places.node, self._places.acronym,
-                                                  self._places.hemisphere, colors):
-                vertices, faces = _world_mesh(acronym, side)
-                handle = self._add(self.server.scene.add_mesh_simple(
-                    f"/regions/meshes/{node}", vertices, faces, color=tuple(int(c) for c in color),
-                    opacity=REGION_OPACITY, cast_shadow=False, receive_shadow=False, visible=self.show_meshes))
-                handle.on_click(lambda event, node=node: self.select(node))
+        for node, acronym, side, color in zip(self._places.node, self._places.acronym, self._places.hemisphere, colors):
+            vertices, faces = _world_mesh(acronym, side)
+            handle = self._add(self.server.scene.add_mesh_simple(
+                f"/regions/meshes/{node}", vertices, faces, color=tuple(int(c) for c in color),
+                opacity=REGION_OPACITY, cast_shadow=False, receive_shadow=False, visible=self.show_meshes))
+            handle.on_click(lambda event, node=node: self.select(node))
 
     def _draw_edges(self) -> None:
         v = self.view
@@ -179,8 +170,7 @@ class Viewer:
                 self._draw_selection()
 
     def set_color_by(self, by: str) -> None:
-        if by not in scene.COLOR_BY:
-            raise UnknownNameError("colouring", by, scene.COLOR_BY)
+        _check_color_by(by)
         with self._lock:
             self.color_by = by
             if self.view is not None:

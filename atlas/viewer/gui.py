@@ -38,7 +38,7 @@ def build_gui(viewer, *, initial: str = "connectome", path=None, height: float =
         w["threshold"] = gui.add_slider("Min strength", 0.0, 2.0, 0.01, viewer.threshold,
                                         hint="edges weaker than this are hidden (paper: 0.05)")
         w["color_by"] = gui.add_dropdown("Colour by", list(scene.COLOR_BY), initial_value=viewer.color_by)
-        w["meshes"] = gui.add_checkbox("Region meshes", viewer.show_meshes, disabled=not viewer.has_meshes)
+        w["meshes"] = gui.add_checkbox("Region meshes", viewer.show_meshes)
         w["centroids"] = gui.add_checkbox("Centroids", viewer.show_centroids)
         w["edges"] = gui.add_checkbox("Edges", viewer.show_edges)
     with gui.add_folder("Region"):

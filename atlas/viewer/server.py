@@ -8,6 +8,7 @@ the default and forward the port over SSH (``ssh -L 8080:127.0.0.1:8080 host``).
 
 from __future__ import annotations
 
+import errno
 import ipaddress
 import signal
 import socket
@@ -39,8 +40,11 @@ def free_port(host: str = LOOPBACK, port: int = 8080, tries: int = PORT_TRIES) -
         with socket.socket(socket.AF_INET6 if ":" in host else socket.AF_INET) as sock:
             try:
                 sock.bind((host, candidate))
-            except OSError:
-                continue
+            except OSError as exc:
+                if exc.errno in (errno.EADDRINUSE, errno.EACCES):
+                    continue
+                raise ConstraintError(f"cannot listen on {host!r}: {exc.strerror}; pass --host with an "
+                                      "address of this machine (127.0.0.1 for this machine only)") from exc
             return sock.getsockname()[1]
     raise ConstraintError(f"ports {port}..{port + tries - 1} on {host} are all in use; "
                           f"pass --port with another number, or --port 0 for any free port")
