@@ -86,6 +86,8 @@ def test_threshold_select_colour_and_visibility(viewer):
     viewer.set_color_by("allen")
     np.testing.assert_array_equal(viewer.handle("/regions/centroids").batched_colors,
                                   scene.hex_to_rgb(viewer.regions.color_hex))
+    assert tuple(viewer.handle("/regions/meshes/MOp").color) == tuple(
+        scene.hex_to_rgb(viewer.regions.color_hex[viewer.regions.node == "MOp"])[0])
     viewer.set_color_by("role")
     viewer.set_visible(edges=False, meshes=False)
     assert not viewer.handle("/edges/all").visible

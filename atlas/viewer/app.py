@@ -173,10 +173,13 @@ class Viewer:
         _check_color_by(by)
         with self._lock:
             self.color_by = by
-            if self.view is not None:
-                self._remove("/regions/")
-                self._draw_regions()
-                self._draw_selection()
+            if self.view is None:
+                return
+            colors = scene.region_colors(self._places, by)
+            with self.server.atomic():  # recolour in place: re-sending 213 meshes costs ~25x more
+                self._nodes["/regions/centroids"].batched_colors = colors
+                for node, color in zip(self._places.node, colors):
+                    self._nodes[f"/regions/meshes/{node}"].color = tuple(int(c) for c in color)
 
     def set_visible(self, *, meshes: bool | None = None, centroids: bool | None = None,
                     edges: bool | None = None) -> None:
