@@ -57,6 +57,28 @@ def test_save_is_atomic_and_by_suffix(tmp_path):
         LayeredGraph.load(tmp_path / "bad.json")
 
 
+@pytest.mark.parametrize("text, message", [
+    ("[1, 2]", "not a LayeredGraph"),
+    ('{"format": "topokit.LayeredGraph", "nodes": ["a"]}', "lacks the field 'layers'"),
+    ('{"format": "topokit.LayeredGraph", "nodes": ["a", "b"], "layers": ["input", "motor"], "sources": ["x"], '
+     '"targets": [1], "weights": [1.0], "signs": [1]}', "malformed field"),
+])
+def test_malformed_layered_json_raises_format_errors(text, message):
+    with pytest.raises(GraphFormatError, match=message):
+        LayeredGraph.from_json(text)
+
+
+def test_malformed_layered_graphml_raises_format_error(tmp_path):
+    import networkx as nx
+
+    g = nx.DiGraph()
+    g.add_node("a", layer="input")
+    g.add_node("b", layer="motor")
+    g.add_edge("a", "b", weight="heavy", sign=1)
+    with pytest.raises(GraphFormatError, match="malformed field"):
+        LayeredGraph.from_networkx(g)
+
+
 def small():
     # hand-made: a(input) -> c(hidden) +, b(input) -> c -, c -> d(motor) +, d -> a -
     return LayeredGraph(("a", "b", "c", "d"), ("input", "input", "hidden", "motor"),

@@ -15,12 +15,14 @@ from __future__ import annotations
 import json
 import os
 from collections import Counter
+from contextlib import contextmanager
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
-from topokit.errors import ConstraintError, GraphFormatError, InvalidGraphError, LabelMismatchError, UnknownNameError
+from topokit.errors import (ConstraintError, GraphFormatError, InvalidGraphError, LabelMismatchError, TopokitError,
+                            UnknownNameError)
 from topokit.graph import Graph
 
 LAYERS = ("input", "hidden", "motor")
@@ -181,13 +183,11 @@ class LayeredGraph:
 
     @classmethod
     def from_dict(cls, data: dict) -> LayeredGraph:
-        if data.get("format") != "topokit.LayeredGraph":
+        if not isinstance(data, dict) or data.get("format") != "topokit.LayeredGraph":
             raise GraphFormatError("not a LayeredGraph JSON document (its 'format' is not 'topokit.LayeredGraph')")
-        try:
+        with _as_format_error("LayeredGraph JSON document"):
             return cls(tuple(data["nodes"]), tuple(data["layers"]), data["sources"], data["targets"],
                        data["weights"], data["signs"], name=data.get("name", ""))
-        except KeyError as exc:
-            raise GraphFormatError(f"the LayeredGraph JSON document lacks the field {exc}") from None
 
     def to_json(self) -> str:
         """JSON text; floats are written with repr precision, so :meth:`from_json` is exact."""
@@ -225,10 +225,11 @@ class LayeredGraph:
         if any("sign" not in d for _, _, d in edges):
             raise LabelMismatchError("every edge needs a 'sign' attribute (+1 or -1)")
         edges.sort(key=lambda e: e[2].get("order", 0))
-        return cls(tuple(nodes), tuple(d["layer"] for _, d in g.nodes(data=True)),
-                   [index[s] for s, _, _ in edges], [index[t] for _, t, _ in edges],
-                   [float(d.get("weight", 1.0)) for _, _, d in edges], [int(d["sign"]) for _, _, d in edges],
-                   name=str(g.graph.get("name", "")) if name is None else name)
+        with _as_format_error("LayeredGraph GraphML/networkx graph"):
+            return cls(tuple(nodes), tuple(d["layer"] for _, d in g.nodes(data=True)),
+                       [index[s] for s, _, _ in edges], [index[t] for _, t, _ in edges],
+                       [float(d.get("weight", 1.0)) for _, _, d in edges], [int(d["sign"]) for _, _, d in edges],
+                       name=str(g.graph.get("name", "")) if name is None else name)
 
     def to_igraph(self):
         """An ``igraph.Graph`` (directed): vertex attributes ``name``, ``layer``; edge attributes
@@ -285,6 +286,20 @@ class LayeredGraph:
         s = self.summary()
         return (f"LayeredGraph({self.name!r}, {s['n_input']} input / {s['n_hidden']} hidden / "
                 f"{s['n_motor']} motor, {self.n_edges} edges, {self.n_excitatory} exc / {self.n_inhibitory} inh)")
+
+
+@contextmanager
+def _as_format_error(what: str):
+    """Malformed fields of a stored graph (missing, wrong type, unparsable) as :class:`GraphFormatError`;
+    our own validation errors pass through unchanged."""
+    try:
+        yield
+    except TopokitError:
+        raise
+    except KeyError as exc:
+        raise GraphFormatError(f"the {what} lacks the field {exc}") from None
+    except (TypeError, ValueError) as exc:
+        raise GraphFormatError(f"the {what} has a malformed field: {exc}") from None
 
 
 def draw_signs(sources: np.ndarray, n_nodes: int, rule: str = "edge", excitatory_fraction: float = 0.7,
