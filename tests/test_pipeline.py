@@ -9,13 +9,6 @@ import pytest
 from topokit.cli.commands import pipeline
 from topokit.cli.main import main
 
-try:
-    from topokit.linkcomm import link_communities  # noqa: F401
-
-    HAS_LINKCOMM = True
-except ImportError:
-    HAS_LINKCOMM = False
-needs_linkcomm = pytest.mark.skipif(not HAS_LINKCOMM, reason="topokit.linkcomm not built yet")
 
 
 def sections(report: str) -> list[str]:
@@ -49,7 +42,6 @@ def test_presets_table_matches_the_raw_authors_files(pipeline_out):
     assert rand.n_edges == table.loc["NET-46", "n_edges"] and rand.n_input == 8 and rand.n_motor == 2
 
 
-@needs_linkcomm
 def test_candidates_folder_and_overlap(pipeline_out):
     summary = pd.read_csv(pipeline_out / "candidates" / "summary.csv")
     assert 1 <= len(summary) <= 5 and summary.n_nodes.between(30, 60).all()
@@ -87,13 +79,11 @@ def test_select_bad_input_is_reported(tmp_path, capsys):
     assert "unknown role 'memroy'" in capsys.readouterr().err
 
 
-@needs_linkcomm
 def test_select_impossible_rules_name_the_rule(tmp_path, capsys):
     assert main(["select", "--n-nodes", "500", "600", "--heights", "0.8", "--out", str(tmp_path)]) == 2
     assert "rule 'n_nodes' removed the last" in capsys.readouterr().err
 
 
-@needs_linkcomm
 def test_select_writes_the_candidates_folder(tmp_path, capsys):
     from topokit import LayeredGraph
 

@@ -101,40 +101,16 @@ def stage_connectome(run: PipelineRun) -> None:
 
 
 def _figure2(run: PipelineRun, lc, height: float) -> str:
-    """The link-community package's Figure 2 when it has one, else dendrogram + D(h) drawn here."""
-    import numpy as np
-
-    try:
-        out = lc.plot(height=height)
-        fig = getattr(out, "figure", out)
-        if isinstance(out, (list, tuple, np.ndarray)):
-            fig = np.ravel(out)[0].figure
-    except (ImportError, AttributeError, NotImplementedError):
-        from scipy.cluster.hierarchy import dendrogram
-
-        plt = _pyplot()
-        fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(11, 4))
-        dendrogram(np.asarray(lc.dendrogram), ax=ax1, no_labels=True, color_threshold=height,
-                   truncate_mode="level", p=30)
-        ax1.axhline(height, color="tab:red", lw=0.8, ls="--")
-        ax1.set(title="link dendrogram (height = 1 - similarity)", ylabel="height")
-        curve = lc.to_frame()
-        ax2.step(curve.height, curve.partition_density, where="post")
-        ax2.axvline(height, color="tab:red", lw=0.8, ls="--")
-        ax2.set(title="partition density D(h), Eq. 3", xlabel="cut height", ylabel="D")
-    return run.figure(fig, "figure2_link_communities.png", f"Figure 2 style: link communities, cut at {height:g}")
+    return run.figure(lc.plot(height=height), "figure2_link_communities.png",
+                      f"Figure 2 style: link communities, cut at {height:g}")
 
 
 def stage_link_communities(run: PipelineRun) -> None:
     import numpy as np
     import pandas as pd
 
-    try:
-        from topokit.linkcomm import link_communities
-    except ImportError:
-        run.data["lc"] = None
-        run.section("Link communities (Figure 2)", "Skipped: `topokit.linkcomm` is not installed in this build.")
-        return
+    from topokit.linkcomm import link_communities
+
     a = run.args
     t0 = time.perf_counter()
     lc = link_communities(run.data["graph"], a.preset, linkage=a.linkage, mode=a.mode, diagonal=a.diagonal)
@@ -159,10 +135,6 @@ def stage_link_communities(run: PipelineRun) -> None:
 
 
 def stage_select(run: PipelineRun) -> None:
-    if run.data.get("lc") is None:
-        run.data["selection"] = None
-        run.section("Selected candidates (Figure 3 style)", "Skipped: needs the link communities.")
-        return
     from topokit.cli.commands.select import run_selection
     from topokit.errors import ConstraintError
 
@@ -221,11 +193,7 @@ def stage_presets(run: PipelineRun) -> None:
 def stage_motifs(run: PipelineRun) -> None:
     import pandas as pd
 
-    try:
-        from topokit.motifs import compare_profiles, motif_profile
-    except ImportError:
-        run.section("Motif profiles", "Skipped: `topokit.motifs` is not installed in this build.")
-        return
+    from topokit.motifs import compare_profiles, motif_profile
     from tqdm.auto import tqdm
 
     graphs = {}
@@ -259,11 +227,8 @@ def stage_scores(run: PipelineRun) -> None:
     if run.args.score_steps <= 0:
         run.section(title, "Skipped (`--score-steps 0`).")
         return
-    try:
-        from topokit.cli.commands.score import stage_scores as score_stage
-    except ImportError:
-        run.section(title, "Skipped: the `snn` scoring is not installed in this build.")
-        return
+    from topokit.cli.commands.score import stage_scores as score_stage
+
     score_stage(run)
 
 
