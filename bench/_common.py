@@ -8,6 +8,8 @@ import platform
 import time
 from pathlib import Path
 
+from topokit.io import atomic_path
+
 RESULTS = Path(__file__).parent / "results"
 
 
@@ -30,8 +32,7 @@ def write_results(name: str, results: dict) -> Path:
     """Write ``bench/results/<name>.json`` atomically, with the machine description."""
     RESULTS.mkdir(exist_ok=True)
     path = RESULTS / f"{name}.json"
-    tmp = path.with_suffix(".json.tmp")
-    tmp.write_text(json.dumps({"machine": machine(), **results}, indent=2, default=float))
-    os.replace(tmp, path)
+    with atomic_path(path) as tmp:
+        tmp.write_text(json.dumps({"machine": machine(), **results}, indent=2, default=float))
     print(json.dumps(results, indent=2, default=float))
     return path

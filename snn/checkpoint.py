@@ -18,6 +18,8 @@ from pathlib import Path
 
 import numpy as np
 
+from topokit.io import atomic_path
+
 from snn.errors import CheckpointError
 
 
@@ -39,12 +41,10 @@ def save(path, arrays: dict) -> Path:
     arrays = {k: np.asarray(v) for k, v in arrays.items()}
     buf = io.BytesIO()
     np.savez(buf, _sha256=np.array(_digest(arrays)), **arrays)
-    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
-    with open(tmp, "wb") as fh:
+    with atomic_path(path) as tmp, open(tmp, "wb") as fh:
         fh.write(buf.getbuffer())
         fh.flush()
         os.fsync(fh.fileno())
-    os.replace(tmp, path)
     return path
 
 

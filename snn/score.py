@@ -23,6 +23,7 @@ from pathlib import Path
 import numpy as np
 
 from topokit.errors import ConstraintError
+from topokit.io import atomic_path
 from topokit.layered import LayeredGraph
 
 from snn.errors import CheckpointError
@@ -157,9 +158,8 @@ def _move_aside(path: Path, exc) -> None:
 
 
 def _write_json(path: Path, data: dict) -> None:
-    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
-    tmp.write_text(json.dumps(data))
-    os.replace(tmp, path)
+    with atomic_path(path) as tmp:
+        tmp.write_text(json.dumps(data))
 
 
 def _read_cached(path: Path):

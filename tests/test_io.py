@@ -126,3 +126,17 @@ def test_writers_leave_no_partial_file(tmp_path, monkeypatch):
     monkeypatch.undo()
     write_edge_list_csv(g, target)
     assert target.read_text().splitlines() == ["source,target,weight", "a,b,1.0"]
+
+
+def test_atomic_path_keeps_the_suffix_and_leaves_nothing_when_writing_fails(tmp_path):
+    from topokit.io import atomic_path
+
+    target = tmp_path / "plot.png"
+    with atomic_path(target) as tmp:
+        assert tmp.parent == tmp_path and tmp.suffix == ".png" and tmp != target
+        tmp.write_bytes(b"done")
+    assert target.read_bytes() == b"done"
+    with pytest.raises(RuntimeError, match="disk full"), atomic_path(target) as tmp:
+        tmp.write_bytes(b"half")
+        raise RuntimeError("disk full")
+    assert target.read_bytes() == b"done" and sorted(p.name for p in tmp_path.iterdir()) == ["plot.png"]

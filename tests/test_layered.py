@@ -157,3 +157,18 @@ def test_drawing_follows_figure_3_conventions():
         expected = MarkerStyle(marker).get_path().transformed(MarkerStyle(marker).get_transform()).vertices
         got = scatters[layer].get_paths()[0].vertices
         np.testing.assert_allclose(got, expected)
+
+
+def test_failed_save_leaves_the_old_file_and_no_temporary(tmp_path, monkeypatch):
+    lg = LayeredGraph(("a", "b"), ("input", "motor"), [0], [1], [0.5], [1])
+    path = lg.save(tmp_path / "g.graphml")
+    before = path.read_bytes()
+
+    def broken(graph, where):
+        where.write_text("<partial")
+        raise OSError("disk full")
+
+    monkeypatch.setattr(nx, "write_graphml", broken)
+    with pytest.raises(OSError, match="disk full"):
+        lg.save(path)
+    assert path.read_bytes() == before and [p.name for p in tmp_path.iterdir()] == ["g.graphml"]

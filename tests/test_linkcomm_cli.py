@@ -30,7 +30,7 @@ def test_cluster_writes_tables_and_plots(tmp_path, capsys):
     assert density.n_clusters.tolist() == [5, 3, 1]  # h=0: a triangle and a 3-star per clique + bridge
     for png in ("dendrogram.png", "participation.png", "connectedness.png", "figure2.png"):
         assert (out / png).read_bytes()[:4] == b"\x89PNG"
-    assert not list(out.glob("*.tmp"))
+    assert not list(out.glob("*.tmp*"))
 
 
 def test_cluster_at_height_and_bad_input(tmp_path, capsys):

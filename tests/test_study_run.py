@@ -31,7 +31,7 @@ def counting_runner(calls, fail=lambda job: False):
 def all_json_files_parse(folder: Path) -> bool:
     for path in folder.rglob("*"):
         if path.is_file():
-            assert not path.name.endswith(".tmp"), f"temporary file left: {path}"
+            assert ".tmp" not in path.name, f"temporary file left: {path}"
             if path.suffix == ".json":
                 json.loads(path.read_text())
     return True

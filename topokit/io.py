@@ -106,10 +106,12 @@ def read_graph(path, *, directed: bool = True) -> Graph:
 
 
 @contextmanager
-def _atomic(path) -> Path:
-    """Write to a temporary file next to ``path`` and move it into place only when complete."""
+def atomic_path(path) -> Path:
+    """``with atomic_path(path) as tmp: write(tmp)``: the file appears at ``path`` only when complete
+    (a temporary file next to it, moved into place; removed if writing fails). The temporary name
+    keeps the suffix, so writers that pick the format from it (``savefig``) still work."""
     path = Path(path)
-    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
+    tmp = path.with_name(f".{path.stem}.{os.getpid()}.tmp{path.suffix}")
     try:
         yield tmp
         os.replace(tmp, path)
@@ -120,7 +122,7 @@ def _atomic(path) -> Path:
 def write_matrix_csv(graph: Graph, path) -> Path:
     """Matrix CSV: node names as the first row and column, rows = sources (atomic write)."""
     dense = graph.adjacency.toarray()
-    with _atomic(path) as tmp, tmp.open("w", newline="") as fh:
+    with atomic_path(path) as tmp, tmp.open("w", newline="") as fh:
         writer = csv.writer(fh)
         writer.writerow(["", *graph.nodes])
         for name, row in zip(graph.nodes, dense):
@@ -131,7 +133,7 @@ def write_matrix_csv(graph: Graph, path) -> Path:
 def write_edge_list_csv(graph: Graph, path) -> Path:
     """Edge-list CSV ``source,target,weight`` in row-major order (atomic write)."""
     src, dst, w = graph.edges()
-    with _atomic(path) as tmp, tmp.open("w", newline="") as fh:
+    with atomic_path(path) as tmp, tmp.open("w", newline="") as fh:
         writer = csv.writer(fh)
         writer.writerow(EDGE_LIST_HEADER)
         for s, t, x in zip(src, dst, w):
@@ -143,6 +145,6 @@ def write_graphml(graph: Graph, path) -> Path:
     """GraphML with ``weight`` on edges and ``role`` on nodes (atomic write)."""
     import networkx as nx
 
-    with _atomic(path) as tmp:
+    with atomic_path(path) as tmp:
         nx.write_graphml(to_networkx(graph), tmp)
     return Path(path)

@@ -13,7 +13,6 @@ exactly, edge order included. :meth:`LayeredGraph.plot` draws the paper's Figure
 from __future__ import annotations
 
 import json
-import os
 from collections import Counter
 from contextlib import contextmanager
 from dataclasses import dataclass
@@ -24,6 +23,7 @@ import numpy as np
 from topokit.errors import (ConstraintError, GraphFormatError, InvalidGraphError, LabelMismatchError, TopokitError,
                             UnknownNameError)
 from topokit.graph import Graph
+from topokit.io import atomic_path
 
 LAYERS = ("input", "hidden", "motor")
 ROLE_TO_LAYER = {"sensory": "input", "motor": "motor", "memory": "hidden", "other": "hidden"}
@@ -248,14 +248,13 @@ class LayeredGraph:
         suffix = path.suffix.lower()
         if suffix not in (".json", ".graphml"):
             raise GraphFormatError(f"cannot tell the format of {path.name!r}; use a .json or .graphml suffix")
-        tmp = path.with_name(path.name + ".tmp")
-        if suffix == ".json":
-            tmp.write_text(self.to_json())
-        else:
-            import networkx as nx
+        with atomic_path(path) as tmp:
+            if suffix == ".json":
+                tmp.write_text(self.to_json())
+            else:
+                import networkx as nx
 
-            nx.write_graphml(self.to_networkx(), tmp)
-        os.replace(tmp, path)
+                nx.write_graphml(self.to_networkx(), tmp)
         return path
 
     @classmethod

@@ -42,7 +42,6 @@ robust to the choice of cut; then more input + motor regions, then links), ``"co
 
 from __future__ import annotations
 
-import os
 from dataclasses import dataclass, field, fields, replace
 from pathlib import Path
 
@@ -50,6 +49,7 @@ import numpy as np
 
 from topokit.errors import ConstraintError, UnknownNameError
 from topokit.graph import Graph
+from topokit.io import atomic_path
 from topokit.layered import LayeredGraph
 
 DEFAULT_HEIGHTS = (0.6, 0.65, 0.7, 0.75, 0.8, 0.85, 0.9, 0.95)
@@ -210,9 +210,8 @@ class Selection:
 
 
 def _write_csv(frame, path: Path) -> None:
-    tmp = path.with_name(path.name + ".tmp")
-    frame.to_csv(tmp, index=False)
-    os.replace(tmp, path)
+    with atomic_path(path) as tmp:
+        frame.to_csv(tmp, index=False)
 
 
 def save_drawing(layered: LayeredGraph, path, title: str | None = None) -> Path:
@@ -225,10 +224,9 @@ def save_drawing(layered: LayeredGraph, path, title: str | None = None) -> Path:
     path = Path(path)
     fig, ax = plt.subplots(figsize=(10, 5.5))
     layered.plot(ax=ax, title=title)
-    tmp = path.with_name(path.stem + ".tmp.png")
-    fig.savefig(tmp, dpi=110, bbox_inches="tight")
+    with atomic_path(path) as tmp:
+        fig.savefig(tmp, dpi=110, bbox_inches="tight")
     plt.close(fig)
-    os.replace(tmp, path)
     return path
 
 

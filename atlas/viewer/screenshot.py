@@ -18,6 +18,7 @@ import numpy as np
 
 from atlas.viewer.scene import BACKGROUND
 from topokit.errors import ConstraintError
+from topokit.io import atomic_path
 
 CHROMIUM_ARGS = ("--no-sandbox", "--disable-gpu", "--disable-background-networking", "--disable-component-update",
                  "--disable-sync", "--no-first-run", "--use-angle=swiftshader", "--enable-unsafe-swiftshader")
@@ -117,9 +118,8 @@ def screenshot(viewer, path, width: int = 1280, height: int = 800, *, timeout: f
                               "(SwiftShader) did not draw; check that chromium runs with --enable-unsafe-swiftshader")
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(path.name + ".tmp")
-    Image.fromarray(image).save(tmp, format="PNG")
-    os.replace(tmp, path)
+    with atomic_path(path) as tmp:
+        Image.fromarray(image).save(tmp, format="PNG")
     return path
 
 

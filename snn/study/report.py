@@ -10,12 +10,13 @@ failed jobs with their errors. Figures and tables are written atomically.
 
 from __future__ import annotations
 
-import os
 import warnings
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
+
+from topokit.io import atomic_path
 
 from snn.study import stats
 from snn.study.grid import REFERENCE, Grid, describe, is_topology, resolve
@@ -214,16 +215,14 @@ def _markdown(frame, digits: int = 3) -> str:
 def _save_figure(fig, path: Path) -> None:
     import matplotlib.pyplot as plt
 
-    tmp = path.with_name(path.stem + ".tmp.png")
-    fig.savefig(tmp, dpi=110, bbox_inches="tight")
+    with atomic_path(path) as tmp:
+        fig.savefig(tmp, dpi=110, bbox_inches="tight")
     plt.close(fig)
-    os.replace(tmp, path)
 
 
 def _write_text(path: Path, text: str) -> None:
-    tmp = path.with_name(path.name + ".tmp")
-    tmp.write_text(text)
-    os.replace(tmp, path)
+    with atomic_path(path) as tmp:
+        tmp.write_text(text)
 
 
 def versions_markdown(grid: Grid) -> str:
@@ -269,9 +268,8 @@ def write_report(grid: Grid, out, *, report_dir=None, nulls: int = 1000, motifs:
     folder = Path(report_dir) if report_dir is not None else Path(out) / "report"
     folder.mkdir(parents=True, exist_ok=True)
     frame = table1(results)
-    tmp = folder / "table1.csv.tmp"
-    frame.to_csv(tmp, index=False)
-    os.replace(tmp, folder / "table1.csv")
+    with atomic_path(folder / "table1.csv") as tmp:
+        frame.to_csv(tmp, index=False)
     p = grid.protocol
     n_done = sum(r.status == "done" for r in results.records)
     parts = ["# Study report: Wang et al. 2024, Table 1 and Figures 5-7", "",

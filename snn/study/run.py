@@ -23,6 +23,7 @@ from dataclasses import asdict, dataclass
 from pathlib import Path
 
 from topokit.errors import UnknownNameError
+from topokit.io import atomic_path
 
 from snn.study.grid import REFERENCE, Grid, Job, resolve
 from snn.train import TrainResult
@@ -86,9 +87,8 @@ def read_record(path: Path) -> JobRecord | None:
 
 def write_record(path: Path, data: dict) -> None:
     path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
-    tmp.write_text(json.dumps(data))
-    os.replace(tmp, path)
+    with atomic_path(path) as tmp:
+        tmp.write_text(json.dumps(data))
 
 
 def run_job(job: Job, grid: Grid, cache_dir, *, workers: int = 1, progress: bool = False) -> TrainResult:

@@ -4,9 +4,10 @@ Wang et al. 2024 Sections 3.2-3.3, Figure 2), written as CSV tables and PNG plot
 from __future__ import annotations
 
 import json
-import os
 import sys
 from pathlib import Path
+
+from topokit.io import atomic_path
 
 AUTO_PROGRESS_LINKS = 20_000
 MATRIX_CELLS = 20_000_000  # larger participation matrices are written in long format
@@ -66,9 +67,8 @@ def _load(args):
 
 
 def _write(path: Path, write) -> None:
-    tmp = path.with_name(path.name + ".tmp")
-    write(tmp)
-    os.replace(tmp, path)
+    with atomic_path(path) as tmp:
+        write(tmp)
 
 
 def run(args) -> int:

@@ -11,11 +11,11 @@ Self-loops and weights are ignored; P = share of nulls with a count >= the obser
 from __future__ import annotations
 
 import argparse
-import os
 import re
 import sys
 from pathlib import Path
 
+from topokit.io import atomic_path
 from topokit.motifs.nulls import NULL_MODELS
 from topokit.motifs.profile import P_CONVENTIONS, STATISTICS
 
@@ -72,9 +72,8 @@ def slug(name: str) -> str:
 
 def write_atomically(path: Path, write) -> Path:
     """``write(tmp_path)``, then move it onto ``path``."""
-    tmp = path.with_name(path.name + ".tmp")
-    write(tmp)
-    os.replace(tmp, path)
+    with atomic_path(path) as tmp:
+        write(tmp)
     return path
 
 

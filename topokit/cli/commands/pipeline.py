@@ -14,13 +14,13 @@ report is rewritten (atomically) after every stage, so an interrupted run keeps 
 from __future__ import annotations
 
 import argparse
-import os
 import sys
 import time
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 from topokit.cli.commands.select import add_graph_arguments, add_selection_arguments, load_graph, preset_references
+from topokit.io import atomic_path
 
 
 @dataclass
@@ -40,19 +40,15 @@ class PipelineRun:
         """Save a matplotlib figure as ``DIR/name`` (atomically) and return its Markdown."""
         import matplotlib.pyplot as plt
 
-        path = self.out / name
-        tmp = path.with_name(path.stem + ".tmp.png")
-        fig.savefig(tmp, dpi=110, bbox_inches="tight")
+        with atomic_path(self.out / name) as tmp:
+            fig.savefig(tmp, dpi=110, bbox_inches="tight")
         plt.close(fig)
-        os.replace(tmp, path)
         return f"![{caption}]({name})\n\n*{caption}*\n"
 
     def csv(self, frame, name: str) -> str:
         """Write ``DIR/name`` (CSV, atomically) and return a Markdown link to it."""
-        path = self.out / name
-        tmp = path.with_name(path.name + ".tmp")
-        frame.to_csv(tmp, index=False)
-        os.replace(tmp, path)
+        with atomic_path(self.out / name) as tmp:
+            frame.to_csv(tmp, index=False)
         return f"[{name}]({name})"
 
     def table(self, frame, name: str) -> str:
@@ -64,9 +60,8 @@ class PipelineRun:
         head = ("# topokit pipeline report\n\nWang et al. 2024 (Front. Neurosci. 18:1325062), "
                 f"`topokit pipeline` with options `{options}`.\n")
         path = self.out / "report.md"
-        tmp = path.with_name("report.md.tmp")
-        tmp.write_text("\n".join([head, *self.sections]))
-        os.replace(tmp, path)
+        with atomic_path(path) as tmp:
+            tmp.write_text("\n".join([head, *self.sections]))
         return path
 
 

@@ -81,12 +81,11 @@ def run(args) -> int:
     frame = table.to_frame()
     print(frame.to_string(index=False, float_format=lambda x: f"{x:.2f}"))
     if args.out is not None:
-        import os
+        from topokit.io import atomic_path
 
         for data, path in ((frame, args.out), (table.curves(), args.out.with_name(args.out.stem + "_curves.csv"))):
-            tmp = path.with_name(path.name + ".tmp")
-            data.to_csv(tmp, index=False)
-            os.replace(tmp, path)
+            with atomic_path(path) as tmp:
+                data.to_csv(tmp, index=False)
     if args.plot is not None:
         import matplotlib.pyplot as plt
 
