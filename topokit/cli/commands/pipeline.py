@@ -21,6 +21,7 @@ from pathlib import Path
 
 from topokit.cli.commands.select import add_graph_arguments, add_selection_arguments, load_graph, preset_references
 from topokit.io import atomic_path
+from topokit.motifs.nulls import NULL_MODELS
 
 
 @dataclass
@@ -258,7 +259,7 @@ def register(subparsers) -> None:
     add_graph_arguments(p)
     add_selection_arguments(p)
     p.add_argument("--nulls", type=int, default=1000, help="null graphs per motif profile (default 1000, as the paper)")
-    p.add_argument("--null-model", default="erdos_renyi", help="motif null model (default erdos_renyi: the "
+    p.add_argument("--null-model", default="erdos_renyi", choices=NULL_MODELS, help="motif null model (default erdos_renyi: the "
                    "paper's uniform random graphs; or degree, degree_reciprocal)")
     s = p.add_argument_group("reinforcement-learning scores (short default budget; `topokit score` for the paper's)")
     s.add_argument("--score-task", default="MountainCarContinuous-v0", help="gymnasium task")

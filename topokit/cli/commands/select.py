@@ -12,7 +12,12 @@ import sys
 from pathlib import Path
 
 from topokit.errors import GraphFormatError
-from topokit.select import DEFAULT_HEIGHTS, RANKINGS
+from topokit.layered import SIGN_RULES
+from topokit.linkcomm.communities import PRESETS
+from topokit.linkcomm.dendrogram import LINKAGES
+from topokit.linkcomm.links import MODES
+from topokit.linkcomm.similarity import DIAGONALS
+from topokit.select import DEFAULT_HEIGHTS, RANKINGS, Rules
 
 
 def add_graph_arguments(p: argparse.ArgumentParser) -> None:
@@ -27,22 +32,23 @@ def add_graph_arguments(p: argparse.ArgumentParser) -> None:
 def add_selection_arguments(p: argparse.ArgumentParser) -> None:
     g = p.add_argument_group("link communities")
     g.add_argument("--heights", type=float, nargs="+", default=list(DEFAULT_HEIGHTS), help="cut heights to scan")
-    g.add_argument("--preset", default="wang2024", help="link-community preset (default wang2024: "
+    g.add_argument("--preset", default="wang2024", choices=PRESETS, help="link-community preset (default wang2024: "
                    "single linkage, linkcomm mode, diagonal one); the options below override it")
-    g.add_argument("--linkage", choices=("single", "average"))
-    g.add_argument("--mode", choices=("directed", "linkcomm", "undirected"))
-    g.add_argument("--diagonal", choices=("mean", "one"))
-    r = p.add_argument_group("rules (paper defaults)")
-    r.add_argument("--n-nodes", type=float, nargs=2, default=(30, 60), metavar=("LO", "HI"))
-    r.add_argument("--connectedness", type=float, nargs=2, default=(10, 40), metavar=("LO", "HI"))
-    r.add_argument("--min-sensory", type=int, default=1)
-    r.add_argument("--min-memory", type=int, default=1)
-    r.add_argument("--min-motor", type=int, default=1)
+    g.add_argument("--linkage", choices=LINKAGES)
+    g.add_argument("--mode", choices=MODES)
+    g.add_argument("--diagonal", choices=DIAGONALS)
+    r = p.add_argument_group("rules (paper defaults, topokit.select.Rules)")
+    paper = Rules()
+    r.add_argument("--n-nodes", type=float, nargs=2, default=paper.n_nodes, metavar=("LO", "HI"))
+    r.add_argument("--connectedness", type=float, nargs=2, default=paper.connectedness, metavar=("LO", "HI"))
+    r.add_argument("--min-sensory", type=int, default=paper.min_sensory)
+    r.add_argument("--min-memory", type=int, default=paper.min_memory)
+    r.add_argument("--min-motor", type=int, default=paper.min_motor)
     r.add_argument("--density", type=float, nargs=2, metavar=("LO", "HI"))
     r.add_argument("--ei-ratio", type=float, nargs=2, metavar=("LO", "HI"))
     p.add_argument("--rank", default="links", choices=RANKINGS, help="ranking (default links; see topokit.select)")
     p.add_argument("--top", type=int, default=10, help="keep the best N candidates (default 10)")
-    p.add_argument("--sign-rule", default="edge", choices=("edge", "dale"))
+    p.add_argument("--sign-rule", default="edge", choices=SIGN_RULES)
     p.add_argument("--seed", type=int, default=0)
 
 
