@@ -15,7 +15,7 @@ import numpy as np
 
 from topokit.errors import ConstraintError, UnknownNameError
 
-from snn.rollout import EpisodeBatch, RolloutWorker
+from snn.rollout import EpisodeBatch, RolloutWorker, check_seeds
 
 BACKENDS = ("local", "process", "ray")
 _WORKER: RolloutWorker | None = None
@@ -61,6 +61,7 @@ class Evaluator:
     def run(self, params, seeds, mean, std, *, max_steps: int, reward_shift: float = 0.0) -> EpisodeBatch:
         if self.backend == "local":
             return self._local.run(params, seeds, mean, std, max_steps=max_steps, reward_shift=reward_shift)
+        params, seeds = check_seeds(params, seeds)
         chunks = [c for c in np.array_split(np.arange(len(params)), self.workers) if len(c)]
         jobs = [(params[c], seeds[c], mean, std, max_steps, reward_shift) for c in chunks]
         if self.backend == "process":

@@ -12,6 +12,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from topokit.errors import ConstraintError
+
 from snn.encoding import check_box, to_action_space
 from snn.envbatch import env_batch
 from snn.errors import SpecMismatchError
@@ -36,6 +38,16 @@ class EpisodeBatch:
                               for f in ("returns", "lengths", "nan", "obs_sum", "obs_sumsq")))
 
 
+def check_seeds(params, seeds) -> tuple[np.ndarray, np.ndarray]:
+    """``params`` as (B, P) and ``seeds`` as B integers, one reset seed per episode."""
+    params = np.atleast_2d(params)
+    seeds = np.asarray(seeds)
+    if seeds.shape != (params.shape[0],) or not np.issubdtype(seeds.dtype, np.integer):
+        raise ConstraintError(f"give one integer reset seed per parameter row: {params.shape[0]} rows, "
+                              f"seeds of shape {seeds.shape} and dtype {seeds.dtype}")
+    return params, seeds
+
+
 class RolloutWorker:
     """A policy and a batch of environments of one task (:func:`~snn.envbatch.env_batch`); :meth:`run`
     plays one episode per row of ``params`` in lockstep. Used in-process, in worker processes and as a Ray actor."""
@@ -58,9 +70,9 @@ class RolloutWorker:
     def run(self, params, seeds, mean, std, *, max_steps: int, reward_shift: float = 0.0) -> EpisodeBatch:
         """One episode per row of ``params`` (B, P), environment ``b`` reset with ``seeds[b]``;
         observations normalised by ``(o - mean) / std``; ``reward_shift`` is subtracted per step."""
-        params = np.atleast_2d(params)
+        params, seeds = check_seeds(params, seeds)
         batch, dim = params.shape[0], self.policy.obs_dim
-        obs = self.envs.reset(seeds[:batch])
+        obs = self.envs.reset(seeds)
         returns, lengths = np.zeros(batch), np.zeros(batch, np.int64)
         nan = ~np.isfinite(obs).all(axis=1)
         obs_sum, obs_sumsq = np.zeros((batch, dim)), np.zeros((batch, dim))

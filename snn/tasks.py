@@ -21,9 +21,9 @@ import os
 import sys
 import tempfile
 from contextlib import contextmanager
-from dataclasses import dataclass, field
+from dataclasses import asdict, dataclass, field
 
-from topokit.errors import UnknownNameError
+from topokit.errors import ConstraintError, UnknownNameError
 
 from snn.encoding import check_box
 
@@ -48,6 +48,12 @@ class Protocol:
     eval_every: int = 10_000
     eval_episodes: int = 10
     max_episode_steps: int = 1000
+
+    def __post_init__(self):
+        small = {k: v for k, v in asdict(self).items() if v < 1}
+        if small:
+            raise ConstraintError(f"every Protocol field must be >= 1 (a zero budget, interval or episode length "
+                                  f"trains nothing or never ends); got {small}")
 
 
 @dataclass(frozen=True)

@@ -5,7 +5,7 @@ import gymnasium as gym
 import numpy as np
 import pytest
 
-from topokit.errors import UnknownNameError
+from topokit.errors import ConstraintError, UnknownNameError
 from topokit.layered import LayeredGraph
 
 from snn import checkpoint as ckpt
@@ -148,6 +148,14 @@ def test_bad_input_errors():
         Evaluator(LinearPolicy(2, 1), TOY, backend="spark", env_factory=Tracking)
     with pytest.raises(SpecMismatchError, match="not a flat Box"):
         RolloutWorker(LinearPolicy(2, 1), TOY, lambda: _discrete_env())
+    worker = RolloutWorker(LinearPolicy(2, 1), TOY, Tracking)
+    with pytest.raises(ConstraintError, match="one integer reset seed per parameter row: 4 rows"):
+        worker.run(np.zeros((4, 2)), [0, 1], np.zeros(2), np.ones(2), max_steps=5)
+    with pytest.raises(ConstraintError, match="dtype float"):
+        worker.run(np.zeros((2, 2)), [0.5, 1.5], np.zeros(2), np.ones(2), max_steps=5)
+    for bad in ({"steps": 0}, {"eval_every": 0}, {"eval_episodes": 0}, {"max_episode_steps": 0}):
+        with pytest.raises(ConstraintError, match=f"must be >= 1.*{next(iter(bad))}"):
+            Protocol(**bad)
 
 
 def _discrete_env():

@@ -124,9 +124,8 @@ def paper_grid(seeds: int = PAPER_N_SEEDS, steps: int = PAPER_STEPS, tasks=None,
     the four tasks, 10 seeds, 300k steps, evaluation of 10 episodes every 10k steps).
     ``tasks``: paper names or gymnasium ids; ``architectures``: names (see :func:`check_architecture`);
     ``ars``: :class:`~snn.tasks.ARSConfig` fields to override on every task, e.g. ``{"n_directions": 8}``."""
-    if seeds < 1 or steps < 1 or eval_every < 1 or eval_episodes < 1:
-        raise ConstraintError(f"seeds, steps, eval_every and eval_episodes must be >= 1, got "
-                              f"{seeds}, {steps}, {eval_every}, {eval_episodes}")
+    if seeds < 1:
+        raise ConstraintError(f"seeds must be >= 1, got {seeds}")
     archs = tuple(architectures) if architectures else (
         PAPER_ARCHITECTURES + tuple(f"{SELECT_PREFIX}{k}" for k in range(1, select_top + 1)))
     ids = tuple(dict.fromkeys(task_id(t, gym_version) for t in (tasks or PAPER_TASKS)))
