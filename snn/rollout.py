@@ -53,7 +53,7 @@ class RolloutWorker:
     plays one episode per row of ``params`` in lockstep. Used in-process, in worker processes and as a Ray actor."""
 
     def __init__(self, policy: Policy, task: Task | str, env_factory=None):
-        self.task = get_task(task) if env_factory is None else task
+        self.task = get_task(task)
         self.policy = policy
         self._make = env_factory or self.task.make
         self.envs = env_batch(self._make)

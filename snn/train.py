@@ -123,14 +123,14 @@ def train(policy, task, *, seed: int = 0, protocol: Protocol = Protocol(), ars: 
     after every iteration and, if it exists, resumed from. ``stop_after`` stops after that many
     iterations of this call (for tests of resumption; the result then covers a partial run).
     """
-    task = get_task(task) if env_factory is None else task
+    task = get_task(task)
     ars = ars or task.ars
     if optimizer not in OPTIMIZERS:
         raise UnknownNameError("optimizer", optimizer, OPTIMIZERS)
     opt = OPTIMIZERS[optimizer](ars, seed)
     config = run_config(policy, task, seed, protocol, ars, optimizer)
     chash = config_hash(config)
-    max_steps = min(protocol.max_episode_steps, getattr(task, "max_episode_steps", protocol.max_episode_steps))
+    max_steps = min(protocol.max_episode_steps, task.max_episode_steps)
     eval_seeds = episode_seeds(seed, 2, 0, protocol.eval_episodes)
 
     theta, stats = policy.init_params(seed), ObsStats.empty(policy.obs_dim)

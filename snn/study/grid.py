@@ -16,8 +16,6 @@ A :class:`Grid` is plain data; :func:`resolve` turns an architecture name into w
 
 from __future__ import annotations
 
-import hashlib
-import json
 from dataclasses import asdict, dataclass, fields, replace
 from functools import lru_cache
 
@@ -25,6 +23,7 @@ from topokit.errors import ConstraintError, UnknownNameError
 
 from snn.study.paper import PAPER_EVAL_EPISODES, PAPER_EVAL_EVERY, PAPER_N_SEEDS, PAPER_STEPS
 from snn.tasks import TASKS, ARSConfig, Protocol, get_task
+from snn.train import config_hash
 
 PAPER_ARCHITECTURES = ("NET-31", "NET-46", "NET-49", "NET-Rand", "MLP", "LSTM")
 EXTRA_ARCHITECTURES = ("NET-46-authors",)  # the authors' own 720-edge NET-46 (topokit.presets.net46(edges="authors"))
@@ -87,7 +86,7 @@ class Grid:
         data = {"protocol": asdict(self.protocol), "netrand_seed": self.netrand_seed}
         if self.ars:
             data["ars"] = sorted(self.ars)
-        return hashlib.sha256(json.dumps(data, sort_keys=True).encode()).hexdigest()[:10]
+        return config_hash(data)[:10]
 
     def with_protocol(self, **changes) -> Grid:
         return replace(self, protocol=replace(self.protocol, **changes))
