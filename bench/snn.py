@@ -19,12 +19,16 @@ import argparse
 import resource
 import tempfile
 import time
+from dataclasses import asdict
 
 import numpy as np
 
 from bench._common import write_results
+from snn.study.paper import paper_score
+from snn.tasks import ARSConfig
 
-PAPER_HALFCHEETAH = (2468.18, 962.36)
+PAPER = paper_score("HalfCheetah", "NET-46")
+HALFCHEETAH_ARS = ARSConfig(8, 4, 0.02, 0.03)  # the ARS paper's N=32 leaves only ~5 iterations in 300k steps
 
 
 def raw_env_steps_per_s(env_id: str, seconds: float, n_envs: int = 1) -> float:
@@ -80,7 +84,7 @@ def env_batch_name(task) -> str:
     return type(batch).__name__
 
 
-def rollout_steps_per_s(policy, task, workers: int, batch: int, max_steps: int, repeats: int = 1) -> float:
+def rollout_steps_per_s(policy, task, workers: int, batch: int, max_steps: int) -> float:
     from snn.parallel import Evaluator
 
     rng = np.random.default_rng(0)
@@ -88,12 +92,9 @@ def rollout_steps_per_s(policy, task, workers: int, batch: int, max_steps: int, 
     mean, std = np.zeros(policy.obs_dim), np.ones(policy.obs_dim)
     with Evaluator(policy, task, workers=workers) as ev:
         ev.run(params, np.arange(batch), mean, std, max_steps=5)  # warm up: create every environment
-        best = 0.0
-        for r in range(repeats):
-            start = time.perf_counter()
-            out = ev.run(params, np.arange(batch) + 1000 * r, mean, std, max_steps=max_steps)
-            best = max(best, out.lengths.sum() / (time.perf_counter() - start))
-    return best
+        start = time.perf_counter()
+        out = ev.run(params, np.arange(batch), mean, std, max_steps=max_steps)
+        return out.lengths.sum() / (time.perf_counter() - start)
 
 
 def training_run_steps_per_s(policy, task, raw: float, quick: bool) -> dict:
@@ -137,16 +138,16 @@ def compare(graph, args) -> dict:
     from topokit.netrand import net_rand
 
     from snn.score import score
-    from snn.tasks import ARSConfig, Protocol
+    from snn.tasks import Protocol
 
     entries = {"NET-46": graph, "NET-Rand": net_rand(graph, seed=0, name="NET-Rand"), "mlp": "mlp", "lstm": "lstm"}
-    ars = ARSConfig(8, 4, 0.02, 0.03) if args.compare_task.startswith("HalfCheetah") else None
+    ars = HALFCHEETAH_ARS if args.compare_task.startswith("HalfCheetah") else None
     with tempfile.TemporaryDirectory() as cache:
         table = score(entries, task=args.compare_task, seeds=args.compare_seeds, ars=ars, jobs=args.jobs,
                       protocol=Protocol(steps=args.compare_steps), cache_dir=cache, progress=False)
     frame = table.to_frame()
     return {"task": args.compare_task, "steps": args.compare_steps, "seeds": args.compare_seeds,
-            "ars": "N=8, b=4, alpha=0.02, nu=0.03" if ars else "task default",
+            "ars": asdict(ars) if ars else "task default",
             "table": frame.to_dict(orient="records"),
             "final_per_seed": {name: [r.final_mean for r in runs] for name, runs in zip(table.names, table.results)}}
 
@@ -156,7 +157,7 @@ def main(argv=None) -> int:
 
     from snn.policies import SNNPolicy
     from snn.score import score
-    from snn.tasks import ARSConfig, Protocol, get_task
+    from snn.tasks import Protocol, get_task
     from snn.train import train
 
     ap = argparse.ArgumentParser(prog="python -m bench.snn")
@@ -217,7 +218,7 @@ def main(argv=None) -> int:
     results["training_run"] = training_run_steps_per_s(policy, cheetah, raw, quick=args.quick)
 
     hc_protocol = Protocol(steps=args.hc_steps, eval_every=10_000, eval_episodes=10 if not args.quick else 2)
-    hc_ars = ARSConfig(8, 4, 0.02, 0.03)  # the ARS paper's N=32 leaves only ~5 iterations in 300k steps
+    hc_ars = HALFCHEETAH_ARS
     start = time.perf_counter()
     run = train(policy, cheetah, seed=0, protocol=Protocol(steps=min(args.hc_steps, 64_000), eval_every=32_000,
                                                          eval_episodes=2), ars=hc_ars, progress=False)
@@ -241,9 +242,9 @@ def main(argv=None) -> int:
         hc = score({"NET-46": graph}, task="HalfCheetah-v5", seeds=args.hc_seeds, protocol=hc_protocol, ars=hc_ars,
                    jobs=args.jobs, cache_dir=cache, progress=False)
         finals = hc.seed_frame().final_mean.to_numpy()
-        results["halfcheetah"] = {"seeds": args.hc_seeds, "steps": args.hc_steps, "ars": "N=8, b=4, alpha=0.02, nu=0.03",
+        results["halfcheetah"] = {"seeds": args.hc_seeds, "steps": args.hc_steps, "ars": asdict(hc_ars),
                                   "final_per_seed": finals.tolist(), "mean": finals.mean(), "std": finals.std(),
-                                  "paper_mean": PAPER_HALFCHEETAH[0], "paper_std": PAPER_HALFCHEETAH[1]}
+                                  "paper_mean": PAPER.mean, "paper_std": PAPER.std}
     write_results("snn" if not args.quick else "snn_quick", results)
     return 0
 

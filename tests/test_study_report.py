@@ -63,7 +63,7 @@ def test_report_regenerates_from_partial_results(partial_study):
     assert "## Table 1" in text and "(n=3)" in text and "(n=2)" in text
     assert "2468.18 ± 962.36" in text  # the paper's cell beside ours
     assert "simulated NaN in the simulator" in text and "MLP on HalfCheetah-v4, seed 2" in text
-    assert "gymnasium" in text and "376" in text and "348" in text
+    assert "gymnasium" in text and "| HalfCheetah | HalfCheetah-v2 | 17, 6 | HalfCheetah-v4 | 17, 6 |" in text
     for name in ("curves_HalfCheetah-v4.png", "motifs.png", "table1.csv"):
         assert (path.parent / name).stat().st_size > 0
     assert not list(path.parent.glob("*.tmp*"))

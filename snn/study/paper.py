@@ -34,8 +34,8 @@ class PaperScore:
 
 
 TABLE1: dict[tuple[str, str], PaperScore] = {  # (paper task, architecture) -> score
-    ("HalfCheetah", "NET-46"): PaperScore(2468.18, 962.36, source="Table 1, as quoted in the project's issue 8 "
-                                                                   "and bench/snn.py"),
+    ("HalfCheetah", "NET-46"): PaperScore(2468.18, 962.36, source="Table 1, as quoted in the project's issues 6 "
+                                                                   "and 8"),
 }
 
 # The paper's environments (gym + mujoco-py, -v2): (observation width, action width).
