@@ -10,6 +10,7 @@ import numpy as np
 import pandas as pd
 
 from atlas.connectome import load_connectome, regions
+from topokit.errors import ConstraintError
 from topokit.graph import ROLES
 
 
@@ -49,7 +50,10 @@ class ConnectomeSummary:
 
 def summarize(alpha: float = 0.05, min_weights=(0.01, 0.1, 1.0), top: int = 10, self_loops: bool = False,
               roles: dict[str, str] | None = None) -> ConnectomeSummary:
-    """Summarise the shipped connectome; ``alpha`` and ``min_weights`` set the p-value and weight rules."""
+    """Summarise the shipped connectome; ``alpha`` and ``min_weights`` set the p-value and weight rules,
+    ``top`` the number of strongest projections listed."""
+    if top < 0:
+        raise ConstraintError(f"top must be >= 0, got {top}")
     table = regions(roles)
     counts = pd.crosstab(table.division, table.role).reindex(columns=list(ROLES), fill_value=0)
     counts.insert(0, "name", table.groupby("division").division_name.first())

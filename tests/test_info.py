@@ -63,3 +63,11 @@ def test_help_lists_info():
     out = subprocess.run([sys.executable, "-m", "topokit.cli.main", "info", "--help"], capture_output=True,
                          text=True, check=True).stdout
     assert "--alpha" in out and "--min-weight" in out and "--json" in out
+
+
+def test_negative_top_is_a_constraint_error():
+    from atlas.summary import summarize
+    from topokit.errors import ConstraintError
+
+    with pytest.raises(ConstraintError, match="top must be >= 0, got -1"):
+        summarize(top=-1)

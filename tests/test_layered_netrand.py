@@ -68,3 +68,5 @@ def test_bad_input():
         net_rand(lg, model="degree")
     with pytest.raises(UnknownNameError, match="NET-Rand model"):
         net_rand(lg, model="erdos")
+    with pytest.raises(ConstraintError, match="swaps_per_edge must be >= 0, got -1"):
+        net_rand(lg, model="degree", swaps_per_edge=-1)

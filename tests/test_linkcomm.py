@@ -383,6 +383,8 @@ def test_bad_input():
         link_communities(np.ones((3, 3)), dirweight=2.0)
     with pytest.raises(ConstraintError):
         link_communities(np.ones((3, 3))).cut().cluster_graph(99)
+    with pytest.raises(ConstraintError, match="finite number, got 'x'"):
+        link_communities(np.ones((3, 3))).cut("x")
 
 
 @pytest.mark.parametrize("linkage", ["single", "average"])

@@ -26,6 +26,8 @@ def net_rand(layered: LayeredGraph, *, model: str = "uniform", seed=None, sign_r
     """A random LayeredGraph with ``layered``'s nodes, layers and edge count (see module docstring)."""
     if model not in NULL_MODELS:
         raise UnknownNameError("NET-Rand model", model, NULL_MODELS)
+    if swaps_per_edge < 0:
+        raise ConstraintError(f"swaps_per_edge must be >= 0, got {swaps_per_edge}")
     rng = np.random.default_rng(seed)
     n, m = layered.n_nodes, layered.n_edges
     if model == "uniform":

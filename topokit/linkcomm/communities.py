@@ -104,9 +104,13 @@ class LinkCommunities:
         """Link communities at ``height`` (None: the max-D cut), merges with height <= it kept."""
         if height is None:
             height = self.best_height
-        height = float(height)
-        if not np.isfinite(height):
-            raise ConstraintError(f"cut height must be a finite number, got {height}")
+        try:
+            value = float(height)
+        except (TypeError, ValueError):
+            value = np.nan
+        if not np.isfinite(value):
+            raise ConstraintError(f"cut height must be a finite number, got {height!r}")
+        height = value
         raw = fcluster(self.dendrogram, t=height, criterion="distance")
         return Partition(self.graph, self.link_set, canonical_labels(raw), height, self.directed_density)
 

@@ -108,7 +108,7 @@ def census_counts(adjacency: np.ndarray, include_disconnected: bool = True) -> n
     return np.stack([igraph_census(x) for x in adj])
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class MotifCensus:
     """Counts per class: the 13 connected ones in motif-number order (then 003, 012, 102 on request)."""
 

@@ -48,7 +48,7 @@ BATCH_CELLS = 1_000_000  # batch size = this many adjacency cells (n^2 per null)
 PROPOSAL_CELLS = 32  # one switch proposed per this many adjacency cells per round (fewer collisions)
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class NullBatch:
     """A batch of binary null adjacencies ``(b, n, n)`` and the switches each accepted (0 for G(n, m))."""
 

@@ -21,10 +21,7 @@ def register(subparsers) -> None:
 
 def run(args) -> int:
     from atlas.summary import summarize
-    from topokit.errors import ConstraintError
 
-    if args.top < 0:
-        raise ConstraintError(f"--top must be >= 0, got {args.top}")
     summary = summarize(alpha=args.alpha, min_weights=args.min_weight, top=args.top, self_loops=args.self_loops)
     print(summary.to_json() if args.json else summary.to_text())
     return 0
