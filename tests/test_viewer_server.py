@@ -140,6 +140,8 @@ def test_gui_switches_views_and_searches(viewer):
     assert viewer.view.n_nodes == 31
     w["search"].value = "primary motor"
     assert viewer.selected.node == "MOp" and "Primary motor area" in w["info"].content
+    w["source"].value = "NET-49"   # a new view clears the region panel with the selection
+    assert viewer.selected is None and w["info"].content == "Click a region, or search for one."
     w["source"].value = "NET-Rand"
     assert w["seed"].visible and viewer.view.name.startswith("NET-Rand")
     part = views.community_cut(0.8)  # memberships at the slider's height, for any view

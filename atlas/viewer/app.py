@@ -119,6 +119,7 @@ class Viewer:
             self._draw_edges()
             self._draw_selection()
             self.server.flush()
+        self._notify(None)  # the old view's selection is gone
         return time.perf_counter() - t0
 
     def _draw_regions(self) -> None:
@@ -210,9 +211,12 @@ class Viewer:
                                           self._clusters_of(node))
             self._draw_selection()
             selected = self.selected
+        self._notify(selected)
+        return selected
+
+    def _notify(self, selected) -> None:
         for callback in self._on_select:
             callback(selected)
-        return selected
 
     def _clusters_of(self, node: str) -> tuple[int, ...]:
         if node in self.view.clusters or self.memberships is None:
