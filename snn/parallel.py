@@ -10,6 +10,7 @@ only on its parameters and seed, not on which worker played it.
 from __future__ import annotations
 
 import multiprocessing as mp
+import os
 
 import numpy as np
 
@@ -18,6 +19,24 @@ from topokit.errors import ConstraintError, UnknownNameError
 from snn.rollout import EpisodeBatch, RolloutWorker, check_seeds
 
 BACKENDS = ("local", "process", "ray")
+
+
+def process_context():
+    """The multiprocessing context of worker pools: forkserver where there is one, else spawn."""
+    return mp.get_context("forkserver" if "forkserver" in mp.get_all_start_methods() else "spawn")
+
+
+def connect_ray(num_cpus: int | None = None):
+    """``ray``, initialised if it is not yet: the cluster of ``RAY_ADDRESS`` when that is set (Ray reads
+    it; a cluster refuses ``num_cpus``), else a local Ray with ``num_cpus`` CPUs (None: all)."""
+    try:
+        import ray
+    except ImportError as exc:  # pragma: no cover - depends on the environment
+        raise ConstraintError("backend='ray' needs ray: pip install 'brain-topokit[ray]'") from exc
+    if not ray.is_initialized():
+        local = {} if os.environ.get("RAY_ADDRESS") else {"num_cpus": num_cpus}
+        ray.init(**local, include_dashboard=False, log_to_driver=False)
+    return ray
 _WORKER: RolloutWorker | None = None
 
 
@@ -46,16 +65,9 @@ class Evaluator:
             self._local = RolloutWorker(policy, task, env_factory)
         elif backend == "process":
             RolloutWorker(policy, task, env_factory).close()  # fail fast, in this process, on bad specs
-            ctx = mp.get_context("forkserver" if "forkserver" in mp.get_all_start_methods() else "spawn")
-            self._pool = ctx.Pool(workers, initializer=_init_process, initargs=(policy, task, env_factory))
+            self._pool = process_context().Pool(workers, initializer=_init_process, initargs=(policy, task, env_factory))
         else:
-            try:
-                import ray
-            except ImportError as exc:  # pragma: no cover - depends on the environment
-                raise ConstraintError("backend='ray' needs ray: pip install 'brain-topokit[ray]'") from exc
-            if not ray.is_initialized():
-                ray.init(num_cpus=workers, include_dashboard=False, log_to_driver=False)
-            actor = ray.remote(RolloutWorker)
+            actor = connect_ray(workers).remote(RolloutWorker)
             self._actors = [actor.remote(policy, task, env_factory) for _ in range(workers)]
 
     def run(self, params, seeds, mean, std, *, max_steps: int, reward_shift: float = 0.0) -> EpisodeBatch:

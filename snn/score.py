@@ -14,7 +14,6 @@ warning and that job is rerun from scratch.
 from __future__ import annotations
 
 import json
-import multiprocessing as mp
 import os
 import warnings
 from dataclasses import dataclass
@@ -27,6 +26,7 @@ from topokit.io import atomic_path
 from topokit.layered import LayeredGraph
 
 from snn.errors import CheckpointError
+from snn.parallel import process_context
 from snn.policies import BASELINES, SNNPolicy, make_baseline
 from snn.sb3 import SB3_BASELINES, sb3_config, train_sb3
 from snn.tasks import Protocol, get_task
@@ -233,8 +233,7 @@ def score(graphs, task: str = "MountainCarContinuous-v0", seeds=10, steps: int |
                 results[key] = TrainResult.from_dict(_run_job(job))
                 bar.update()
         else:
-            ctx = mp.get_context("forkserver" if "forkserver" in mp.get_all_start_methods() else "spawn")
-            pool = ctx.Pool(min(jobs, len(pending)))
+            pool = process_context().Pool(min(jobs, len(pending)))
             try:
                 keys = [key for key, _ in pending]
                 for key, data in zip(keys, pool.imap(_run_job, [job for _, job in pending])):

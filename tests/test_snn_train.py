@@ -210,3 +210,18 @@ def test_every_task_builds_with_flat_box_spaces():
     assert sizes["Humanoid-v5"][1] == 17 and sizes["HumanoidStandup-v4"][1] == 17
     assert all(task.max_episode_steps <= 1000 for task in TASKS.values())
     assert get_task("halfcheetah-v5") is TASKS["HalfCheetah-v5"]
+
+
+def test_connect_ray_leaves_the_cpu_count_to_an_existing_cluster(monkeypatch):
+    """A cluster named by RAY_ADDRESS refuses num_cpus (ValueError in ray.init); a local Ray gets it."""
+    ray = pytest.importorskip("ray")
+    from snn.parallel import connect_ray
+
+    calls = []
+    monkeypatch.setattr(ray, "is_initialized", lambda: False)
+    monkeypatch.setattr(ray, "init", lambda **kw: calls.append(kw))
+    monkeypatch.setenv("RAY_ADDRESS", "10.0.0.1:6379")
+    connect_ray(2)
+    monkeypatch.delenv("RAY_ADDRESS")
+    connect_ray(2)
+    assert "num_cpus" not in calls[0] and calls[1]["num_cpus"] == 2

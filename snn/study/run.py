@@ -26,6 +26,7 @@ from topokit.errors import UnknownNameError
 from topokit.io import atomic_path
 
 from snn.study.grid import REFERENCE, Grid, Job, resolve
+from snn.parallel import connect_ray, process_context
 from snn.train import TrainResult
 
 BACKENDS = ("local", "ray")
@@ -163,12 +164,10 @@ def run_study(grid: Grid, out, *, backend: str = "local", jobs: int = 1, workers
 
 
 def _run_pool(runner, pending, grid, cache_dir, workers, jobs, finish) -> None:
-    import multiprocessing as mp
     from concurrent.futures import ProcessPoolExecutor, as_completed
     from concurrent.futures.process import BrokenProcessPool
 
-    ctx = mp.get_context("forkserver" if "forkserver" in mp.get_all_start_methods() else "spawn")
-    with ProcessPoolExecutor(min(jobs, len(pending)), mp_context=ctx) as pool:
+    with ProcessPoolExecutor(min(jobs, len(pending)), mp_context=process_context()) as pool:
         futures = {pool.submit(_execute, runner, job, grid, cache_dir, workers, False): job for job in pending}
         try:
             for future in as_completed(futures):
@@ -186,16 +185,7 @@ def _run_pool(runner, pending, grid, cache_dir, workers, jobs, finish) -> None:
 
 
 def _run_ray(runner, pending, grid, cache_dir, workers, finish) -> None:
-    try:
-        import ray
-    except ImportError as exc:  # pragma: no cover - depends on the environment
-        from topokit.errors import ConstraintError
-
-        raise ConstraintError("backend='ray' needs ray: pip install 'brain-topokit[ray]'") from exc
-    if not ray.is_initialized():
-        address = os.environ.get("RAY_ADDRESS")
-        ray.init(address=address, include_dashboard=False, log_to_driver=False) if address else \
-            ray.init(include_dashboard=False, log_to_driver=False)
+    ray = connect_ray()
     remote = ray.remote(num_cpus=workers)(_execute)
     refs = {remote.remote(runner, job, grid, cache_dir, workers, False): job for job in pending}
     waiting = list(refs)
