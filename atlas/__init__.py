@@ -1,9 +1,11 @@
 """atlas: the Allen mouse mesoscale connectome (Oh et al. 2014, 213 regions) shipped in the package,
-with region names, divisions, roles, CCF meshes and a 3D connectome browser (``atlas.viewer``)."""
+with region names, divisions, roles, CCF meshes, the paper's NET-31/46/49 (:mod:`atlas.presets`) and a
+3D connectome browser (``atlas.viewer``). Public names are loaded on first use (``lazy_loader``)."""
 
-from atlas.connectome import EDGE_RULES, HEMISPHERES, Connectome, load_connectome, regions, resolve_acronyms
-from atlas.meshes import MIDLINE_ML_UM, brain_outline, mesh_table, region_mesh
-from atlas.summary import ConnectomeSummary, summarize
+import lazy_loader
 
-__all__ = ["Connectome", "load_connectome", "regions", "resolve_acronyms", "EDGE_RULES", "HEMISPHERES",
-           "region_mesh", "brain_outline", "mesh_table", "MIDLINE_ML_UM", "summarize", "ConnectomeSummary"]
+__getattr__, __dir__, __all__ = lazy_loader.attach(__name__, submodules=["presets"], submod_attrs={
+    "connectome": ["EDGE_RULES", "HEMISPHERES", "Connectome", "load_connectome", "regions", "resolve_acronyms"],
+    "meshes": ["MIDLINE_ML_UM", "brain_outline", "mesh_table", "region_mesh"],
+    "summary": ["ConnectomeSummary", "summarize"],
+})

@@ -89,7 +89,7 @@ def main(argv=None) -> int:
     parser.add_argument("--quick", action="store_true", help="fewer baseline nulls")
     args = parser.parse_args(argv)
     import atlas
-    from topokit import presets
+    from atlas import presets
 
     net46 = presets.net46().to_graph()
     whole = atlas.load_connectome("ipsi", "nonzero").graph

@@ -43,7 +43,7 @@ def ceiling(lc, refs: dict, authors_links: set) -> dict:
 
 def main(argv=None) -> dict:
     import atlas
-    from topokit import presets
+    from atlas import presets
     from topokit.errors import ConstraintError
     from topokit.linkcomm import link_communities
     from topokit.select import DEFAULT_HEIGHTS, RANKINGS, select

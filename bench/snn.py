@@ -24,7 +24,7 @@ from dataclasses import asdict
 import numpy as np
 
 from bench._common import write_results
-from snn.study.paper import paper_score
+from brain_topokit.study.paper import paper_score
 from snn.tasks import ARSConfig
 
 PAPER = paper_score("HalfCheetah", "NET-46")
@@ -153,7 +153,7 @@ def compare(graph, args) -> dict:
 
 
 def main(argv=None) -> int:
-    from topokit.presets import net46
+    from atlas.presets import net46
 
     from snn.policies import SNNPolicy
     from snn.score import score

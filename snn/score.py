@@ -87,9 +87,6 @@ class ScoreTable:
 
     def plot(self, ax=None):
         """Mean evaluation curve over seeds per entry, with a +-std band across seeds."""
-        import matplotlib
-
-        matplotlib.use("Agg")
         import matplotlib.pyplot as plt
 
         ax = ax or plt.subplots(figsize=(6, 4))[1]
@@ -114,7 +111,7 @@ def _entries(graphs) -> list[tuple[str, object]]:
             if g not in BASELINES + SB3_BASELINES:
                 raise ConstraintError(f"{g!r} is neither a LayeredGraph nor a baseline "
                                       f"({', '.join(BASELINES + SB3_BASELINES)}); "
-                                      "load graphs with LayeredGraph.load or topokit.presets")
+                                      "load graphs with LayeredGraph.load or atlas.presets")
             out.append((name or g, g))
         elif isinstance(g, LayeredGraph):
             out.append((name or g.name or f"graph{len(out)}", g))

@@ -90,9 +90,6 @@ class TrainResult:
                    wall_s=float(data["wall_s"]), nan_episodes=int(data["nan_episodes"]), **arrays)
 
     def plot(self, ax=None, label=None):
-        import matplotlib
-
-        matplotlib.use("Agg")
         import matplotlib.pyplot as plt
 
         ax = ax or plt.subplots(figsize=(5, 3))[1]

@@ -8,7 +8,7 @@ import json
 
 import pytest
 
-from topokit.cli.main import main
+from brain_topokit.cli.main import main
 
 
 @pytest.fixture(scope="module")
@@ -57,10 +57,10 @@ def test_help_lists_info():
     import subprocess
     import sys
 
-    out = subprocess.run([sys.executable, "-m", "topokit.cli.main", "--help"], capture_output=True, text=True,
+    out = subprocess.run([sys.executable, "-m", "brain_topokit.cli.main", "--help"], capture_output=True, text=True,
                          check=True).stdout
     assert "usage: topokit" in out and "info" in out
-    out = subprocess.run([sys.executable, "-m", "topokit.cli.main", "info", "--help"], capture_output=True,
+    out = subprocess.run([sys.executable, "-m", "brain_topokit.cli.main", "info", "--help"], capture_output=True,
                          text=True, check=True).stdout
     assert "--alpha" in out and "--min-weight" in out and "--json" in out
 

@@ -5,7 +5,7 @@ import json
 
 import pandas as pd
 
-from topokit.cli.main import main
+from brain_topokit.cli.main import main
 
 
 def _two_cliques(path):
@@ -17,7 +17,7 @@ def _two_cliques(path):
 def test_cluster_writes_tables_and_plots(tmp_path, capsys):
     graph = _two_cliques(tmp_path / "g.csv")
     out = tmp_path / "out"
-    code = main(["cluster", str(graph), "--undirected-file", "--similarity", "jaccard", "--out", str(out), "--no-progress"])
+    code = main(["cluster", str(graph), "--undirected", "--similarity", "jaccard", "--out", str(out), "--no-progress"])
     assert code == 0
     clusters = pd.read_csv(out / "clusters.csv")
     assert clusters.n_links.tolist() == [6, 6, 1] and clusters.n_nodes.tolist() == [4, 4, 2]  # max-D cut, by hand
@@ -36,7 +36,7 @@ def test_cluster_writes_tables_and_plots(tmp_path, capsys):
 def test_cluster_at_height_and_bad_input(tmp_path, capsys):
     graph = _two_cliques(tmp_path / "g.csv")
     out = tmp_path / "cut"
-    assert main(["cluster", str(graph), "--undirected-file", "--similarity", "jaccard", "--height", "0.9",
+    assert main(["cluster", str(graph), "--undirected", "--similarity", "jaccard", "--height", "0.9",
                  "--no-plots", "--out", str(out)]) == 0
     assert pd.read_csv(out / "clusters.csv").n_links.tolist() == [13]
     tiny = tmp_path / "tiny.csv"
@@ -48,7 +48,7 @@ def test_cluster_at_height_and_bad_input(tmp_path, capsys):
 def test_participation_csv_lists_clusters_of_min_links(tmp_path):
     graph = _two_cliques(tmp_path / "g.csv")
     out = tmp_path / "p"
-    assert main(["cluster", str(graph), "--undirected-file", "--similarity", "jaccard", "--no-plots",
+    assert main(["cluster", str(graph), "--undirected", "--similarity", "jaccard", "--no-plots",
                  "--min-links", "2", "--out", str(out)]) == 0
     table = pd.read_csv(out / "participation.csv", index_col=0)
     assert list(table.columns) == ["0", "1"]  # the bridge (1 link) is left out

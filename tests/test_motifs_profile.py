@@ -14,7 +14,7 @@ import pandas as pd
 import pytest
 
 import topokit
-from topokit.cli.main import main as cli
+from brain_topokit.cli.main import main as cli
 from topokit.errors import ConstraintError, InvalidGraphError, UnknownNameError
 from topokit.motifs.classes import MOTIFS
 from topokit.motifs.profile import p_values

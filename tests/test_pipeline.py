@@ -6,8 +6,8 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from topokit.cli.commands import pipeline
-from topokit.cli.main import main
+from brain_topokit import pipeline
+from brain_topokit.cli.main import main
 
 
 

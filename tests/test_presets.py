@@ -6,7 +6,8 @@ from importlib.resources import files
 import numpy as np
 import pytest
 
-from topokit import Graph, presets
+from atlas import presets
+from topokit import Graph
 from topokit.errors import ConstraintError, LabelMismatchError, UnknownNameError
 
 DATA = files("atlas") / "data"

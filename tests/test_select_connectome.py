@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 import atlas
-from topokit import presets
+from atlas import presets
 from topokit.linkcomm import link_communities
 from topokit.select import DEFAULT_HEIGHTS, select
 

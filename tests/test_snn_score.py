@@ -11,7 +11,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from topokit.cli.main import main as topokit_main
+from brain_topokit.cli.main import main as topokit_main
 from topokit.errors import ConstraintError
 from topokit.layered import LayeredGraph
 
@@ -103,7 +103,7 @@ def test_resume_after_kill_9_equals_uninterrupted(tmp_path):
 def test_sigterm_stops_parallel_jobs_and_keeps_checkpoints(tmp_path):
     """`kill PID` on `topokit score --jobs 2` acts as Ctrl-C: exit 130, no worker trains on."""
     cache = tmp_path / "cache"
-    proc = subprocess.Popen([sys.executable, "-m", "topokit.cli.main", "score", "linear", "--seeds", "2",
+    proc = subprocess.Popen([sys.executable, "-m", "brain_topokit.cli.main", "score", "linear", "--seeds", "2",
                              "--steps", "1000000", "--eval-every", "1000000", "--eval-episodes", "1", "--jobs", "2",
                              "--cache", str(cache), "--quiet"], cwd=Path(__file__).resolve().parents[1],
                             stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
@@ -137,10 +137,10 @@ def test_cli_score_writes_table(tmp_path, capsys):
 def test_pipeline_scoring_stage(tmp_path):
     import argparse
 
-    from topokit.cli.commands.pipeline import PipelineRun
-    from topokit.cli.commands.score import stage_scores
+    from brain_topokit.pipeline import PipelineRun, stage_scores
 
-    args = argparse.Namespace(score_steps=1500, score_seeds=1, score_eval_episodes=1)
+    args = argparse.Namespace(score_task="MountainCarContinuous-v0", score_steps=1500, score_seeds=1,
+                              score_eval_episodes=1)
     run = PipelineRun(tmp_path, args, data={"references": {"NET-46": small_graph("NET-46")}})
     stage_scores(run)
     assert (tmp_path / "scores.csv").exists() and (tmp_path / "scores.png").exists()

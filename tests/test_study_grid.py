@@ -7,8 +7,8 @@ import math
 import numpy as np
 import pytest
 
-from snn.study import stats
-from snn.study.grid import PAPER_ARCHITECTURES, paper_grid, resolve, task_id
+from brain_topokit.study import stats
+from brain_topokit.study.grid import PAPER_ARCHITECTURES, paper_grid, resolve, task_id
 from topokit.errors import ConstraintError, UnknownNameError
 
 

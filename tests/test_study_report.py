@@ -5,12 +5,12 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from snn.study.grid import paper_grid
-from snn.study.paper import TABLE1, paper_score
-from snn.study.report import collect, table1, write_report
-from snn.study.run import run_study
+from brain_topokit.study.grid import paper_grid
+from brain_topokit.study.paper import TABLE1, paper_score
+from brain_topokit.study.report import collect, table1, write_report
+from brain_topokit.study.run import run_study
 from study_fakes import fake_final, fake_result
-from topokit.cli.main import main
+from brain_topokit.cli.main import main
 
 TINY = dict(steps=400, eval_every=200, eval_episodes=2, max_episode_steps=100)
 
@@ -91,7 +91,7 @@ def test_cli_report_only_and_errors(partial_study, capsys):
 
 
 def test_claim_lines_say_which_way_it_goes(partial_study):
-    from snn.study.report import claim_lines
+    from brain_topokit.study.report import claim_lines
 
     grid, out = partial_study
     frame = table1(collect(grid, out))

@@ -11,8 +11,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from snn.study.grid import paper_grid
-from snn.study.run import record_path, run_study
+from brain_topokit.study.grid import paper_grid
+from brain_topokit.study.run import record_path, run_study
 from study_fakes import fake_final, fake_result, fake_runner
 
 TINY = dict(seeds=2, steps=400, eval_every=200, eval_episodes=2, max_episode_steps=100,
@@ -94,8 +94,8 @@ def test_killed_study_resumes_without_redoing_finished_jobs(tmp_path):
     script.write_text(textwrap.dedent(f"""
         import os, signal, sys
         sys.path.insert(0, {str(Path(__file__).parent)!r})
-        from snn.study.grid import paper_grid
-        from snn.study.run import run_study
+        from brain_topokit.study.grid import paper_grid
+        from brain_topokit.study.run import run_study
         from study_fakes import fake_result
 
         def runner(job, grid, cache_dir, *, workers=1, progress=False):

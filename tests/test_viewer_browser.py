@@ -84,7 +84,7 @@ def test_net46_renders_in_headless_chromium(tmp_path):
 def test_topokit_view_screenshot_writes_a_png(tmp_path, capsys):
     from PIL import Image
 
-    from topokit.cli.main import main
+    from brain_topokit.cli.main import main
 
     out = tmp_path / "authors.png"
     assert main(["view", "--preset", "net46-authors", "--camera", "dorsal", "--no-meshes",

@@ -17,7 +17,7 @@ import pytest
 
 from atlas.viewer import gui, scene, server, views
 from atlas.viewer.app import Viewer
-from topokit.cli.main import main
+from brain_topokit.cli.main import main
 from topokit.errors import ConstraintError, UnknownNameError
 
 
@@ -192,7 +192,7 @@ def test_cli_rejects_bad_input_before_serving(tmp_path, capsys):
 
 
 def test_topokit_view_serves_until_ctrl_c():
-    proc = subprocess.Popen([sys.executable, "-m", "topokit.cli.main", "view", "--preset", "net46", "--port", "0"],
+    proc = subprocess.Popen([sys.executable, "-m", "brain_topokit.cli.main", "view", "--preset", "net46", "--port", "0"],
                             stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
     try:
         url = None

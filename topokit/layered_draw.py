@@ -43,10 +43,8 @@ def draw_layered(layered, ax=None, *, with_labels: bool = True, hidden_per_row: 
     Edges are one ``LineCollection`` per sign (labelled ``excitatory`` / ``inhibitory``), nodes one
     scatter per layer (labelled by layer), so a caller or a test can find them by label.
     """
-    import matplotlib
 
     if ax is None:
-        matplotlib.use("Agg", force=False)
         import matplotlib.pyplot as plt
 
         _, ax = plt.subplots(figsize=(9, 5))

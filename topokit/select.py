@@ -215,18 +215,14 @@ def _write_csv(frame, path: Path) -> None:
 
 
 def save_drawing(layered: LayeredGraph, path, title: str | None = None) -> Path:
-    """Draw ``layered`` (Figure 3 style) to a PNG, atomically."""
-    import matplotlib
-
-    matplotlib.use("Agg", force=False)
-    import matplotlib.pyplot as plt
+    """Draw ``layered`` (Figure 3 style) to a PNG, atomically (a bare Figure: no pyplot, no backend)."""
+    from matplotlib.figure import Figure
 
     path = Path(path)
-    fig, ax = plt.subplots(figsize=(10, 5.5))
-    layered.plot(ax=ax, title=title)
+    fig = Figure(figsize=(10, 5.5))
+    layered.plot(ax=fig.subplots(), title=title)
     with atomic_path(path) as tmp:
         fig.savefig(tmp, dpi=110, bbox_inches="tight")
-    plt.close(fig)
     return path
 
 

@@ -1,6 +1,6 @@
 """What the browser can show: a :class:`View` is a set of regions with signed, weighted edges.
 
-Sources: the whole shipped connectome, the paper's presets NET-31/46/49 (``topokit.presets``; also
+Sources: the whole shipped connectome, the paper's presets NET-31/46/49 (``atlas.presets``; also
 the authors' own 720-edge NET-46 with their signs), NET-Rand (``topokit.netrand``), one link
 community at a cut height (``topokit.link_communities``), a ``topokit.select`` candidate, or any
 graph file (:data:`SOURCES`).
@@ -19,7 +19,8 @@ import numpy as np
 import pandas as pd
 
 from atlas.connectome import load_connectome, regions
-from topokit import netrand, presets
+from topokit import netrand
+from atlas import presets
 from topokit.linkcomm import link_communities
 from topokit.errors import ConstraintError, UnknownNameError
 from topokit.graph import Graph
@@ -124,7 +125,7 @@ def connectome() -> View:
 @lru_cache(maxsize=None)
 def preset(name: str) -> View:
     """``net31``, ``net46``, ``net49`` (every connectome edge among the paper's regions, seeded
-    70% excitatory) or ``net46-authors`` (the authors' 720 edges and signs), from ``topokit.presets``."""
+    70% excitatory) or ``net46-authors`` (the authors' 720 edges and signs), from ``atlas.presets``."""
     if name not in PRESETS:
         raise UnknownNameError("preset", name, list(PRESETS))
     edges = "authors" if name.endswith("-authors") else "connectome"

@@ -2,10 +2,12 @@
 
 from __future__ import annotations
 
+HELP = "summarise the shipped Allen mouse connectome (regions, roles, edge rules, strongest links)"
+
 
 def register(subparsers) -> None:
     p = subparsers.add_parser(
-        "info", help="summarise the shipped Allen mouse connectome (regions, roles, edge rules, strongest links)",
+        "info", help=HELP,
         description="Regions per division and role, edges and density under each edge rule "
         "(all non-zero cells as Wang et al. 2024; p < alpha as Oh et al. 2014; weight thresholds) for the "
         "ipsi- and contralateral matrices, and the strongest connections.")

@@ -1,4 +1,4 @@
-"""Run a study: every job of a :class:`~snn.study.grid.Grid`, each through :func:`snn.score`'s cache.
+"""Run a study: every job of a :class:`~brain_topokit.study.grid.Grid`, each through :func:`snn.score`'s cache.
 
 Each finished or failed job leaves one record, ``OUT/jobs/<task>/<architecture>/seed<k>-<grid
 fingerprint>.json``, written atomically (temporary file, then ``os.replace``): ``status`` ``done``
@@ -22,12 +22,12 @@ import traceback
 from dataclasses import asdict, dataclass
 from pathlib import Path
 
+from snn.parallel import connect_ray, process_context
+from snn.train import TrainResult
 from topokit.errors import UnknownNameError
 from topokit.io import atomic_path
 
-from snn.study.grid import REFERENCE, Grid, Job, resolve
-from snn.parallel import connect_ray, process_context
-from snn.train import TrainResult
+from brain_topokit.study.grid import REFERENCE, Grid, Job, resolve
 
 BACKENDS = ("local", "ray")
 

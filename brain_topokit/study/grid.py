@@ -1,6 +1,6 @@
 """The paper's experimental grid (Wang et al. 2024, Section 4.1 and Table 1) as data.
 
-Architectures: NET-31, NET-46, NET-49 (:mod:`topokit.presets`, connectome edges), NET-Rand (a
+Architectures: NET-31, NET-46, NET-49 (:mod:`atlas.presets`, connectome edges), NET-Rand (a
 uniform random rewiring of NET-46 with its layers and edge count, :func:`topokit.net_rand`), the ARS
 baselines MLP and LSTM (sized to NET-46's parameter count on each task), and ``SELECT-k``: the k-th
 candidate :func:`topokit.select` finds on the shipped connectome with its default (paper) rules.
@@ -19,14 +19,14 @@ from __future__ import annotations
 from dataclasses import asdict, dataclass, fields, replace
 from functools import lru_cache
 
-from topokit.errors import ConstraintError, UnknownNameError
-
-from snn.study.paper import PAPER_EVAL_EPISODES, PAPER_EVAL_EVERY, PAPER_N_SEEDS, PAPER_STEPS
 from snn.tasks import TASKS, ARSConfig, Protocol, get_task
 from snn.train import config_hash
+from topokit.errors import ConstraintError, UnknownNameError
+
+from brain_topokit.study.paper import PAPER_EVAL_EPISODES, PAPER_EVAL_EVERY, PAPER_N_SEEDS, PAPER_STEPS
 
 PAPER_ARCHITECTURES = ("NET-31", "NET-46", "NET-49", "NET-Rand", "MLP", "LSTM")
-EXTRA_ARCHITECTURES = ("NET-46-authors",)  # the authors' own 720-edge NET-46 (topokit.presets.net46(edges="authors"))
+EXTRA_ARCHITECTURES = ("NET-46-authors",)  # the authors' own 720-edge NET-46 (atlas.presets.net46(edges="authors"))
 SELECT_PREFIX = "SELECT-"
 BASELINE_NAMES = {"MLP": "mlp", "LSTM": "lstm", "Linear": "linear"}
 REFERENCE = "NET-46"  # the paper's best network: baselines are sized to it, comparisons are against it
@@ -144,7 +144,7 @@ def resolve(name: str, netrand_seed: int = 0):
 
 @lru_cache(maxsize=None)
 def _topology(name: str, netrand_seed: int):
-    from topokit import presets
+    from atlas import presets
     from topokit.netrand import net_rand
 
     if name in ("NET-31", "NET-46", "NET-49"):
@@ -166,7 +166,7 @@ def _topology(name: str, netrand_seed: int):
 
 @lru_cache(maxsize=1)
 def _selection():
-    from topokit.presets import shipped_connectome
+    from atlas.presets import shipped_connectome
     from topokit.select import select
 
     return select(shipped_connectome()).candidates
@@ -184,7 +184,7 @@ def describe(name: str, netrand_seed: int = 0) -> str:
     if name.startswith(SELECT_PREFIX):
         c = _selection()[int(name[len(SELECT_PREFIX):]) - 1]
         return f"topokit.select candidate {c.layered.name} (height {c.height:g}, {c.n_links} community links)"
-    return "topokit.presets, every connectome edge among the paper's regions"
+    return "atlas.presets, every connectome edge among the paper's regions"
 
 
 def is_topology(name: str) -> bool:

@@ -24,10 +24,9 @@ decimals):
   regions, 802 edges, 575 / 227, exactly the paper's NET-46 counts (so the paper reported the trained
   file; its trained weights, 222 of them 0, are not used here).
 
-The one sanctioned exception to "topokit never imports atlas": when no ``connectome`` graph is passed,
-the functions here import :mod:`atlas` *inside the function* to load the shipped connectome and the
-region tables. Pass ``connectome=`` (any :class:`~topokit.graph.Graph` whose nodes are the Allen
-acronyms) to use another matrix.
+When no ``connectome`` graph is passed, the shipped connectome is used
+(:func:`atlas.load_connectome`, ipsilateral, all non-zero cells). Pass ``connectome=`` (any
+:class:`~topokit.graph.Graph` whose nodes are the Allen acronyms) to use another matrix.
 
 Counts next to the paper's (default seed 0, per-edge signs at 70% excitatory; see
 :func:`compare_to_paper`): the layers match exactly; the edges:
@@ -50,12 +49,15 @@ ours are exactly 70% (``excitatory_fraction``) unless the authors' signs are use
 from __future__ import annotations
 
 from functools import lru_cache
+from importlib.resources import files
 
 import numpy as np
 
 from topokit.errors import ConstraintError, LabelMismatchError, UnknownNameError
 from topokit.graph import Graph
 from topokit.layered import ROLE_TO_LAYER, LayeredGraph, draw_signs
+
+from atlas.connectome import load_connectome
 
 PRESETS = ("NET-31", "NET-46", "NET-49")
 EDGE_SOURCES = ("connectome", "authors", "authors_trained")
@@ -69,8 +71,6 @@ AUTHORS_FILES = {"authors": "Halfcheetah_46_edges.csv", "authors_trained": "Half
 
 
 def _bt_snn_file(name: str):
-    from importlib.resources import files  # the atlas package ships the authors' tables
-
     return files("atlas") / "data" / "bt_snn" / name
 
 
@@ -106,9 +106,7 @@ def _authors_edges(edges: str) -> tuple[tuple[str, str, int], ...]:
 
 def shipped_connectome() -> Graph:
     """The shipped Oh 2014 ipsilateral connectome, all non-zero cells (the paper's graph)."""
-    import atlas  # sanctioned function-level import, see the module docstring
-
-    return atlas.load_connectome("ipsi", "nonzero").graph
+    return load_connectome("ipsi", "nonzero").graph
 
 
 def _as_connectome(connectome) -> Graph:
@@ -205,4 +203,4 @@ def compare_to_paper(connectome=None, seed=0):
     return pd.DataFrame(rows)
 
 
-__all__ = ["PRESETS", "PAPER_COUNTS", "preset", "net31", "net46", "net49", "region_layers", "compare_to_paper"]
+__all__ = ["shipped_connectome", "PRESETS", "PAPER_COUNTS", "preset", "net31", "net46", "net49", "region_layers", "compare_to_paper"]

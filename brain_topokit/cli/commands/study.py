@@ -21,11 +21,14 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from snn.study.grid import DEFAULT_SELECT_TOP, GYM_VERSIONS, PAPER_ARCHITECTURES, PAPER_TASKS
+
+HELP = "reproduce the paper's experiments (Table 1, Figures 5-7) as a resumable study"
 
 
 def register(subparsers) -> None:
-    p = subparsers.add_parser("study", help="reproduce the paper's experiments (Table 1, Figures 5-7) as a resumable study",
+    from brain_topokit.study.grid import DEFAULT_SELECT_TOP, GYM_VERSIONS, PAPER_ARCHITECTURES, PAPER_TASKS
+
+    p = subparsers.add_parser("study", help=HELP,
                               description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     which = p.add_subparsers(dest="study", metavar="STUDY", required=True)
     q = which.add_parser("paper", help="Wang et al. 2024: NET-31/46/49, NET-Rand, MLP, LSTM and selected candidates",
@@ -62,9 +65,9 @@ def register(subparsers) -> None:
 
 
 def run(args) -> int:
-    from snn.study.grid import paper_grid
-    from snn.study.report import write_report
-    from snn.study.run import run_study
+    from brain_topokit.study.grid import paper_grid
+    from brain_topokit.study.report import write_report
+    from brain_topokit.study.run import run_study
 
     grid = paper_grid(seeds=args.seeds, steps=args.steps, tasks=args.tasks, architectures=args.architectures,
                       eval_every=args.eval_every, eval_episodes=args.eval_episodes,

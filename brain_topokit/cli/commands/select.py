@@ -7,29 +7,22 @@
 from __future__ import annotations
 
 import argparse
-import csv
 import sys
 from pathlib import Path
 
-from topokit.errors import GraphFormatError
-from topokit.layered import SIGN_RULES
-from topokit.linkcomm.communities import PRESETS
-from topokit.linkcomm.dendrogram import LINKAGES
-from topokit.linkcomm.links import MODES
-from topokit.linkcomm.similarity import DIAGONALS
-from topokit.select import DEFAULT_HEIGHTS, RANKINGS, Rules
+from brain_topokit.cli.graphs import add_graph_arguments, load_graph, uses_shipped_connectome
 
-
-def add_graph_arguments(p: argparse.ArgumentParser) -> None:
-    """The graph to search: a file, or the shipped connectome with an edge rule."""
-    p.add_argument("graph", nargs="?", help="graph file (CSV matrix, edge list or GraphML with a 'role' node "
-                   "attribute); default: the shipped Oh 2014 ipsilateral connectome")
-    p.add_argument("--roles", type=Path, help="CSV with columns node,role (sensory/memory/motor/other) for GRAPH")
-    p.add_argument("--edge-rule", default="nonzero", choices=("nonzero", "pvalue"),
-                   help="which connectome cells are edges (default: nonzero, as the paper)")
+HELP = "candidate topologies from link communities by stated rules"
 
 
 def add_selection_arguments(p: argparse.ArgumentParser) -> None:
+    from topokit.layered import SIGN_RULES
+    from topokit.linkcomm.communities import PRESETS
+    from topokit.linkcomm.dendrogram import LINKAGES
+    from topokit.linkcomm.links import MODES
+    from topokit.linkcomm.similarity import DIAGONALS
+    from topokit.select import DEFAULT_HEIGHTS, RANKINGS, Rules
+
     g = p.add_argument_group("link communities")
     g.add_argument("--heights", type=float, nargs="+", default=list(DEFAULT_HEIGHTS), help="cut heights to scan")
     g.add_argument("--preset", default="wang2024", choices=PRESETS, help="link-community preset (default wang2024: "
@@ -59,26 +52,6 @@ def rules_from(args) -> dict:
             "ei_ratio": tuple(args.ei_ratio) if args.ei_ratio else None}
 
 
-def load_graph(args):
-    """``(graph, is_shipped)`` from the arguments of :func:`add_graph_arguments`."""
-    if args.graph is None:
-        import atlas
-
-        return atlas.load_connectome("ipsi", args.edge_rule).graph, True
-    from topokit.io import read_graph
-
-    graph = read_graph(args.graph)
-    if args.roles is not None:
-        if not args.roles.is_file():
-            raise GraphFormatError(f"no such roles file: {args.roles}")
-        with args.roles.open() as fh:
-            rows = list(csv.DictReader(fh))
-        if not rows or not {"node", "role"} <= set(rows[0]):
-            raise GraphFormatError(f"{args.roles}: needs a header with columns 'node' and 'role'")
-        graph = graph.with_roles({r["node"]: r["role"] for r in rows})
-    return graph, False
-
-
 def run_selection(args, graph, link_communities=None, progress: bool = True):
     from topokit.select import select
 
@@ -89,7 +62,7 @@ def run_selection(args, graph, link_communities=None, progress: bool = True):
 
 def preset_references(graph=None) -> dict:
     """The paper's picks as LayeredGraphs, for overlap tables."""
-    from topokit import presets
+    from atlas import presets
 
     refs = {name: presets.preset(name, graph) for name in presets.PRESETS}
     refs["NET-46 (authors)"] = presets.net46(graph, edges="authors")
@@ -98,7 +71,7 @@ def preset_references(graph=None) -> dict:
 
 
 def run(args) -> int:
-    graph, shipped = load_graph(args)
+    graph, shipped = load_graph(args), uses_shipped_connectome(args)
     selection = run_selection(args, graph)
     out = Path(args.out)
     selection.save(out)
@@ -116,7 +89,7 @@ def run(args) -> int:
 
 
 def register(subparsers) -> None:
-    p = subparsers.add_parser("select", help="candidate topologies from link communities by stated rules",
+    p = subparsers.add_parser("select", help=HELP,
                               description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     add_graph_arguments(p)
     add_selection_arguments(p)

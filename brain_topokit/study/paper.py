@@ -9,7 +9,7 @@ the report prints "n/a" there. Add a value with its source to :data:`TABLE1` to 
 compare against it.
 
 The layer and edge counts of the three networks (Figure 3, Section 3.3) are
-:data:`topokit.presets.PAPER_COUNTS`; the paper's tasks were gym's mujoco-py ``-v2`` versions
+:data:`atlas.presets.PAPER_COUNTS`; the paper's tasks were gym's mujoco-py ``-v2`` versions
 (:data:`PAPER_TASK_SPACES`: observation and action widths of those environments).
 """
 

@@ -10,12 +10,14 @@ from __future__ import annotations
 
 from pathlib import Path
 
+HELP = "score topologies by the reward their spiking networks reach under ARS (Wang et al. 2024)"
+
 PRESET_NAMES = ("net31", "net46", "net49", "net46-authors", "netrand")
 
 
 def register(subparsers) -> None:
     p = subparsers.add_parser(
-        "score", help="score topologies by the reward their spiking networks reach under ARS (Wang et al. 2024)",
+        "score", help=HELP,
         description="Train one SNN per GRAPH and seed with Augmented Random Search on a gymnasium task and "
         "tabulate mean +- std of the final evaluation, AUC and throughput. Cached and resumable.")
     p.add_argument("graphs", nargs="+", metavar="GRAPH",
@@ -43,7 +45,7 @@ def register(subparsers) -> None:
 
 def resolve_graph(spec: str, netrand_seed: int = 0):
     """A LayeredGraph or baseline name for one GRAPH argument."""
-    from topokit import presets
+    from atlas import presets
     from topokit.errors import UnknownNameError
     from topokit.layered import LayeredGraph
     from topokit.netrand import net_rand
@@ -93,38 +95,3 @@ def run(args) -> int:
         ax.figure.savefig(args.plot, dpi=110, bbox_inches="tight")
         plt.close(ax.figure)
     return 0
-
-
-# -- the scoring stage of `topokit pipeline` -----------------------------------------------------
-PIPELINE_DEFAULTS = {"score_task": "MountainCarContinuous-v0", "score_steps": 50_000, "score_seeds": 2,
-                     "score_eval_episodes": 5}
-
-
-def stage_scores(run) -> None:
-    """Pipeline stage (``("RL scores", stage_scores)`` in ``pipeline.STAGES``): NET-46, NET-Rand, the
-    top selected candidates and an MLP baseline scored by ARS on a short budget (about a minute on
-    two cores with the defaults; the ``score_*`` options of ``run.args`` override them)."""
-    from snn.score import score
-    from snn.tasks import Protocol
-
-    opt = {k: getattr(run.args, k, v) for k, v in PIPELINE_DEFAULTS.items()}
-    graphs = {}
-    selection = run.data.get("selection")
-    if selection is not None:
-        graphs.update({c.layered.name: c.layered for c in selection.candidates[:2]})
-    refs = run.data.get("references") or {}
-    for key in ("NET-46", "NET-Rand (uniform, of NET-46)"):
-        if key in refs:
-            graphs[key] = refs[key]
-    if not graphs:
-        graphs["NET-46"] = resolve_graph("net46")
-    graphs["mlp"] = "mlp"
-    steps = int(opt["score_steps"])
-    protocol = Protocol(steps=steps, eval_every=min(10_000, steps), eval_episodes=int(opt["score_eval_episodes"]))
-    table = score(graphs, task=opt["score_task"], seeds=int(opt["score_seeds"]), protocol=protocol,
-                  cache_dir=run.out / "score_cache")
-    body = [f"ARS V2-t on {opt['score_task']}, {steps} training steps, {opt['score_seeds']} seeds, evaluation of "
-            f"{protocol.eval_episodes} noise-free episodes every {protocol.eval_every} steps (the paper: 300k "
-            "steps, 10 seeds; run `topokit score` for that).\n", run.table(table.to_frame(), "scores.csv"), ""]
-    body.append(run.figure(table.plot().figure, "scores.png", f"learning curves on {opt['score_task']}"))
-    run.section("Reinforcement-learning scores", "\n".join(body))

@@ -1,7 +1,7 @@
 """The study report: regenerated from whatever jobs of a grid have finished (``OUT/report/report.md``).
 
 Sections: Table 1 as the paper prints it (final reward mean +- std over seeds per task, sparsity)
-with the paper's cell beside ours; every comparison with its p-value (tests: :mod:`snn.study.stats`);
+with the paper's cell beside ours; every comparison with its p-value (tests: :mod:`brain_topokit.study.stats`);
 learning curves as Figures 5-7 (mean over seeds with a +-std band, x in units of 10k steps); the
 motif profile of every topology next to its scores (motifs 5 and 9, which the paper discusses);
 wall time per job; the gymnasium / MuJoCo versions that ran and how they differ from the paper's;
@@ -18,10 +18,11 @@ import numpy as np
 
 from topokit.io import atomic_path
 
-from snn.study import stats
-from snn.study.grid import REFERENCE, Grid, describe, is_topology, resolve
-from snn.study.paper import PAPER_N_SEEDS, PAPER_TASK_SPACES, paper_score, paper_task
-from snn.study.run import JobRecord, read_record, record_path
+from brain_topokit.markdown import markdown_table, save_figure
+from brain_topokit.study import stats
+from brain_topokit.study.grid import REFERENCE, Grid, describe, is_topology, resolve
+from brain_topokit.study.paper import PAPER_N_SEEDS, PAPER_TASK_SPACES, paper_score, paper_task
+from brain_topokit.study.run import JobRecord, read_record, record_path
 
 STEP_UNIT = 10_000  # the paper's figures count training steps in units of 10k
 
@@ -128,7 +129,7 @@ def _num(x: float) -> str:
     return f"{x:.2f}" if abs(x) >= 1 or x == 0 else f"{x:.3g}"
 
 
-def table1_markdown(frame, grid: Grid) -> str:
+def table1markdown_table(frame, grid: Grid) -> str:
     """Table 1's layout: one row per architecture, per task ours and the paper's cell, then sparsity."""
     header = ["architecture"] + [f"{paper_task(t)} {who}" for t in grid.tasks for who in ("(ours)", "(paper)")]
     header.append("sparsity")
@@ -147,9 +148,6 @@ def table1_markdown(frame, grid: Grid) -> str:
 
 def plot_curves(results: StudyResults, task: str, ax=None):
     """Figure 5-7 style: mean evaluation reward over seeds with a +-std band, x in 10k steps."""
-    import matplotlib
-
-    matplotlib.use("Agg", force=False)
     import matplotlib.pyplot as plt
 
     ax = ax or plt.subplots(figsize=(6.4, 4))[1]
@@ -200,32 +198,12 @@ def motif_table(results: StudyResults, nulls: int = 1000, seed: int = 0):
     return pd.DataFrame(rows), profiles
 
 
-def _markdown(frame, digits: int = 3) -> str:
-    def cell(x):
-        if isinstance(x, (float, np.floating)):
-            return "n/a" if not np.isfinite(x) else f"{x:.{digits}g}" if abs(x) < 1e-2 and x != 0 else f"{x:.{digits}f}"
-        return str(x)
-
-    cols = list(frame.columns)
-    lines = ["| " + " | ".join(cols) + " |", "|" + "---|" * len(cols)]
-    lines += ["| " + " | ".join(cell(x) for x in row) + " |" for row in frame.itertuples(index=False)]
-    return "\n".join(lines)
-
-
-def _save_figure(fig, path: Path) -> None:
-    import matplotlib.pyplot as plt
-
-    with atomic_path(path) as tmp:
-        fig.savefig(tmp, dpi=110, bbox_inches="tight")
-    plt.close(fig)
-
-
 def _write_text(path: Path, text: str) -> None:
     with atomic_path(path) as tmp:
         tmp.write_text(text)
 
 
-def versions_markdown(grid: Grid) -> str:
+def versionsmarkdown_table(grid: Grid) -> str:
     """Which gymnasium / MuJoCo versions ran, each task's spaces next to the paper's -v2 ones, and why."""
     import gymnasium
     import mujoco
@@ -279,7 +257,7 @@ def write_report(grid: Grid, out, *, report_dir=None, nulls: int = 1000, motifs:
              f"(the paper: {PAPER_N_SEEDS} seeds, 300k steps, 10 episodes every 10k). Optimiser: ARS V2-t, "
              f"{_ars_text(grid)}. Score = the last evaluation's mean reward; mean ± sample std "
              "(ddof 1) over seeds. MLP and LSTM are sized to NET-46's parameter count on each task.", "",
-             "## Table 1", "", table1_markdown(frame, grid), "",
+             "## Table 1", "", table1markdown_table(frame, grid), "",
              "Sparsity = 1 − edges / (n(n − 1)) of our topology (`LayeredGraph.sparsity`); the paper's sparsity "
              "column is not reproduced here (see `snn/study/paper.py`: only the Table 1 cells we could cite are "
              "shipped, \"n/a\" elsewhere).", "",
@@ -293,35 +271,32 @@ def write_report(grid: Grid, out, *, report_dir=None, nulls: int = 1000, motifs:
              f"`_mannwhitney`: our seeds of each architecture against our {REFERENCE} seeds, Welch's t-test and the "
              "two-sided Mann-Whitney U test. No correction for multiple comparisons; with few seeds these tests "
              "have little power.", "",
-             _markdown(frame[["task", "architecture", "seeds_done", "seeds_failed", "mean", "std", "paper_mean",
+             markdown_table(frame[["task", "architecture", "seeds_done", "seeds_failed", "mean", "std", "paper_mean",
                               "paper_std", "p_vs_paper_welch", f"p_vs_{REFERENCE}_welch",
                               f"p_vs_{REFERENCE}_mannwhitney"]]), "", "(all columns: [table1.csv](table1.csv))", "",
              "## Learning curves (Figures 5-7)", ""]
-    import matplotlib
-
-    matplotlib.use("Agg", force=False)
     for task in grid.tasks:
         name = f"curves_{task}.png"
-        _save_figure(plot_curves(results, task).figure, folder / name)
+        save_figure(plot_curves(results, task).figure, folder / name)
         parts += [f"![learning curves on {task}]({name})", ""]
     if motifs and any(is_topology(a) for a in grid.architectures):
         mframe, profiles = motif_table(results, nulls=nulls)
         from topokit.motifs import compare_profiles
 
-        _save_figure(compare_profiles(profiles).plot().figure, folder / "motifs.png")
+        save_figure(compare_profiles(profiles).plot().figure, folder / "motifs.png")
         parts += ["## Motif profiles and scores", "",
                   f"Motif 5 (the feed-forward loop, 030T) and motif 9 (the 3-cycle, 030C), which the paper "
                   f"discusses with its Figure 3G-I, of every topology against {nulls} uniform random graphs of the "
                   "same size (`topokit.motif_profile`): count, z-score and credible frequency (frequency × (1 − P)), "
                   "beside the mean final reward per task, so whether the topologies richer in them score better can "
-                  "be read off. The figure shows all 13 classes.", "", _markdown(mframe), "", "![motif profiles](motifs.png)", ""]
+                  "be read off. The figure shows all 13 classes.", "", markdown_table(mframe), "", "![motif profiles](motifs.png)", ""]
     parts += ["## Wall time per job", "",
-              _markdown(frame[["task", "architecture", "seeds_done", "n_params", "wall_s_per_job",
+              markdown_table(frame[["task", "architecture", "seeds_done", "n_params", "wall_s_per_job",
                                "train_steps_per_s"]]), "",
               "Wall time per job = the training run's own clock, evaluations included (they do not count as "
               "training steps), summed over resumptions; the machine was shared with other work, so these are "
               "upper bounds.", "",
-              "## Environments", "", versions_markdown(grid), ""]
+              "## Environments", "", versionsmarkdown_table(grid), ""]
     if results.failed:
         parts += ["## Failed jobs", "", "| job | error |", "|---|---|"]
         parts += [f"| {r.job.label} | {str(r.error).replace('|', '/')} |" for r in results.failed]

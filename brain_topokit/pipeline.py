@@ -1,4 +1,4 @@
-"""``topokit pipeline --out DIR``: the main job, end to end on the shipped connectome.
+"""The main job (``topokit pipeline --out DIR``), end to end on the shipped connectome.
 
 connectome -> link communities (Figure 2) -> select (Figure 3 style candidates) -> the paper's
 NET-31/46/49 and NET-Rand -> motif profiles -> RL scores (short ARS budget) -> ``DIR/report.md``
@@ -6,8 +6,7 @@ with its PNGs and tables.
 
 The pipeline is the list :data:`STAGES` of ``(title, function)``; each function takes the shared
 :class:`PipelineRun`, reads what earlier stages left in ``run.data``, writes its files and appends
-one Markdown section. A later stage (e.g. reinforcement-learning scores) is one more entry. A stage
-whose optional part of the toolkit is not installed says so in the report and the rest goes on. The
+one Markdown section. A later stage (e.g. reinforcement-learning scores) is one more entry. The
 report is rewritten (atomically) after every stage, so an interrupted run keeps what it finished.
 """
 
@@ -19,9 +18,11 @@ import time
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 
-from topokit.cli.commands.select import add_graph_arguments, add_selection_arguments, load_graph, preset_references
 from topokit.io import atomic_path
-from topokit.motifs.nulls import NULL_MODELS
+
+from brain_topokit.cli.commands.select import preset_references, run_selection
+from brain_topokit.cli.graphs import load_graph, uses_shipped_connectome
+from brain_topokit.markdown import markdown_table, save_figure
 
 
 @dataclass
@@ -39,11 +40,7 @@ class PipelineRun:
 
     def figure(self, fig, name: str, caption: str) -> str:
         """Save a matplotlib figure as ``DIR/name`` (atomically) and return its Markdown."""
-        import matplotlib.pyplot as plt
-
-        with atomic_path(self.out / name) as tmp:
-            fig.savefig(tmp, dpi=110, bbox_inches="tight")
-        plt.close(fig)
+        save_figure(fig, self.out / name)
         return f"![{caption}]({name})\n\n*{caption}*\n"
 
     def csv(self, frame, name: str) -> str:
@@ -54,7 +51,7 @@ class PipelineRun:
 
     def table(self, frame, name: str) -> str:
         """Write ``DIR/name`` (CSV) and return the frame as a Markdown table with a link to it."""
-        return _markdown(frame) + f"\n\n(table: {self.csv(frame, name)})\n"
+        return markdown_table(frame) + f"\n\n(table: {self.csv(frame, name)})\n"
 
     def write_report(self) -> Path:
         options = {k: v for k, v in vars(self.args).items() if k not in ("run", "command")}
@@ -66,29 +63,9 @@ class PipelineRun:
         return path
 
 
-def _markdown(frame) -> str:
-    cols = list(frame.columns)
-
-    def cell(x):
-        return f"{x:.3g}" if isinstance(x, float) else str(x)
-
-    lines = ["| " + " | ".join(cols) + " |", "|" + "---|" * len(cols)]
-    lines += ["| " + " | ".join(cell(x) for x in row) + " |" for row in frame.itertuples(index=False)]
-    return "\n".join(lines)
-
-
-def _pyplot():
-    import matplotlib
-
-    matplotlib.use("Agg", force=False)
-    import matplotlib.pyplot as plt
-
-    return plt
-
-
 # -- stages --------------------------------------------------------------------------------------
 def stage_connectome(run: PipelineRun) -> None:
-    graph, shipped = load_graph(run.args)
+    graph, shipped = load_graph(run.args), uses_shipped_connectome(run.args)
     run.data["graph"], run.data["shipped"] = graph, shipped
     roles = {r: graph.roles.count(r) for r in ("sensory", "memory", "motor", "other")} if graph.roles else {}
     source = f"shipped Oh 2014 ipsilateral matrix, edge rule `{run.args.edge_rule}`" if shipped else f"`{run.args.graph}`"
@@ -131,7 +108,6 @@ def stage_link_communities(run: PipelineRun) -> None:
 
 
 def stage_select(run: PipelineRun) -> None:
-    from topokit.cli.commands.select import run_selection
     from topokit.errors import ConstraintError
 
     try:
@@ -145,7 +121,8 @@ def stage_select(run: PipelineRun) -> None:
     body = [f"Rules: {selection.rules}; ranking `{selection.ranking}` (see `topokit.select`).\n",
             run.table(selection.report_frame(), "candidates/rules.csv"), "",
             run.table(selection.to_frame(), "candidates/summary.csv"), ""]
-    plt = _pyplot()
+    import matplotlib.pyplot as plt
+
     for c in selection.candidates[:3]:
         fig, ax = plt.subplots(figsize=(10, 5.5))
         c.layered.plot(ax=ax)
@@ -161,7 +138,7 @@ def stage_select(run: PipelineRun) -> None:
 def stage_presets(run: PipelineRun) -> None:
     import pandas as pd
 
-    from topokit import presets
+    from atlas import presets
     from topokit.netrand import net_rand
 
     nets = preset_references()
@@ -177,8 +154,9 @@ def stage_presets(run: PipelineRun) -> None:
                      "paper_edges": paper.get("n_edges", ""), "paper_exc_inh": f"{paper['n_excitatory']}/{paper['n_inhibitory']}"
                      if paper else ""})
     body = ["Node-induced on the connectome unless marked authors (their 720-edge NET-46); differences to the "
-            "paper's counts are explained in `topokit.presets`.\n", run.table(pd.DataFrame(rows), "presets.csv"), ""]
-    plt = _pyplot()
+            "paper's counts are explained in `atlas.presets`.\n", run.table(pd.DataFrame(rows), "presets.csv"), ""]
+    import matplotlib.pyplot as plt
+
     fig, axes = plt.subplots(3, 1, figsize=(10, 15))
     for ax, name in zip(axes, presets.PRESETS):
         nets[name].plot(ax=ax)
@@ -204,7 +182,8 @@ def stage_motifs(run: PipelineRun) -> None:
         graph = lg.to_graph().without_self_loops()
         profiles.append(motif_profile(replace(graph, name=name), nulls=a.nulls, null_model=a.null_model, seed=a.seed))
     comparison = compare_profiles(profiles)
-    plt = _pyplot()
+    import matplotlib.pyplot as plt
+
     fig, ax = plt.subplots(figsize=(12, 4.5))
     comparison.plot(ax=ax)
     long = pd.concat([p.to_frame().reset_index().assign(graph=p.name) for p in profiles], ignore_index=True)
@@ -217,15 +196,31 @@ def stage_motifs(run: PipelineRun) -> None:
 
 
 def stage_scores(run: PipelineRun) -> None:
-    """Reinforcement-learning scores of the top candidates, NET-46, NET-Rand and an MLP baseline
-    (:func:`topokit.cli.commands.score.stage_scores`, ARS on a short budget); ``--score-steps 0`` skips."""
-    title = "Reinforcement-learning scores"
+    """NET-46, NET-Rand, the top selected candidates and an MLP baseline scored by ARS on a short
+    budget (about a minute on two cores with the defaults); ``--score-steps 0`` skips."""
     if run.args.score_steps <= 0:
-        run.section(title, "Skipped (`--score-steps 0`).")
+        run.section("Reinforcement-learning scores", "Skipped (`--score-steps 0`).")
         return
-    from topokit.cli.commands.score import stage_scores as score_stage
+    from snn.score import score
+    from snn.tasks import Protocol
 
-    score_stage(run)
+    opt = {k: getattr(run.args, k) for k in ("score_task", "score_steps", "score_seeds", "score_eval_episodes")}
+    graphs = {}
+    selection = run.data.get("selection")
+    if selection is not None:
+        graphs.update({c.layered.name: c.layered for c in selection.candidates[:2]})
+    references = run.data["references"]
+    graphs.update({key: references[key] for key in ("NET-46", "NET-Rand (uniform, of NET-46)") if key in references})
+    graphs["mlp"] = "mlp"
+    steps = int(opt["score_steps"])
+    protocol = Protocol(steps=steps, eval_every=min(10_000, steps), eval_episodes=int(opt["score_eval_episodes"]))
+    table = score(graphs, task=opt["score_task"], seeds=int(opt["score_seeds"]), protocol=protocol,
+                  cache_dir=run.out / "score_cache")
+    body = [f"ARS V2-t on {opt['score_task']}, {steps} training steps, {opt['score_seeds']} seeds, evaluation of "
+            f"{protocol.eval_episodes} noise-free episodes every {protocol.eval_every} steps (the paper: 300k "
+            "steps, 10 seeds; run `topokit score` for that).\n", run.table(table.to_frame(), "scores.csv"), ""]
+    body.append(run.figure(table.plot().figure, "scores.png", f"learning curves on {opt['score_task']}"))
+    run.section("Reinforcement-learning scores", "\n".join(body))
 
 
 STAGES = [
@@ -238,7 +233,8 @@ STAGES = [
 ]
 
 
-def run(args) -> int:
+def run_pipeline(args) -> int:
+    """Run every stage of :data:`STAGES` with the options of ``topokit pipeline`` (``args``)."""
     from tqdm.auto import tqdm
 
     out = Path(args.out)
@@ -251,21 +247,3 @@ def run(args) -> int:
         state.write_report()
     print(f"report: {out / 'report.md'}", file=sys.stderr)
     return 0
-
-
-def register(subparsers) -> None:
-    p = subparsers.add_parser("pipeline", help="the main job: connectome -> link communities -> select -> "
-                              "motifs -> report", description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    add_graph_arguments(p)
-    add_selection_arguments(p)
-    p.add_argument("--nulls", type=int, default=1000, help="null graphs per motif profile (default 1000, as the paper)")
-    p.add_argument("--null-model", default="erdos_renyi", choices=NULL_MODELS, help="motif null model (default erdos_renyi: the "
-                   "paper's uniform random graphs; or degree, degree_reciprocal)")
-    s = p.add_argument_group("reinforcement-learning scores (short default budget; `topokit score` for the paper's)")
-    s.add_argument("--score-task", default="MountainCarContinuous-v0", help="gymnasium task")
-    s.add_argument("--score-steps", type=int, default=50_000, help="ARS training steps per network and seed "
-                   "(default 50k; 0 skips the scores)")
-    s.add_argument("--score-seeds", type=int, default=2, help="seeds per network (default 2)")
-    s.add_argument("--score-eval-episodes", type=int, default=5, help="episodes per evaluation (default 5)")
-    p.add_argument("--out", required=True, help="output folder for report.md and its figures")
-    p.set_defaults(run=run)

@@ -15,22 +15,22 @@ import re
 import sys
 from pathlib import Path
 
-from topokit.io import atomic_path
-from topokit.motifs.nulls import NULL_MODELS
-from topokit.motifs.profile import P_CONVENTIONS, STATISTICS
+from brain_topokit.cli.graphs import add_graph_arguments, load_graph, shipped_connectome, uses_shipped_connectome
+
+HELP = "3-node motif counts, z-scores, P and credible frequencies vs null graphs"
 
 
 def register(subparsers) -> None:
-    p = subparsers.add_parser("motifs", help="3-node motif counts, z-scores, P and credible frequencies vs null graphs",
+    from topokit.motifs.nulls import NULL_MODELS
+    from topokit.motifs.profile import P_CONVENTIONS, STATISTICS
+
+    p = subparsers.add_parser("motifs", help=HELP,
                               description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     src = p.add_mutually_exclusive_group()
-    src.add_argument("graph", nargs="?", help="graph file (CSV matrix, edge list or GraphML); default: the shipped "
-                     "Oh 2014 ipsilateral connectome")
+    add_graph_arguments(p, container=src)
     src.add_argument("--preset", nargs="+", metavar="NAME", help="the paper's networks: NET-31 NET-46 NET-49 (or all)")
     src.add_argument("--regions", nargs="+", metavar="ACRONYM",
                      help="node-induced subgraph of the shipped connectome on these regions")
-    p.add_argument("--edge-rule", default="nonzero", choices=("nonzero", "pvalue"),
-                   help="which shipped connectome cells are edges (default: nonzero, as the paper)")
     p.add_argument("--nulls", type=int, default=1000, help="number of null graphs (default 1000)")
     p.add_argument("--null-model", default="erdos_renyi", choices=NULL_MODELS,
                    help="erdos_renyi (the paper's: same nodes and edges), degree (in/out degrees), "
@@ -46,24 +46,18 @@ def register(subparsers) -> None:
 
 def graphs_from(args) -> list:
     """The graphs named by the arguments (file, presets, regions or the whole connectome)."""
-    if args.graph is not None:
-        from topokit.io import read_graph
-
-        return [read_graph(args.graph)]
-    import atlas
-
-    connectome = atlas.load_connectome("ipsi", args.edge_rule)
+    if not uses_shipped_connectome(args) or not (args.preset or args.regions):
+        return [load_graph(args)]
+    connectome = shipped_connectome(args)
     if args.preset:
-        from topokit import presets
+        from atlas import presets
 
         names = presets.PRESETS if [n.lower() for n in args.preset] == ["all"] else args.preset
         return [presets.preset(name, connectome.graph).to_graph() for name in names]
-    if args.regions:
-        from dataclasses import replace
+    from dataclasses import replace
 
-        sub = connectome.subgraph(args.regions).graph
-        return [replace(sub, name=f"{len(args.regions)} regions")]
-    return [connectome.graph]
+    sub = connectome.subgraph(args.regions).graph
+    return [replace(sub, name=f"{len(args.regions)} regions")]
 
 
 def slug(name: str) -> str:
@@ -72,15 +66,14 @@ def slug(name: str) -> str:
 
 def write_atomically(path: Path, write) -> Path:
     """``write(tmp_path)``, then move it onto ``path``."""
+    from topokit.io import atomic_path
+
     with atomic_path(path) as tmp:
         write(tmp)
     return path
 
 
 def run(args) -> int:
-    import matplotlib
-
-    matplotlib.use("Agg")
     from topokit.motifs.profile import compare_profiles, motif_profile
 
     out = Path(args.out)

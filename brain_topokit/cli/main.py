@@ -1,20 +1,33 @@
-"""Entry point of the ``topokit`` command; subcommands are discovered in topokit.cli.commands."""
+"""Entry point of the ``topokit`` command; subcommands are discovered in brain_topokit.cli.commands.
+
+Each command module is light to import and declares ``HELP`` (one line) and ``register(subparsers)``.
+Only the command on the command line is registered in full (its choices may come from heavy
+modules); the others appear in ``topokit --help`` by their ``HELP``. So ``topokit --help`` and
+``topokit --version`` load none of numba, gymnasium, mujoco, viser, pandas or matplotlib.
+"""
 
 from __future__ import annotations
 
 import argparse
 import importlib
+import os
 import pkgutil
 import signal
 import sys
 import threading
 
 from topokit import __version__
-from topokit.cli import commands
 from topokit.errors import TopokitError
 
+from brain_topokit.cli import commands
 
-def build_parser() -> argparse.ArgumentParser:
+
+def command_names() -> list[str]:
+    return sorted(m.name for m in pkgutil.iter_modules(commands.__path__))
+
+
+def build_parser(argv: list[str] | None = None) -> argparse.ArgumentParser:
+    """The parser, with the command named in ``argv`` (or, for ``None``, every command) in full."""
     parser = argparse.ArgumentParser(
         prog="topokit",
         description="Brain connectome -> link communities, motifs and layered topologies -> "
@@ -22,8 +35,14 @@ def build_parser() -> argparse.ArgumentParser:
     )
     parser.add_argument("--version", action="version", version=f"topokit {__version__}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
-    for info in sorted(pkgutil.iter_modules(commands.__path__), key=lambda m: m.name):
-        importlib.import_module(f"{commands.__name__}.{info.name}").register(sub)
+    names = command_names()
+    chosen = set(names) if argv is None else {next((a for a in argv if not a.startswith("-")), None)}
+    for name in names:
+        module = importlib.import_module(f"{commands.__name__}.{name}")
+        if name in chosen:
+            module.register(sub)
+        else:
+            sub.add_parser(name, help=module.HELP)
     return parser
 
 
@@ -32,7 +51,9 @@ def _interrupt(signum, frame):
 
 
 def main(argv: list[str] | None = None) -> int:
-    parser = build_parser()
+    argv = sys.argv[1:] if argv is None else list(argv)
+    os.environ.setdefault("MPLBACKEND", "Agg")  # figures go to files; the one place that chooses a backend
+    parser = build_parser(argv)
     args = parser.parse_args(argv)
     if not getattr(args, "run", None):
         parser.print_help()

@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import argparse
 
+HELP = "browse the connectome, a preset or a graph file in 3D (viser), or save a PNG"
+
 HOST_HELP = ("address to bind (default 127.0.0.1: this machine only). 0.0.0.0 exposes the viewer to "
              "every machine that can reach this port, with no authentication: use it only on a trusted "
              "network, or keep the default and forward the port (ssh -L 8080:127.0.0.1:8080 HOST)")
@@ -14,7 +16,7 @@ def register(subparsers) -> None:
     from atlas.viewer.views import PRESETS
 
     p = subparsers.add_parser(
-        "view", help="browse the connectome, a preset or a graph file in 3D (viser), or save a PNG",
+        "view", help=HELP,
         description="Start the 3D connectome browser and print its URL (Ctrl-C stops it). With "
         "--screenshot, render the first view in headless Chromium, write the PNG and exit.")
     p.add_argument("graph_file", nargs="?", help="graph file (CSV matrix, edge list, GraphML) whose nodes "

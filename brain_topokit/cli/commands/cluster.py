@@ -7,7 +7,9 @@ import json
 import sys
 from pathlib import Path
 
-from topokit.io import atomic_path
+from brain_topokit.cli.graphs import add_graph_arguments, load_graph
+
+HELP = "link communities: dendrogram, partition density, cuts, connectedness (CSV + PNG)"
 
 AUTO_PROGRESS_LINKS = 20_000
 MATRIX_CELLS = 20_000_000  # larger participation matrices are written in long format
@@ -20,13 +22,12 @@ def register(subparsers) -> None:
     from topokit.linkcomm.similarity import DIAGONALS, SIMILARITIES
 
     p = subparsers.add_parser(
-        "cluster", help="link communities: dendrogram, partition density, cuts, connectedness (CSV + PNG)",
+        "cluster", help=HELP,
         description="Cluster the links of a graph by Tanimoto/Jaccard similarity (Ahn et al. 2010), sweep the "
         "partition density over every height, cut the dendrogram (default: at the max-D height) and write "
         "links.csv, clusters.csv, participation.csv, density.csv, dendrogram.csv, summary.json and the "
-        "paper's Figure 2 panels as PNG into --out. Without GRAPH_FILE the shipped Oh 2014 connectome is used.")
-    p.add_argument("graph_file", nargs="?", metavar="GRAPH_FILE",
-                   help="matrix CSV, edge-list CSV (source,target[,weight]) or GraphML; default: the shipped connectome")
+        "paper's Figure 2 panels as PNG into --out. Without GRAPH the shipped Oh 2014 connectome is used.")
+    add_graph_arguments(p)
     p.add_argument("--out", type=Path, default=Path("results/cluster"), help="output folder (default results/cluster)")
     p.add_argument("--height", type=float, default=None,
                    help="cut height, 1 - similarity (the paper: 0.8); default: the max partition density cut")
@@ -41,13 +42,6 @@ def register(subparsers) -> None:
     p.add_argument("--combine", choices=COMBINE_RULES, default=None,
                    help="undirected mode: how a reciprocal pair's weights combine (default mean)")
     p.add_argument("--self-loops", action="store_true", default=None, help="cluster self-loops too")
-    p.add_argument("--undirected-file", action="store_true", help="GRAPH_FILE is an undirected edge list")
-    p.add_argument("--hemisphere", choices=("ipsi", "contra", "both"), default="ipsi",
-                   help="shipped connectome only (default ipsi)")
-    p.add_argument("--edge-rule", choices=("nonzero", "pvalue", "weight"), default="nonzero",
-                   help="shipped connectome only: which cells are edges (default nonzero, the paper's)")
-    p.add_argument("--alpha", type=float, default=0.05, help="p-value threshold of --edge-rule pvalue")
-    p.add_argument("--min-weight", type=float, default=None, help="threshold of --edge-rule weight")
     p.add_argument("--min-links", type=int, default=2, help="smallest cluster in participation.csv and the plots (default 2)")
     p.add_argument("--no-plots", action="store_true", help="write the tables only")
     prog = p.add_mutually_exclusive_group()
@@ -56,17 +50,9 @@ def register(subparsers) -> None:
     p.set_defaults(run=run)
 
 
-def _load(args):
-    if args.graph_file:
-        from topokit.io import read_graph
-
-        return read_graph(args.graph_file, directed=not args.undirected_file)
-    import atlas
-
-    return atlas.load_connectome(args.hemisphere, args.edge_rule, alpha=args.alpha, min_weight=args.min_weight).graph
-
-
 def _write(path: Path, write) -> None:
+    from topokit.io import atomic_path
+
     with atomic_path(path) as tmp:
         write(tmp)
 
@@ -76,7 +62,7 @@ def run(args) -> int:
 
     from topokit.linkcomm import link_communities
 
-    graph = _load(args)
+    graph = load_graph(args)
     progress = args.progress if args.progress is not None else graph.n_edges > AUTO_PROGRESS_LINKS
     print(f"clustering the links of {graph!r}", file=sys.stderr)
     lc = link_communities(graph, args.preset, linkage=args.linkage, mode=args.mode, similarity=args.similarity,
@@ -110,9 +96,6 @@ def run(args) -> int:
     }
     _write(out / "summary.json", lambda p: p.write_text(json.dumps(summary, indent=2, default=float)))
     if not args.no_plots:
-        import matplotlib
-
-        matplotlib.use("Agg")
         import matplotlib.pyplot as plt
 
         from topokit.linkcomm import plots
