@@ -69,7 +69,7 @@ def measure(spec: dict) -> dict:
         from bench._ahn_reference import link_clustering
 
         links = select_links(graph, spec["mode"])
-        curve = link_clustering(links.src, links.dst, links.weight, spec["mode"], spec["linkage"])
+        curve = link_clustering(links.sources, links.targets, links.weights, spec["mode"], spec["linkage"])
         extra = {"n_links": links.m, "levels": len(curve)}
     seconds = time.perf_counter() - t0
     peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024

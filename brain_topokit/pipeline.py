@@ -86,7 +86,7 @@ def stage_link_communities(run: PipelineRun) -> None:
 
     a = run.args
     t0 = time.perf_counter()
-    lc = link_communities(run.data["graph"], a.preset, linkage=a.linkage, mode=a.mode, diagonal=a.diagonal)
+    lc = link_communities(run.data["graph"], a.settings, linkage=a.linkage, mode=a.mode, diagonal=a.diagonal)
     seconds = time.perf_counter() - t0
     run.data["lc"] = lc
     heights = np.round(np.arange(0.05, 1.0001, 0.05), 4)
@@ -100,7 +100,7 @@ def stage_link_communities(run: PipelineRun) -> None:
              "30-60": int(((sizes >= 30) & (sizes <= 60)).sum()), "61-100": int(((sizes > 60) & (sizes <= 100)).sum()),
              "> 100": int((sizes > 100).sum())}
     settings = ", ".join(f"{k} `{v}`" for k, v in lc.settings.items())
-    body = (f"Preset `{a.preset}`: {settings}. {lc.n_links} links clustered in {seconds:.1f} s; max-D cut at "
+    body = (f"Settings `{a.settings}`: {settings}. {lc.n_links} links clustered in {seconds:.1f} s; max-D cut at "
             f"height {lc.best_height:.3g} (D = {lc.best_density:.3f}). At height 0.8 (the paper's cut; the paper "
             f"reports 71 clusters): {at.n_clusters} clusters, {len(at.nontrivial())} with >= 2 links; clusters "
             f"by node count {bands}.\n\n" + _figure2(run, lc, 0.8) + "\n" + run.table(frame, "link_communities.csv"))
@@ -142,8 +142,8 @@ def stage_presets(run: PipelineRun) -> None:
     from topokit.netrand import net_rand
 
     nets = preset_references()
-    nets["NET-Rand (uniform, of NET-46)"] = net_rand(nets["NET-46"], seed=run.args.seed, name="NET-Rand")
-    nets["NET-Rand (degree, of NET-46)"] = net_rand(nets["NET-46"], model="degree", seed=run.args.seed,
+    nets["NET-Rand (erdos_renyi, of NET-46)"] = net_rand(nets["NET-46"], seed=run.args.seed, name="NET-Rand")
+    nets["NET-Rand (degree, of NET-46)"] = net_rand(nets["NET-46"], null_model="degree", seed=run.args.seed,
                                                      name="NET-Rand-degree")
     run.data["references"] = nets
     rows = []
@@ -174,7 +174,7 @@ def stage_motifs(run: PipelineRun) -> None:
     if run.data.get("selection") is not None:
         graphs.update({c.layered.name: c.layered for c in run.data["selection"].candidates[:3]})
     refs = run.data["references"]
-    for key in ("NET-46", "NET-46 (authors)", "NET-Rand (uniform, of NET-46)"):
+    for key in ("NET-46", "NET-46 (authors)", "NET-Rand (erdos_renyi, of NET-46)"):
         graphs[key] = refs[key]
     a = run.args
     profiles = []
@@ -210,7 +210,7 @@ def stage_scores(run: PipelineRun) -> None:
     if selection is not None:
         graphs.update({c.layered.name: c.layered for c in selection.candidates[:2]})
     references = run.data["references"]
-    graphs.update({key: references[key] for key in ("NET-46", "NET-Rand (uniform, of NET-46)") if key in references})
+    graphs.update({key: references[key] for key in ("NET-46", "NET-Rand (erdos_renyi, of NET-46)") if key in references})
     graphs["mlp"] = "mlp"
     steps = int(opt["score_steps"])
     protocol = Protocol(steps=steps, eval_every=min(10_000, steps), eval_episodes=int(opt["score_eval_episodes"]))

@@ -1,12 +1,14 @@
 """NET-Rand: same layers and edge count, 70/30 signs, seeded; the degree-preserving variant keeps degrees."""
 
+import warnings
+
 import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from topokit import LayeredGraph
-from topokit.errors import ConstraintError, UnknownNameError
+from topokit.errors import ConstraintError, InvalidGraphError, UnknownNameError
 from topokit.netrand import net_rand
 
 
@@ -21,20 +23,39 @@ def graphs(draw):
                         w, [1] * len(chosen))
 
 
+def rewirable(lg, model) -> bool:
+    """Whether the degree chains can switch anything: two edges with four distinct end nodes whose switched
+    edges are absent (else the engine says the degree sequence admits only the graph itself)."""
+    edges = lg.edge_set()
+    pairs = [(a, b, c, d) for (a, b) in edges for (c, d) in edges
+             if len({a, b, c, d}) == 4 and (a, d) not in edges and (c, b) not in edges]
+    return model == "erdos_renyi" or bool(pairs)
+
+
 @settings(max_examples=60, deadline=None)
-@given(graphs(), st.integers(0, 2**32 - 1), st.sampled_from(["uniform", "degree"]))
+@given(graphs(), st.integers(0, 2**32 - 1), st.sampled_from(["erdos_renyi", "degree", "degree_reciprocal"]))
 def test_invariants(lg, seed, model):
-    r = net_rand(lg, model=model, seed=seed)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")  # few accepted switches on tiny graphs
+        try:
+            r = net_rand(lg, null_model=model, seed=seed)
+        except ConstraintError:  # the chain can switch nothing: the degree sequence admits only the graph
+            assert model == "degree_reciprocal" or not rewirable(lg, model)
+            return
     assert r.nodes == lg.nodes and r.layers == lg.layers and r.n_edges == lg.n_edges
     assert not np.any(r.sources == r.targets)
     assert len(r.edge_set()) == r.n_edges  # no repeated edge
     assert sorted(r.weights.tolist()) == sorted(lg.weights.tolist())  # weights reused, never invented
     assert r.n_excitatory == round(0.7 * r.n_edges)
-    if model == "degree":
+    if model != "erdos_renyi":
         n = lg.n_nodes
         np.testing.assert_array_equal(np.bincount(r.sources, minlength=n), np.bincount(lg.sources, minlength=n))
         np.testing.assert_array_equal(np.bincount(r.targets, minlength=n), np.bincount(lg.targets, minlength=n))
-    again = net_rand(lg, model=model, seed=seed)
+        for node in range(n):  # every node keeps its own out-weights
+            assert sorted(r.weights[r.sources == node]) == sorted(lg.weights[lg.sources == node])
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        again = net_rand(lg, null_model=model, seed=seed)
     assert again.edge_set() == r.edge_set() and np.array_equal(again.signs, r.signs)
 
 
@@ -56,17 +77,24 @@ def test_degree_variant_actually_rewires():
     pick = rng.choice(len(cells), 150, replace=False)
     src, dst = zip(*[cells[k] for k in pick])
     lg = LayeredGraph(tuple(map(str, range(30))), ("hidden",) * 30, src, dst, np.ones(150), np.ones(150))
-    r = net_rand(lg, model="degree", seed=1)
+    r = net_rand(lg, null_model="degree", seed=1)
     assert len(r.edge_set() & lg.edge_set()) < 0.5 * 150
 
 
+def test_self_loops_stay_in_place():
+    lg = LayeredGraph(tuple("abcde"), ("input", "hidden", "hidden", "hidden", "motor"), [0, 1, 2, 3, 1, 2],
+                      [1, 2, 3, 4, 1, 2], [1.0, 2.0, 3.0, 4.0, 5.0, 6.0], [1] * 6)
+    for model in ("erdos_renyi", "degree"):
+        r = net_rand(lg, null_model=model, seed=0)
+        loops = {(s, t, w) for s, t, w in zip(r.sources, r.targets, r.weights) if s == t}
+        assert loops == {(1, 1, 5.0), (2, 2, 6.0)} and r.n_edges == 6
+
+
 def test_bad_input():
-    lg = LayeredGraph(("a", "b"), ("input", "motor"), [0, 1, 0], [1, 0, 0], [1.0, 1.0, 1.0], [1, 1, 1])
-    with pytest.raises(ConstraintError, match="do not fit"):
-        net_rand(lg)
-    with pytest.raises(ConstraintError, match="self-loops"):
-        net_rand(lg, model="degree")
-    with pytest.raises(UnknownNameError, match="NET-Rand model"):
-        net_rand(lg, model="erdos")
-    with pytest.raises(ConstraintError, match="swaps_per_edge must be >= 0, got -1"):
-        net_rand(lg, model="degree", swaps_per_edge=-1)
+    lg = LayeredGraph(("a", "b", "c"), ("input", "hidden", "motor"), [0, 1], [1, 2], [1.0, 1.0], [1, 1])
+    with pytest.raises(UnknownNameError, match="null model"):
+        net_rand(lg, null_model="erdos")
+    with pytest.raises(ConstraintError, match="swaps_per_edge must be > 0, got -1"):
+        net_rand(lg, null_model="degree", swaps_per_edge=-1)
+    with pytest.raises(InvalidGraphError, match="LayeredGraph.from_graph"):
+        net_rand(lg.to_graph())

@@ -114,7 +114,7 @@ def naive_density(links, clusters, directed):
             total += m * (m - nc + 1) / (nc - 1) ** 2
         elif not directed and nc > 2:
             total += 2 * m * (m - nc + 1) / ((nc - 2) * (nc - 1))
-    return total / M
+    return total / max(M, 1)  # only self-loops (M = 0): every summand is 0, so D = 0
 
 
 def naive_dendrogram(S, linkage):
@@ -376,7 +376,7 @@ def test_bad_input():
     with pytest.raises(UnknownNameError, match="single"):
         link_communities(np.ones((3, 3)), linkage="singel")
     with pytest.raises(UnknownNameError):
-        link_communities(np.ones((3, 3)), preset="wang")
+        link_communities(np.ones((3, 3)), settings="wang")
     with pytest.raises(ConstraintError):
         link_communities(np.ones((3, 3)), mode="linkcomm", self_loops=True)
     with pytest.raises(ConstraintError):
@@ -398,9 +398,9 @@ def test_disconnected_graph_joins_components_at_height_one(linkage):
 
 def test_exports_and_presets():
     assert topokit.link_communities is link_communities
-    lc = link_communities(np.ones((4, 4)), preset="wang2024")
+    lc = link_communities(np.ones((4, 4)), settings="wang2024")
     assert lc.settings["mode"] == "linkcomm" and lc.settings["linkage"] == "single"
-    assert link_communities(np.ones((4, 4)), preset="wang2024", linkage="average").settings["linkage"] == "average"
+    assert link_communities(np.ones((4, 4)), settings="wang2024", linkage="average").settings["linkage"] == "average"
 
 
 @settings(**COMMON)
@@ -434,7 +434,7 @@ def test_wang2024_cut_against_the_published_figure():
     The closest setting found reaches 81 (clusters of >= 2 links, as linkcomm counts them); the
     tolerance below states that gap rather than hiding it."""
     atlas = pytest.importorskip("atlas")
-    part = link_communities(atlas.load_connectome().graph, preset="wang2024").cut(0.8)
+    part = link_communities(atlas.load_connectome().graph, settings="wang2024").cut(0.8)
     nodes = part.node_counts[part.nontrivial(2)]
     assert abs(len(nodes) - 71) <= 12
     small, middle, large = (nodes < 10).sum(), ((nodes >= 30) & (nodes <= 60)).sum(), (nodes > 100).sum()

@@ -34,7 +34,7 @@ def nx_counts(graph) -> np.ndarray:
     return np.array([census[m.name] for m in MOTIFS])
 
 
-@pytest.mark.parametrize("model", topokit.motifs.NULL_MODELS)
+@pytest.mark.parametrize("model", topokit.NULL_MODELS)
 def test_profile_equals_a_naive_recomputation(model):
     g = random_graph(seed=1)
     prof = topokit.motif_profile(g, 40, model, seed=3)

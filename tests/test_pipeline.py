@@ -38,7 +38,7 @@ def test_presets_table_matches_the_raw_authors_files(pipeline_out):
     assert table.loc["NET-46 (authors)", "n_edges"] == 720  # rows of Halfcheetah_46_edges.csv
     assert table.loc["NET-46 (authors trained)", "n_edges"] == 802 == table.loc["NET-46 (authors trained)", "paper_edges"]
     assert list(table.loc[["NET-31", "NET-46", "NET-49"], "paper_edges"]) == [450, 802, 904]
-    rand = table.loc["NET-Rand (uniform, of NET-46)"]
+    rand = table.loc["NET-Rand (erdos_renyi, of NET-46)"]
     assert rand.n_edges == table.loc["NET-46", "n_edges"] and rand.n_input == 8 and rand.n_motor == 2
 
 

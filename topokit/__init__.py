@@ -18,8 +18,9 @@ __getattr__, __dir__, __all__ = lazy_loader.attach(__name__, submod_attrs={
     "io": ["read_graph", "write_edge_list_csv", "write_graphml", "write_matrix_csv"],
     "layered": ["LAYERS", "LayeredGraph"],
     "linkcomm": ["LinkCommunities", "Partition", "link_communities"],
-    "motifs": ["MotifProfile", "compare_profiles", "motif_census", "motif_classes", "motif_profile", "null_graphs",
+    "motifs": ["MotifProfile", "compare_profiles", "motif_census", "motif_classes", "motif_profile",
                "plot_motif_classes"],
     "netrand": ["net_rand"],
+    "nulls": ["NULL_MODELS", "null_graphs"],
     "select": ["Rules", "Selection", "select"],  # topokit.select is the function
 })

@@ -1,67 +1,54 @@
 """NET-Rand: random control topologies for a LayeredGraph (Wang et al. 2024, Section 4.3).
 
 The paper's NET-Rand keeps the nodes of each layer and the number of connections and wires them at
-random, 70% excitatory. :func:`net_rand` does exactly that (``model="uniform"``: m distinct ordered
-pairs drawn uniformly from the n(n-1) off-diagonal ones), and offers a degree-preserving control
-(``model="degree"``: Maslov-Sneppen double edge swaps ``a->b, c->d`` => ``a->d, c->b`` that keep every
-node's in- and out-degree, with no self-loops or repeated edges).
+random, 70% excitatory. :func:`net_rand` draws the new wiring from the null models of
+:mod:`topokit.nulls` (the same engine as the motif nulls):
 
-Weights are never invented: the original weights are shuffled onto the new edges (uniform) or travel
-with their edge slot (degree). Signs are drawn afresh by the ``sign_rule`` (default per edge, 70%).
-Same seed, same graph.
+- ``erdos_renyi`` (default, the paper's): the off-diagonal edges become m distinct ordered pairs drawn
+  uniformly from the n(n-1) off-diagonal ones, G(n, m); the weights are shuffled onto the new edges;
+- ``degree``: the switch chain that keeps every node's in- and out-degree (Maslov & Sneppen 2002);
+  each node keeps its own out-weights (in random order over its new out-edges);
+- ``degree_reciprocal``: also keeps every node's number of reciprocal pairs; weights as ``degree``.
+
+Self-loops stay where they are, with their weights (no model moves them). Weights are never
+invented, and signs are drawn afresh by ``sign_rule`` (default per edge, 70% excitatory). Same seed,
+same graph.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-from topokit.errors import ConstraintError, UnknownNameError
+from topokit.errors import InvalidGraphError
 from topokit.layered import LayeredGraph, draw_signs
+from topokit.nulls import NULL_MODELS, null_batches
 
-NULL_MODELS = ("uniform", "degree")
 
-
-def net_rand(layered: LayeredGraph, *, model: str = "uniform", seed=None, sign_rule: str = "edge",
-             excitatory_fraction: float = 0.7, swaps_per_edge: int = 10, name: str | None = None) -> LayeredGraph:
-    """A random LayeredGraph with ``layered``'s nodes, layers and edge count (see module docstring)."""
-    if model not in NULL_MODELS:
-        raise UnknownNameError("NET-Rand model", model, NULL_MODELS)
-    if swaps_per_edge < 0:
-        raise ConstraintError(f"swaps_per_edge must be >= 0, got {swaps_per_edge}")
+def net_rand(layered: LayeredGraph, *, null_model: str = "erdos_renyi", seed=None, sign_rule: str = "edge",
+             excitatory_fraction: float = 0.7, swaps_per_edge: float = 10, name: str | None = None) -> LayeredGraph:
+    """A random LayeredGraph with ``layered``'s nodes, layers and edge count (see the module docstring)."""
+    if not isinstance(layered, LayeredGraph):
+        raise InvalidGraphError(f"net_rand needs a topokit.LayeredGraph (nodes with input/hidden/motor layers), got "
+                                f"{type(layered).__name__}; make one with LayeredGraph.from_graph")
     rng = np.random.default_rng(seed)
-    n, m = layered.n_nodes, layered.n_edges
-    if model == "uniform":
-        if m > n * (n - 1):
-            raise ConstraintError(f"{m} edges do not fit in {n} nodes without self-loops (at most {n * (n - 1)})")
-        codes = rng.choice(n * (n - 1), size=m, replace=False)  # off-diagonal pairs, row-major
-        src = codes // (n - 1)
-        dst = codes % (n - 1)
-        dst = dst + (dst >= src)  # skip the diagonal cell of each row
-        weights = rng.permutation(layered.weights)
+    n = layered.n_nodes
+    loop = layered.sources == layered.targets
+    src, dst, w = layered.sources[~loop], layered.targets[~loop], layered.weights[~loop]
+    adj = np.zeros((n, n), dtype=bool)
+    adj[src, dst] = True
+    if len(src) == 0 and null_model in NULL_MODELS:
+        null = adj  # only self-loops: nothing to rewire
     else:
-        if np.any(layered.sources == layered.targets):
-            raise ConstraintError("the degree-preserving NET-Rand needs a graph without self-loops")
-        src, dst = _double_edge_swaps(layered.sources, layered.targets, swaps_per_edge * m, rng)
-        weights = layered.weights
-    signs = draw_signs(src, n, sign_rule, excitatory_fraction, rng)
-    label = name if name is not None else f"NET-Rand({layered.name or 'graph'}, {model})"
-    return LayeredGraph(layered.nodes, layered.layers, src, dst, weights, signs, name=label)
-
-
-def _double_edge_swaps(sources, targets, n_swaps: int, rng) -> tuple[np.ndarray, np.ndarray]:
-    """Directed Maslov-Sneppen rewiring: ``n_swaps`` attempted swaps; a swap that would make a
-    self-loop or a repeated edge is rejected (the attempt still counts, as in igraph's ``rewire``)."""
-    src, dst = np.array(sources, dtype=np.int64), np.array(targets, dtype=np.int64)
-    m = len(src)
-    if m < 2:
-        return src, dst
-    present = set(zip(src.tolist(), dst.tolist()))
-    picks = rng.integers(0, m, size=(n_swaps, 2))
-    for i, j in picks.tolist():
-        a, b, c, d = src[i], dst[i], src[j], dst[j]
-        if i == j or a == d or c == b or (a, d) in present or (c, b) in present:
-            continue
-        present.difference_update(((a, b), (c, d)))
-        present.update(((a, d), (c, b)))
-        dst[i], dst[j] = d, b
-    return src, dst
+        null = next(null_batches(adj, 1, null_model, swaps_per_edge, rng)).adjacency[0]
+    new_src, new_dst = np.nonzero(null)
+    if null_model == "erdos_renyi":
+        new_w = rng.permutation(w)
+    else:  # each source keeps its out-weights: its out-degree is kept, so the counts match
+        order = np.lexsort((rng.random(len(w)), src))
+        new_w = w[order]  # grouped by source, in random order within each source, as new_src (sorted) is
+    out_src = np.concatenate([new_src, layered.sources[loop]])
+    out_dst = np.concatenate([new_dst, layered.targets[loop]])
+    weights = np.concatenate([new_w, layered.weights[loop]])
+    signs = draw_signs(out_src, n, sign_rule, excitatory_fraction, rng)
+    label = name if name is not None else f"NET-Rand({layered.name or 'graph'}, {null_model})"
+    return LayeredGraph(layered.nodes, layered.layers, out_src, out_dst, weights, signs, name=label)

@@ -30,7 +30,7 @@ and of SF); ranking by links puts the communities with real internal structure f
 ranking that comes closest to the paper's picks: best region Jaccard 0.34 / 0.27 / 0.29 and edge
 Jaccard 0.13 / 0.10 / 0.12 with NET-31 / 46 / 49, against 0.34 / 0.26 / 0.24 for "persistence".
 Those figures are modest, and the ceiling is low: whatever the rules, no link community of 15-120
-regions at any height 0.30-0.99 of any link-community preset reaches a region Jaccard above 0.50 /
+regions at any height 0.30-0.99 of any link-community setting reaches a region Jaccard above 0.50 /
 0.44 / 0.58 (NET-31 / 46 / 49), and the authors' 720-link NET-46 is not a community of any of these
 hierarchies (best link-set Jaccard 0.09): the paper's clustering settings are unpublished.
 
@@ -274,16 +274,16 @@ def _rank_key(ranking):
 
 
 def select(graph: Graph, *, heights=DEFAULT_HEIGHTS, rules=None, rank="links", top: int | None = None,
-           link_communities=None, preset: str | None = "wang2024", linkage: str | None = None,
+           link_communities=None, settings: str | None = "wang2024", linkage: str | None = None,
            similarity: str | None = None, diagonal: str | None = None, mode: str | None = None,
            self_loops: bool | None = None, edges: str = "induced", role_to_layer: dict | None = None,
            sign_rule: str = "edge", excitatory_fraction: float = 0.7, seed=0, progress: bool = False) -> Selection:
     """Candidate topologies of ``graph`` (see the module docstring).
 
     ``link_communities``: a precomputed :func:`topokit.link_communities` result to cut; else one is
-    computed with the link-community ``preset`` (default ``"wang2024"``, the setting closest to the
+    computed with the link-community ``settings`` (default ``"wang2024"``, the setting closest to the
     paper's 71 clusters at height 0.8) and any of ``linkage``, ``similarity``, ``diagonal``, ``mode``,
-    ``self_loops`` given (they override the preset).
+    ``self_loops`` given (they override ``settings``).
     ``edges``: what wires a candidate's :class:`LayeredGraph`: ``"induced"`` (default; every edge of
     ``graph`` among the cluster's regions, as the presets are made) or ``"cluster"`` (only the
     cluster's own links, as the authors' 720-edge NET-46 is). ``role_to_layer``, ``sign_rule``,
@@ -302,7 +302,7 @@ def select(graph: Graph, *, heights=DEFAULT_HEIGHTS, rules=None, rank="links", t
     if link_communities is None:
         from topokit.linkcomm import link_communities as compute
 
-        link_communities = compute(graph, preset, linkage=linkage, similarity=similarity, diagonal=diagonal,
+        link_communities = compute(graph, settings, linkage=linkage, similarity=similarity, diagonal=diagonal,
                                    mode=mode, self_loops=self_loops)
     role_index = {r: np.array([x == r for x in graph.roles]) for r in ("sensory", "memory", "motor")}
     removed = dict.fromkeys(RULE_ORDER, 0)

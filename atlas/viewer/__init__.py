@@ -6,14 +6,9 @@ and the sources in :mod:`atlas.viewer.views`, ``snapshot`` (a PNG via headless C
 more in :mod:`atlas.viewer.screenshot`). Names load on first use, so ``import atlas.viewer`` stays light.
 """
 
-from importlib import import_module
+import lazy_loader
 
-_EXPORTS = {"Viewer": "app", "RegionInfo": "app", "build_gui": "gui", "View": "views", "view_of": "views",
-            "snapshot": "screenshot", "render": "screenshot"}
-__all__ = sorted(_EXPORTS)
-
-
-def __getattr__(name):
-    if name in _EXPORTS:
-        return getattr(import_module(f"atlas.viewer.{_EXPORTS[name]}"), name)
-    raise AttributeError(f"module 'atlas.viewer' has no attribute {name!r}")
+__getattr__, __dir__, __all__ = lazy_loader.attach(__name__, submod_attrs={
+    "app": ["Viewer", "RegionInfo"], "gui": ["build_gui"], "views": ["View", "view_of"],
+    "screenshot": ["snapshot", "render"],
+})

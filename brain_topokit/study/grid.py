@@ -178,7 +178,7 @@ def describe(name: str, netrand_seed: int = 0) -> str:
     if name in BASELINE_NAMES:
         return f"ARS {name} baseline sized to {REFERENCE}'s parameter count"
     if name == "NET-Rand":
-        return f"uniform random rewiring of NET-46 (layers and edge count kept, seed {netrand_seed})"
+        return f"G(n, m) random rewiring of NET-46 (topokit.net_rand, erdos_renyi: layers and edge count kept, seed {netrand_seed})"
     if name == "NET-46-authors":
         return "the authors' 720-edge NET-46"
     if name.startswith(SELECT_PREFIX):

@@ -2,13 +2,15 @@
 
 ``link_communities(graph)`` -> :class:`LinkCommunities` (dendrogram, D at every merge) ->
 ``.cut(height)`` -> :class:`Partition` (link and overlapping node communities, connectedness).
+Names load on first use.
 """
 
-from topokit.linkcomm.communities import PRESETS, LinkCommunities, link_communities
-from topokit.linkcomm.connectedness import community_connectedness
-from topokit.linkcomm.links import MODES, LinkSet, select_links
-from topokit.linkcomm.partition import Partition
-from topokit.linkcomm.similarity import LinkPairs, link_similarities
+import lazy_loader
 
-__all__ = ["link_communities", "LinkCommunities", "Partition", "PRESETS", "MODES", "LinkSet", "LinkPairs",
-           "select_links", "link_similarities", "community_connectedness"]
+__getattr__, __dir__, __all__ = lazy_loader.attach(__name__, submod_attrs={
+    "communities": ["SETTINGS", "LinkCommunities", "link_communities"],
+    "connectedness": ["community_connectedness"],
+    "links": ["MODES", "LinkSet", "select_links"],
+    "partition": ["Partition"],
+    "similarity": ["LinkPairs", "link_similarities"],
+})

@@ -34,7 +34,7 @@ DEFAULTS = dict(linkage="single", similarity="tanimoto", diagonal="mean", mode="
 #: silently uses single linkage;
 #: ``ahn2010`` is Ahn's reference code; ``linkcomm`` is linkcomm R's getLinkCommunities(directed=TRUE)
 #: on a graph of at most 10^4 links (above that linkcomm silently switches to single linkage).
-PRESETS = {
+SETTINGS = {
     "ahn2010": dict(linkage="single", similarity="tanimoto", diagonal="mean", mode="undirected"),
     "linkcomm": dict(linkage="average", similarity="tanimoto", diagonal="one", mode="linkcomm"),
     "wang2024": dict(linkage="single", similarity="tanimoto", diagonal="one", mode="linkcomm"),
@@ -59,12 +59,12 @@ class LinkCommunities:
 
     @property
     def links(self) -> tuple[np.ndarray, np.ndarray]:
-        """``(src, dst)`` node indices of the m links, in the order used by the dendrogram."""
-        return self.link_set.src, self.link_set.dst
+        """``(sources, targets)`` node indices of the m links, in the order used by the dendrogram."""
+        return self.link_set.sources, self.link_set.targets
 
     @property
     def weights(self) -> np.ndarray:
-        return self.link_set.weight
+        return self.link_set.weights
 
     @property
     def n_links(self) -> int:
@@ -134,12 +134,12 @@ class LinkCommunities:
                 f"mode={s['mode']!r}, best height {self.best_height:.4g}, D={self.best_density:.4f})")
 
 
-def _resolve(preset, options: dict) -> dict:
+def _resolve(named, options: dict) -> dict:
     settings = dict(DEFAULTS)
-    if preset is not None:
-        if preset not in PRESETS:
-            raise UnknownNameError("preset", preset, PRESETS)
-        settings.update(PRESETS[preset])
+    if named is not None:
+        if named not in SETTINGS:
+            raise UnknownNameError("link-community settings", named, SETTINGS)
+        settings.update(SETTINGS[named])
     settings.update({k: v for k, v in options.items() if v is not None})
     for key, known in (("linkage", LINKAGES), ("similarity", SIMILARITIES), ("diagonal", DIAGONALS),
                        ("mode", MODES)):
@@ -150,7 +150,7 @@ def _resolve(preset, options: dict) -> dict:
     return settings
 
 
-def link_communities(graph, preset: str | None = None, *, linkage: str | None = None,
+def link_communities(graph, settings: str | None = None, *, linkage: str | None = None,
                      similarity: str | None = None, diagonal: str | None = None, mode: str | None = None,
                      self_loops: bool | None = None, dirweight: float | None = None,
                      combine: str | None = None, progress: bool = False) -> LinkCommunities:
@@ -158,12 +158,12 @@ def link_communities(graph, preset: str | None = None, *, linkage: str | None = 
 
     Defaults: ``linkage="single"``, ``similarity="tanimoto"``, ``diagonal="mean"``,
     ``mode="directed"``, ``self_loops=False``, ``dirweight=0.5``, ``combine="mean"`` (how the two
-    weights of a reciprocal pair combine in ``undirected`` mode). ``preset`` (``"wang2024"``,
-    ``"ahn2010"``, ``"linkcomm"``) sets several at once; explicit arguments override it. A graph
+    weights of a reciprocal pair combine in ``undirected`` mode). ``settings`` (``"wang2024"``,
+    ``"ahn2010"``, ``"linkcomm"``: a named entry of :data:`SETTINGS`) sets several at once; explicit arguments override it. A graph
     whose links fall into separate components is fine: the components join at height 1.
     """
     graph = graph if isinstance(graph, Graph) else as_graph(graph)
-    s = _resolve(preset, dict(linkage=linkage, similarity=similarity, diagonal=diagonal, mode=mode,
+    s = _resolve(settings, dict(linkage=linkage, similarity=similarity, diagonal=diagonal, mode=mode,
                               self_loops=self_loops, dirweight=dirweight, combine=combine))
     links = select_links(graph, s["mode"], self_loops=bool(s["self_loops"]), combine=s["combine"])
     s["mode"] = links.mode

@@ -43,7 +43,7 @@ def density_of_labels(links: LinkSet, labels: np.ndarray, directed: bool) -> flo
     k = int(labels.max()) + 1
     real = ~links.is_loop
     m_c = np.bincount(labels[real], minlength=k)
-    pairs = np.unique(np.r_[labels * links.n_nodes + links.src, labels * links.n_nodes + links.dst])
+    pairs = np.unique(np.r_[labels * links.n_nodes + links.sources, labels * links.n_nodes + links.targets])
     n_c = np.bincount(pairs // links.n_nodes, minlength=k)
     return float(_scale(links, directed) * cluster_term(m_c, n_c, directed).sum())
 
@@ -91,7 +91,7 @@ def density_after_merges(Z: np.ndarray, links: LinkSet, directed: bool) -> np.nd
     gap_owner[lo[b] - 1] = np.arange(m - 1)
     # nodes shared at each merge: LCAs of a node's links that are adjacent in leaf order
     loop = links.is_loop
-    node = np.r_[links.src, links.dst[~loop]]
+    node = np.r_[links.sources, links.targets[~loop]]
     leaf = np.r_[np.arange(m), np.flatnonzero(~loop)]
     order = np.lexsort((pos[leaf], node))
     node, p = node[order], pos[leaf[order]]

@@ -35,17 +35,18 @@ COMBINE_RULES = ("mean", "max", "sum", "first")
 
 @dataclass(frozen=True, eq=False)
 class LinkSet:
-    """The ``m`` links being clustered, in row-major ``(src, dst)`` order (undirected: ``src <= dst``)."""
+    """The ``m`` links being clustered, in row-major ``(sources, targets)`` order (undirected:
+    ``sources <= targets``)."""
 
-    src: np.ndarray
-    dst: np.ndarray
-    weight: np.ndarray
+    sources: np.ndarray
+    targets: np.ndarray
+    weights: np.ndarray
     n_nodes: int
     mode: str
 
     @property
     def m(self) -> int:
-        return len(self.src)
+        return len(self.sources)
 
     @property
     def oriented(self) -> bool:
@@ -54,7 +55,7 @@ class LinkSet:
 
     @property
     def is_loop(self) -> np.ndarray:
-        return self.src == self.dst
+        return self.sources == self.targets
 
 
 def _combined_pairs(adj: sp.csr_array, combine: str) -> sp.coo_array:

@@ -40,7 +40,7 @@ class Partition:
 
     @property
     def links(self) -> tuple[np.ndarray, np.ndarray]:
-        return self.link_set.src, self.link_set.dst
+        return self.link_set.sources, self.link_set.targets
 
     @cached_property
     def sizes(self) -> np.ndarray:
@@ -55,7 +55,7 @@ class Partition:
     def _membership(self) -> sp.csc_array:
         ls = self.link_set
         data = np.ones(2 * ls.m, dtype=bool)
-        member = sp.csc_array((data, (np.r_[ls.src, ls.dst], np.r_[self.labels, self.labels])),
+        member = sp.csc_array((data, (np.r_[ls.sources, ls.targets], np.r_[self.labels, self.labels])),
                               shape=(ls.n_nodes, self.n_clusters))
         member.sum_duplicates()
         member.sort_indices()
@@ -94,7 +94,7 @@ class Partition:
     def connectedness(self) -> np.ndarray:
         """Community connectedness C_i (Eq. 4) of every cluster."""
         ls = self.link_set
-        return community_connectedness(ls.src, ls.dst, self.labels, ls.n_nodes)
+        return community_connectedness(ls.sources, ls.targets, self.labels, ls.n_nodes)
 
     def nontrivial(self, min_links: int = 2) -> np.ndarray:
         """Cluster ids with at least ``min_links`` links (linkcomm counts clusters of >= 2 links)."""
@@ -109,7 +109,7 @@ class Partition:
         nodes = self.node_sets[k]
         index = np.full(ls.n_nodes, -1)
         index[nodes] = np.arange(len(nodes))
-        s, d, w = index[ls.src[sel]], index[ls.dst[sel]], ls.weight[sel]
+        s, d, w = index[ls.sources[sel]], index[ls.targets[sel]], ls.weights[sel]
         if not ls.oriented:
             off = s != d
             s, d, w = np.r_[s, d[off]], np.r_[d, s[off]], np.r_[w, w[off]]
@@ -134,7 +134,7 @@ class Partition:
     def links_frame(self) -> pd.DataFrame:
         """One row per link: source, target, weight and cluster."""
         ls, names = self.link_set, np.asarray(self.graph.nodes, dtype=object)
-        return pd.DataFrame({"source": names[ls.src], "target": names[ls.dst], "weight": ls.weight,
+        return pd.DataFrame({"source": names[ls.sources], "target": names[ls.targets], "weight": ls.weights,
                              "cluster": self.labels})
 
     def participation_frame(self, min_links: int = 1) -> pd.DataFrame:

@@ -70,9 +70,9 @@ def _incident_pairs(links: LinkSet):
     e = np.arange(links.m)
     loop = links.is_loop
     nl = ~loop
-    node = np.r_[links.src[nl], links.dst[nl], links.src[loop]]
+    node = np.r_[links.sources[nl], links.targets[nl], links.sources[loop]]
     link = np.r_[e[nl], e[nl], e[loop]]
-    other = np.r_[links.dst[nl], links.src[nl], links.src[loop]]
+    other = np.r_[links.targets[nl], links.sources[nl], links.sources[loop]]
     role = np.r_[np.full(nl.sum(), _OUT), np.full(nl.sum(), _IN), np.full(loop.sum(), _LOOP)].astype(np.int8)
     order = np.lexsort((link, node))
     small = np.int32 if max(links.m, links.n_nodes) < 2**31 else np.int64  # halves memory traffic
@@ -94,9 +94,9 @@ def _diag(values: np.ndarray, like):
 def _node_matrices(links: LinkSet, similarity: str, diagonal: str, dense: bool):
     """Oriented weights ``W`` (no loops), the diagonal ``d`` and the loop weights, per node."""
     n = links.n_nodes
-    w = links.weight if similarity == "tanimoto" else np.ones(links.m)
+    w = links.weights if similarity == "tanimoto" else np.ones(links.m)
     loop = links.is_loop
-    s, t, wn = links.src[~loop], links.dst[~loop], w[~loop]
+    s, t, wn = links.sources[~loop], links.targets[~loop], w[~loop]
     strength = np.bincount(s, wn, n) + np.bincount(t, wn, n)
     degree = np.bincount(s, minlength=n) + np.bincount(t, minlength=n)
     if similarity == "jaccard" or diagonal == "one":
@@ -105,7 +105,7 @@ def _node_matrices(links: LinkSet, similarity: str, diagonal: str, dense: bool):
         d = np.divide(strength, degree, out=np.zeros(n), where=degree > 0)
     loop_w = np.zeros(n)
     if similarity == "tanimoto":
-        loop_w[links.src[loop]] = w[loop]
+        loop_w[links.sources[loop]] = w[loop]
     W = sp.csr_array((wn, (s, t)), shape=(n, n))
     if dense:
         W = W.toarray()

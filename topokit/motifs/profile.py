@@ -22,7 +22,7 @@ from topokit.errors import ConstraintError, UnknownNameError
 from topokit.graph import Graph
 from topokit.motifs.census import binary_adjacency, census_counts
 from topokit.motifs.classes import CONNECTED, MOTIFS, motif_class
-from topokit.motifs.nulls import NULL_MODELS, null_batches
+from topokit.nulls import NULL_MODELS, null_batches
 
 P_CONVENTIONS = ("fraction", "plus_one")
 STATISTICS = ("count", "frequency", "null_mean", "null_std", "z", "p", "credible_frequency")
@@ -192,7 +192,7 @@ def p_values(observed: np.ndarray, null_counts: np.ndarray, convention: str = "f
 
 def motif_profile(graph: Graph, nulls: int = 1000, null_model: str = "erdos_renyi", *, swaps_per_edge: float = 10,
                   seed=None, p_convention: str = "fraction", progress: bool = False) -> MotifProfile:
-    """Census of ``graph`` against ``nulls`` null graphs of ``null_model`` (see :mod:`topokit.motifs.nulls`).
+    """Census of ``graph`` against ``nulls`` null graphs of ``null_model`` (see :mod:`topokit.nulls`).
 
     Self-loops and weights are ignored. ``seed``: int, None or numpy Generator; the same int gives
     the same profile, bit for bit.

@@ -16,7 +16,7 @@ MATRIX_CELLS = 20_000_000  # larger participation matrices are written in long f
 
 
 def register(subparsers) -> None:
-    from topokit.linkcomm.communities import DEFAULTS, PRESETS
+    from topokit.linkcomm.communities import DEFAULTS, SETTINGS
     from topokit.linkcomm.dendrogram import LINKAGES
     from topokit.linkcomm.links import COMBINE_RULES, MODES
     from topokit.linkcomm.similarity import DIAGONALS, SIMILARITIES
@@ -31,7 +31,7 @@ def register(subparsers) -> None:
     p.add_argument("--out", type=Path, default=Path("results/cluster"), help="output folder (default results/cluster)")
     p.add_argument("--height", type=float, default=None,
                    help="cut height, 1 - similarity (the paper: 0.8); default: the max partition density cut")
-    p.add_argument("--preset", choices=sorted(PRESETS), default=None,
+    p.add_argument("--settings", choices=sorted(SETTINGS), default=None,
                    help="named settings; 'wang2024' comes closest to the paper's 71 clusters at h=0.8")
     p.add_argument("--linkage", choices=LINKAGES, default=None, help=f"default {DEFAULTS['linkage']}")
     p.add_argument("--mode", choices=MODES, default=None, help=f"how direction is treated (default {DEFAULTS['mode']})")
@@ -65,7 +65,7 @@ def run(args) -> int:
     graph = load_graph(args)
     progress = args.progress if args.progress is not None else graph.n_edges > AUTO_PROGRESS_LINKS
     print(f"clustering the links of {graph!r}", file=sys.stderr)
-    lc = link_communities(graph, args.preset, linkage=args.linkage, mode=args.mode, similarity=args.similarity,
+    lc = link_communities(graph, args.settings, linkage=args.linkage, mode=args.mode, similarity=args.similarity,
                           diagonal=args.diagonal, dirweight=args.dirweight, combine=args.combine,
                           self_loops=args.self_loops, progress=progress)
     part = lc.cut(args.height)

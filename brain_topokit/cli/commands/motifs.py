@@ -21,7 +21,7 @@ HELP = "3-node motif counts, z-scores, P and credible frequencies vs null graphs
 
 
 def register(subparsers) -> None:
-    from topokit.motifs.nulls import NULL_MODELS
+    from topokit.nulls import NULL_MODELS
     from topokit.motifs.profile import P_CONVENTIONS, STATISTICS
 
     p = subparsers.add_parser("motifs", help=HELP,

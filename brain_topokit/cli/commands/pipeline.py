@@ -12,7 +12,7 @@ HELP = "the main job: connectome -> link communities -> select -> motifs -> scor
 
 
 def register(subparsers) -> None:
-    from topokit.motifs.nulls import NULL_MODELS
+    from topokit.nulls import NULL_MODELS
 
     from brain_topokit.cli.commands.select import add_selection_arguments
 

@@ -17,7 +17,7 @@ HELP = "candidate topologies from link communities by stated rules"
 
 def add_selection_arguments(p: argparse.ArgumentParser) -> None:
     from topokit.layered import SIGN_RULES
-    from topokit.linkcomm.communities import PRESETS
+    from topokit.linkcomm.communities import SETTINGS
     from topokit.linkcomm.dendrogram import LINKAGES
     from topokit.linkcomm.links import MODES
     from topokit.linkcomm.similarity import DIAGONALS
@@ -25,7 +25,7 @@ def add_selection_arguments(p: argparse.ArgumentParser) -> None:
 
     g = p.add_argument_group("link communities")
     g.add_argument("--heights", type=float, nargs="+", default=list(DEFAULT_HEIGHTS), help="cut heights to scan")
-    g.add_argument("--preset", default="wang2024", choices=PRESETS, help="link-community preset (default wang2024: "
+    g.add_argument("--settings", default="wang2024", choices=SETTINGS, help="named link-community settings (default wang2024: "
                    "single linkage, linkcomm mode, diagonal one); the options below override it")
     g.add_argument("--linkage", choices=LINKAGES)
     g.add_argument("--mode", choices=MODES)
@@ -56,7 +56,7 @@ def run_selection(args, graph, link_communities=None, progress: bool = True):
     from topokit.select import select
 
     return select(graph, heights=args.heights, rules=rules_from(args), rank=args.rank, top=args.top,
-                  link_communities=link_communities, preset=args.preset, linkage=args.linkage, mode=args.mode,
+                  link_communities=link_communities, settings=args.settings, linkage=args.linkage, mode=args.mode,
                   diagonal=args.diagonal, sign_rule=args.sign_rule, seed=args.seed, progress=progress)
 
 

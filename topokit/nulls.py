@@ -1,7 +1,9 @@
-"""Null graphs for motif statistics, generated in vectorised batches.
+"""Random graphs that keep chosen features of a graph: the one rewiring engine of topokit, serving
+the motif nulls (:func:`topokit.motif_profile`) and NET-Rand (:func:`topokit.net_rand`), generated in
+vectorised batches.
 
-Self-loops of the input are dropped first (they take no part in 3-node classes) and the nulls have
-none. Weights are dropped: nulls are binary.
+Self-loops of the input are left out (they take no part in 3-node classes; NET-Rand keeps them in
+place) and the nulls have none. Weights are dropped: nulls are binary.
 
 Models (``NULL_MODELS``):
 
@@ -39,6 +41,7 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.sparse as sp
 
+from topokit.convert import as_graph
 from topokit.errors import ConstraintError, UnknownNameError
 from topokit.graph import Graph
 from topokit.motifs.census import binary_adjacency
@@ -56,20 +59,20 @@ class NullBatch:
     accepted: np.ndarray
 
 
-def check_null_request(adj: np.ndarray, nulls: int, model: str, swaps_per_edge: float) -> None:
+def check_null_request(adj: np.ndarray, nulls: int, null_model: str, swaps_per_edge: float) -> None:
     """Raise a ConstraintError for a request no null model can satisfy."""
-    if model not in NULL_MODELS:
-        raise UnknownNameError("null model", model, NULL_MODELS)
+    if null_model not in NULL_MODELS:
+        raise UnknownNameError("null model", null_model, NULL_MODELS)
     if not isinstance(nulls, (int, np.integer)) or nulls < 1:
         raise ConstraintError(f"nulls must be a whole number >= 1, got {nulls!r}")
     n, m = adj.shape[0], int(adj.sum())
     if m == 0:
         raise ConstraintError("the graph has no edges between distinct nodes: there is nothing to randomise")
-    if model != "erdos_renyi":
+    if null_model != "erdos_renyi":
         if not swaps_per_edge > 0:
             raise ConstraintError(f"swaps_per_edge must be > 0, got {swaps_per_edge!r}")
         if m == n * (n - 1):
-            raise ConstraintError(f"the graph is complete ({m} edges on {n} nodes): no {model!r} switch is possible, "
+            raise ConstraintError(f"the graph is complete ({m} edges on {n} nodes): no {null_model!r} switch is possible, "
                                   "every null would be the graph itself")
 
 
@@ -198,48 +201,50 @@ def _switched(adj: np.ndarray, b: int, reciprocal: bool, swaps_per_edge: float, 
     return NullBatch(switcher.adjacency(), switcher.accepted)
 
 
-def null_batches(adj: np.ndarray, nulls: int, model: str, swaps_per_edge: float = 10,
+def null_batches(adj: np.ndarray, nulls: int, null_model: str, swaps_per_edge: float = 10,
                  rng: np.random.Generator | None = None, progress=None) -> Iterator[NullBatch]:
-    """Yield batches of ``nulls`` binary null adjacencies of ``adj`` (bool, no diagonal) under ``model``.
+    """Yield batches of ``nulls`` binary null adjacencies of ``adj`` (bool, no diagonal) under ``null_model``.
 
     Raises ConstraintError if no switch at all is accepted in the first batch (the degree sequence
     admits essentially only this graph); warns when fewer than one switch per edge was accepted.
     """
-    check_null_request(adj, nulls, model, swaps_per_edge)
+    check_null_request(adj, nulls, null_model, swaps_per_edge)
     rng = np.random.default_rng(rng)
     n, m = adj.shape[0], int(adj.sum())
     size, done = batch_size(n, nulls), 0
     while done < nulls:
         b = min(size, nulls - done)
-        if model == "erdos_renyi":
+        if null_model == "erdos_renyi":
             batch = _erdos_renyi(b, n, m, rng)
         else:
-            batch = _switched(adj, b, model == "degree_reciprocal", swaps_per_edge, rng)
+            batch = _switched(adj, b, null_model == "degree_reciprocal", swaps_per_edge, rng)
             if done == 0 and not batch.accepted.any():
                 raise ConstraintError(
-                    f"no {model!r} switch was accepted in {b} nulls x {swaps_per_edge} swaps per edge: this degree "
+                    f"no {null_model!r} switch was accepted in {b} nulls x {swaps_per_edge} swaps per edge: this degree "
                     "sequence admits (essentially) only the graph itself; use null_model='erdos_renyi'")
             if done == 0 and batch.accepted.mean() < m:
                 warnings.warn(f"only {batch.accepted.mean() / m:.2f} accepted switches per edge on average: the "
-                              f"{model!r} nulls stay close to the graph; raise swaps_per_edge", stacklevel=3)
+                              f"{null_model!r} nulls stay close to the graph; raise swaps_per_edge", stacklevel=3)
         done += b
         if progress is not None:
             progress.update(b)
         yield batch
 
 
-def null_graphs(graph: Graph, n: int = 1000, model: str = "erdos_renyi", *, swaps_per_edge: float = 10,
+def null_graphs(graph, nulls: int = 1000, null_model: str = "erdos_renyi", *, swaps_per_edge: float = 10,
                 seed=None, progress: bool = False) -> list[Graph]:
-    """``n`` binary null graphs of ``graph`` under ``model`` (see the module docstring), same node names.
+    """``nulls`` binary null graphs of ``graph`` (anything :func:`~topokit.as_graph` reads) under
+    ``null_model`` (see the module docstring), same node names.
 
     Same ``seed`` (int or numpy Generator), same graphs.
     """
     from tqdm import tqdm
 
+    graph = as_graph(graph)
     adj = binary_adjacency(graph)
     out = []
-    with tqdm(total=n, desc=f"{model} nulls", disable=not progress, leave=False) as bar:
-        for batch in null_batches(adj, n, model, swaps_per_edge, np.random.default_rng(seed), bar):
+    with tqdm(total=nulls, desc=f"{null_model} nulls", disable=not progress, leave=False) as bar:
+        for batch in null_batches(adj, nulls, null_model, swaps_per_edge, np.random.default_rng(seed), bar):
             out.extend(Graph(sp.csr_array(a.astype(np.float64)), graph.nodes, graph.roles,
-                             name=f"{graph.name} {model} null".strip()) for a in batch.adjacency)
+                             name=f"{graph.name} {null_model} null".strip()) for a in batch.adjacency)
     return out

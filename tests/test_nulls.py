@@ -10,7 +10,7 @@ from scipy import stats
 
 import topokit
 from topokit.errors import ConstraintError, InvalidGraphError, UnknownNameError
-from topokit.motifs.nulls import null_batches
+from topokit.nulls import null_batches
 
 
 def random_adjacency(n, p, seed, mutual=0.0):
@@ -116,7 +116,7 @@ def test_switch_nulls_are_uniform_over_the_reachable_graphs(model, n, edges, n_s
 
 
 # -- determinism ------------------------------------------------------------------------------------
-@pytest.mark.parametrize("model", topokit.motifs.NULL_MODELS)
+@pytest.mark.parametrize("model", topokit.NULL_MODELS)
 def test_same_seed_same_nulls(model):
     g = topokit.Graph(random_adjacency(12, 0.3, 5, mutual=0.5).astype(float))
     one, two = topokit.null_graphs(g, 5, model, seed=11), topokit.null_graphs(g, 5, model, seed=11)
@@ -142,10 +142,10 @@ def test_a_degree_sequence_with_no_switch_is_refused():
 
 
 @pytest.mark.parametrize("kwargs, error, match", [
-    ({"n": 0}, ConstraintError, "nulls must be"),
-    ({"n": 2.5}, ConstraintError, "nulls must be"),
-    ({"model": "configuration"}, UnknownNameError, "null model"),
-    ({"model": "degree", "swaps_per_edge": 0}, ConstraintError, "swaps_per_edge"),
+    ({"nulls": 0}, ConstraintError, "nulls must be"),
+    ({"nulls": 2.5}, ConstraintError, "nulls must be"),
+    ({"null_model": "configuration"}, UnknownNameError, "null model"),
+    ({"null_model": "degree", "swaps_per_edge": 0}, ConstraintError, "swaps_per_edge"),
 ])
 def test_bad_requests(kwargs, error, match):
     g = topokit.Graph(random_adjacency(8, 0.4, 0).astype(float))
