@@ -18,6 +18,7 @@ import pandas as pd
 from atlas.roles import default_role
 from topokit.errors import ConstraintError, UnknownNameError
 from topokit.graph import ROLES, Graph
+from topokit.validation import check_choice, check_number
 
 HEMISPHERES = ("ipsi", "contra", "both")
 EDGE_RULES = ("nonzero", "pvalue", "weight")
@@ -119,14 +120,12 @@ def load_connectome(hemisphere: str = "ipsi", edge_rule: str = "nonzero", *, alp
     out-edges since all injections were in the right hemisphere). ``roles`` and ``role_rule`` set the
     node roles as in :func:`regions`.
     """
-    if hemisphere not in HEMISPHERES:
-        raise UnknownNameError("hemisphere", hemisphere, HEMISPHERES)
-    if edge_rule not in EDGE_RULES:
-        raise UnknownNameError("edge rule", edge_rule, EDGE_RULES)
+    check_choice("hemisphere", hemisphere, HEMISPHERES)
+    check_choice("edge rule", edge_rule, EDGE_RULES)
     if edge_rule == "weight" and min_weight is None:
         raise ConstraintError("edge_rule='weight' needs min_weight=<strength threshold>")
-    if edge_rule == "pvalue" and not 0 < alpha <= 1:
-        raise ConstraintError(f"alpha must be in (0, 1], got {alpha}")
+    if edge_rule == "pvalue":
+        check_number("alpha", alpha, low=0, high=1, low_inclusive=False)
     arr = _arrays()
     table = regions(roles, role_rule)
     n = len(table)

@@ -22,6 +22,7 @@ import pandas as pd
 
 from atlas.connectome import DATA, _region_table, resolve_acronyms
 from topokit.errors import UnknownNameError
+from topokit.validation import check_choice
 
 if TYPE_CHECKING:  # trimesh is imported on first use: it costs 0.4 s
     import trimesh
@@ -73,8 +74,7 @@ def _arrays(structure_id: int, hemisphere: str) -> tuple[np.ndarray, np.ndarray]
 def _mesh(structure_id: int, hemisphere: str, metadata: dict) -> trimesh.Trimesh:
     import trimesh
 
-    if hemisphere not in MESH_HEMISPHERES:
-        raise UnknownNameError("mesh hemisphere", hemisphere, MESH_HEMISPHERES)
+    check_choice("mesh hemisphere", hemisphere, MESH_HEMISPHERES)
     vertices, faces = _arrays(structure_id, hemisphere)
     mesh = trimesh.Trimesh(vertices.copy(), faces.copy(), process=False)
     mesh.metadata.update(metadata, structure_id=structure_id, hemisphere=hemisphere, units="um",

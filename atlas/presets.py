@@ -56,6 +56,7 @@ import numpy as np
 from topokit.errors import ConstraintError, LabelMismatchError, UnknownNameError
 from topokit.graph import Graph
 from topokit.layered import ROLE_TO_LAYER, LayeredGraph, draw_signs
+from topokit.validation import check_choice
 
 from atlas.connectome import load_connectome
 
@@ -80,8 +81,7 @@ def region_layers(preset: str) -> tuple[tuple[str, str], ...]:
     the module docstring (a region flagged input wins over hidden)."""
     import pandas as pd
 
-    if preset not in PRESETS:
-        raise UnknownNameError("preset", preset, PRESETS)
+    check_choice("preset", preset, PRESETS)
     with _bt_snn_file(f"Circuit-{preset[4:]}_regions.csv").open("r") as fh:
         table = pd.read_csv(fh)
     flags = table[["input", "intermediate", "output"]].fillna(0).astype(int).to_numpy()
@@ -134,10 +134,8 @@ def preset(name: str, connectome=None, *, edges: str = "connectome", layers: str
     (the signs of the authors' file; the default with the authors' edges, else ``edge``).
     ``self_loops``: keep the diagonal cells (default: no for connectome edges, yes for the authors').
     """
-    if edges not in EDGE_SOURCES:
-        raise UnknownNameError("edge source", edges, EDGE_SOURCES)
-    if layers not in LAYER_SOURCES:
-        raise UnknownNameError("layer source", layers, LAYER_SOURCES)
+    check_choice("edge source", edges, EDGE_SOURCES)
+    check_choice("layer source", layers, LAYER_SOURCES)
     table = region_layers(name)
     by_authors = edges in AUTHORS_FILES
     if by_authors and name != "NET-46":

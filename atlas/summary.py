@@ -10,8 +10,8 @@ import numpy as np
 import pandas as pd
 
 from atlas.connectome import load_connectome, regions
-from topokit.errors import ConstraintError
 from topokit.graph import ROLES
+from topokit.validation import check_number
 
 
 @dataclass(frozen=True, eq=False)
@@ -52,8 +52,7 @@ def summarize(alpha: float = 0.05, min_weights=(0.01, 0.1, 1.0), top: int = 10, 
               roles: dict[str, str] | None = None) -> ConnectomeSummary:
     """Summarise the shipped connectome; ``alpha`` and ``min_weights`` set the p-value and weight rules,
     ``top`` the number of strongest projections listed."""
-    if top < 0:
-        raise ConstraintError(f"top must be >= 0, got {top}")
+    check_number("top", top, low=0, integer=True)
     table = regions(roles)
     counts = pd.crosstab(table.division, table.role).reindex(columns=list(ROLES), fill_value=0)
     counts.insert(0, "name", table.groupby("division").division_name.first())

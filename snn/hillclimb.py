@@ -9,6 +9,7 @@ from __future__ import annotations
 import numpy as np
 
 from topokit.errors import ConstraintError
+from topokit.validation import check_number
 
 from snn.ars import directions, episode_seeds
 from snn.tasks import ARSConfig
@@ -20,8 +21,7 @@ class HillClimb:
     def __init__(self, config: ARSConfig, seed: int, *, episodes: int = 10, worst: int = 5):
         if not 1 <= worst <= episodes:
             raise ConstraintError(f"hill-climbing needs 1 <= worst <= episodes, got worst={worst}, episodes={episodes}")
-        if config.noise <= 0:
-            raise ConstraintError(f"noise must be > 0, got {config.noise}")
+        check_number("noise", config.noise, low=0, low_inclusive=False)
         self.config, self.seed, self.episodes, self.worst = config, int(seed), episodes, worst
         self.best = -np.inf
 

@@ -20,8 +20,9 @@ from typing import NamedTuple
 
 import numpy as np
 
-from topokit.errors import ConstraintError, UnknownNameError
+from topokit.errors import ConstraintError
 from topokit.layered import LAYERS, LayeredGraph
+from topokit.validation import check_choice, check_number
 
 from snn.kernel import advance
 from snn.neurons import NEURON_MODELS, NeuronConstants
@@ -75,8 +76,7 @@ class Network:
     _neuron_gate: tuple | None = field(init=False, repr=False)   # (sigma/2, mu) per source, if shared
 
     def __post_init__(self):
-        if self.unfolds < 1:
-            raise ConstraintError(f"unfolds must be >= 1, got {self.unfolds}")
+        check_number("unfolds", self.unfolds, low=1, integer=True)
         targets = self.graph.targets
         object.__setattr__(self, "_spiking", np.isfinite(self.threshold))
         object.__setattr__(self, "_in_edges", np.argsort(targets, kind="stable").astype(np.int64))
@@ -113,12 +113,9 @@ class Network:
             raise ConstraintError(f"the graph {graph.name!r} has no edges: nothing connects input to motor nodes")
         models = {**DEFAULT_MODELS, **(models or {})}
         for layer, model in models.items():
-            if layer not in LAYERS:
-                raise UnknownNameError("layer", layer, LAYERS)
-            if model not in NEURON_MODELS:
-                raise UnknownNameError("neuron model", model, NEURON_MODELS)
-        if weight_norm not in WEIGHT_NORMS:
-            raise UnknownNameError("weight normalisation", weight_norm, WEIGHT_NORMS)
+            check_choice("layer", layer, LAYERS)
+            check_choice("neuron model", model, NEURON_MODELS)
+        check_choice("weight normalisation", weight_norm, WEIGHT_NORMS)
         per_neuron = tuple(models[layer] for layer in graph.layers)
         n, m, c = graph.n_nodes, graph.n_edges, constants
         w = graph.weights * (n / graph.weights.sum()) if weight_norm == "mean" else graph.weights

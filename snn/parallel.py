@@ -14,7 +14,8 @@ import os
 
 import numpy as np
 
-from topokit.errors import ConstraintError, UnknownNameError
+from topokit.errors import ConstraintError
+from topokit.validation import check_choice, check_number
 
 from snn.rollout import EpisodeBatch, RolloutWorker, check_seeds
 
@@ -54,10 +55,8 @@ class Evaluator:
     """Plays batches of episodes with one backend; ``run`` has :meth:`RolloutWorker.run`'s signature."""
 
     def __init__(self, policy, task, *, workers: int = 1, backend: str = "local", env_factory=None):
-        if backend not in BACKENDS:
-            raise UnknownNameError("backend", backend, BACKENDS)
-        if workers < 1:
-            raise ConstraintError(f"workers must be >= 1, got {workers}")
+        check_choice("backend", backend, BACKENDS)
+        check_number("workers", workers, low=1, integer=True)
         if backend == "local" and workers > 1:
             backend = "process"
         self.backend, self.workers = backend, workers

@@ -30,6 +30,7 @@ import numpy as np
 
 from topokit.errors import ConstraintError, UnknownNameError
 from topokit.layered import LayeredGraph
+from topokit.validation import check_choice
 
 from snn.encoding import decode_actions, input_current, motor_activity
 from snn.network import Network
@@ -372,8 +373,7 @@ def hidden_size_for(kind: str, n_params: int, obs_dim: int, act_dim: int) -> int
     """Hidden size whose MLP/LSTM parameter count is closest to ``n_params`` (at least 1)."""
     counts = {"mlp": lambda h: h * (obs_dim + 1) + act_dim * (h + 1),
               "lstm": lambda h: 4 * h * (obs_dim + h + 1) + act_dim * (h + 1)}
-    if kind not in counts:
-        raise UnknownNameError("baseline with a hidden size", kind, counts)
+    check_choice("baseline with a hidden size", kind, counts)
     return min(range(1, 2048), key=lambda h: (abs(counts[kind](h) - n_params), h))
 
 
@@ -381,8 +381,7 @@ def make_baseline(kind: str, obs_dim: int, act_dim: int, *, n_params: int | None
     """``linear``, ``mlp`` or ``lstm``; MLP/LSTM hidden size from ``hidden`` or matched to ``n_params``."""
     if kind == "linear":
         return LinearPolicy(obs_dim, act_dim)
-    if kind not in BASELINES:
-        raise UnknownNameError("baseline policy", kind, BASELINES)
+    check_choice("baseline policy", kind, BASELINES)
     if hidden is None:
         hidden = hidden_size_for(kind, n_params, obs_dim, act_dim) if n_params else {"mlp": 32, "lstm": 16}[kind]
     return (MLPPolicy if kind == "mlp" else LSTMPolicy)(obs_dim, act_dim, hidden)

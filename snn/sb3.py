@@ -12,7 +12,8 @@ import time
 
 import numpy as np
 
-from topokit.errors import ConstraintError, UnknownNameError
+from topokit.errors import ConstraintError
+from topokit.validation import check_choice
 
 from snn.ars import episode_seeds
 from snn.tasks import Protocol, Task, get_task
@@ -65,8 +66,7 @@ def train_sb3(kind: str, task, *, seed: int = 0, protocol: Protocol = Protocol()
     """Train PPO (``"ppo"``) or recurrent PPO (``"recurrent-ppo"``) and evaluate it like ARS runs.
     Training runs in chunks of ``eval_every`` steps (rounded up to SB3's rollout length ``n_steps``);
     ``options`` go to the SB3 constructor (e.g. ``n_steps``, ``learning_rate``)."""
-    if kind not in SB3_BASELINES:
-        raise UnknownNameError("SB3 baseline", kind, SB3_BASELINES)
+    check_choice("SB3 baseline", kind, SB3_BASELINES)
     import gymnasium as gym
 
     task = get_task(task)

@@ -24,6 +24,7 @@ import numpy as np
 from topokit.errors import ConstraintError
 from topokit.io import atomic_path
 from topokit.layered import LayeredGraph
+from topokit.validation import check_number
 
 from snn.errors import CheckpointError
 from snn.parallel import process_context
@@ -192,8 +193,7 @@ def score(graphs, task: str = "MountainCarContinuous-v0", seeds=10, steps: int |
     seeds = tuple(range(seeds)) if isinstance(seeds, int) else tuple(int(s) for s in seeds)
     if not seeds:
         raise ConstraintError("give at least one seed")
-    if jobs < 1:
-        raise ConstraintError(f"jobs must be >= 1, got {jobs}")
+    check_number("jobs", jobs, low=1, integer=True)
     entries = _entries(graphs)
     snn_options = dict(snn_options or {})
     obs_dim, act_dim = task_obj.spaces()

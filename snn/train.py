@@ -23,7 +23,8 @@ from pathlib import Path
 
 import numpy as np
 
-from topokit.errors import UnknownNameError
+
+from topokit.validation import check_choice
 
 from snn import checkpoint as ckpt
 from snn.ars import ARS, episode_seeds
@@ -122,8 +123,7 @@ def train(policy, task, *, seed: int = 0, protocol: Protocol = Protocol(), ars: 
     """
     task = get_task(task)
     ars = ars or task.ars
-    if optimizer not in OPTIMIZERS:
-        raise UnknownNameError("optimizer", optimizer, OPTIMIZERS)
+    check_choice("optimizer", optimizer, OPTIMIZERS)
     opt = OPTIMIZERS[optimizer](ars, seed)
     config = run_config(policy, task, seed, protocol, ars, optimizer)
     chash = config_hash(config)

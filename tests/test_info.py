@@ -50,7 +50,7 @@ def test_text_output_and_errors(capsys):
     text = capsys.readouterr().out
     assert "Regions per major division and role" in text and "16954" in text and "FRP" in text
     assert main(["info", "--alpha", "2"]) == 2
-    assert "alpha must be in (0, 1]" in capsys.readouterr().err
+    assert "alpha must be a number > 0 and <= 1, got 2" in capsys.readouterr().err
 
 
 def test_help_lists_info():
@@ -69,5 +69,5 @@ def test_negative_top_is_a_constraint_error():
     from atlas.summary import summarize
     from topokit.errors import ConstraintError
 
-    with pytest.raises(ConstraintError, match="top must be >= 0, got -1"):
+    with pytest.raises(ConstraintError, match="top must be a whole number >= 0, got -1"):
         summarize(top=-1)

@@ -178,7 +178,7 @@ def test_stopped_server_refuses_connections():
 def test_loopback_detection():
     assert server.is_loopback("127.0.0.1") and server.is_loopback("localhost") and server.is_loopback("::1")
     assert not server.is_loopback("0.0.0.0") and not server.is_loopback("192.168.1.4")
-    with pytest.raises(ConstraintError, match="0..65535"):
+    with pytest.raises(ConstraintError, match="port must be a whole number >= 0 and <= 65535, got 70000"):
         server.free_port(port=70000)
 
 

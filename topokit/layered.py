@@ -24,6 +24,7 @@ from topokit.errors import (ConstraintError, GraphFormatError, InvalidGraphError
                             UnknownNameError)
 from topokit.graph import Graph
 from topokit.io import atomic_path
+from topokit.validation import check_choice, check_number
 
 LAYERS = ("input", "hidden", "motor")
 ROLE_TO_LAYER = {"sensory": "input", "motor": "motor", "memory": "hidden", "other": "hidden"}
@@ -99,8 +100,7 @@ class LayeredGraph:
                 raise ConstraintError("the graph has no roles; pass layers={node: layer} or give it roles")
             rule = {**ROLE_TO_LAYER, **(role_to_layer or {})}
             for role, layer in rule.items():
-                if layer not in LAYERS:
-                    raise UnknownNameError("layer", layer, LAYERS)
+                check_choice("layer", layer, LAYERS)
             layers = {n: rule[r] for n, r in zip(graph.nodes, graph.roles)}
         missing = [n for n in graph.nodes if n not in layers]
         if missing:
@@ -123,8 +123,7 @@ class LayeredGraph:
         return len(self.sources)
 
     def layer_indices(self, layer: str) -> np.ndarray:
-        if layer not in LAYERS:
-            raise UnknownNameError("layer", layer, LAYERS)
+        check_choice("layer", layer, LAYERS)
         return np.array([i for i, x in enumerate(self.layers) if x == layer], dtype=np.int64)
 
     @property
@@ -305,8 +304,7 @@ def draw_signs(sources: np.ndarray, n_nodes: int, rule: str = "edge", excitatory
                seed=None) -> np.ndarray:
     """Excitatory (+1) / inhibitory (-1) signs: exactly round(f*m) excitatory edges placed at random
     (``edge``), or round(f*n) excitatory neurons whose out-edges are all excitatory (``dale``)."""
-    if not 0.0 <= excitatory_fraction <= 1.0:
-        raise ConstraintError(f"excitatory_fraction must be in [0, 1], got {excitatory_fraction}")
+    check_number("excitatory_fraction", excitatory_fraction, low=0, high=1)
     rng = np.random.default_rng(seed)
     if rule == "edge":
         m = len(sources)

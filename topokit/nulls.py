@@ -42,9 +42,10 @@ import numpy as np
 import scipy.sparse as sp
 
 from topokit.convert import as_graph
-from topokit.errors import ConstraintError, UnknownNameError
+from topokit.errors import ConstraintError
 from topokit.graph import Graph
 from topokit.motifs.census import binary_adjacency
+from topokit.validation import check_choice, check_number
 
 NULL_MODELS = ("erdos_renyi", "degree", "degree_reciprocal")
 BATCH_CELLS = 1_000_000  # batch size = this many adjacency cells (n^2 per null), at most 1000 nulls
@@ -61,16 +62,13 @@ class NullBatch:
 
 def check_null_request(adj: np.ndarray, nulls: int, null_model: str, swaps_per_edge: float) -> None:
     """Raise a ConstraintError for a request no null model can satisfy."""
-    if null_model not in NULL_MODELS:
-        raise UnknownNameError("null model", null_model, NULL_MODELS)
-    if not isinstance(nulls, (int, np.integer)) or nulls < 1:
-        raise ConstraintError(f"nulls must be a whole number >= 1, got {nulls!r}")
+    check_choice("null model", null_model, NULL_MODELS)
+    check_number("nulls", nulls, low=1, integer=True)
     n, m = adj.shape[0], int(adj.sum())
     if m == 0:
         raise ConstraintError("the graph has no edges between distinct nodes: there is nothing to randomise")
     if null_model != "erdos_renyi":
-        if not swaps_per_edge > 0:
-            raise ConstraintError(f"swaps_per_edge must be > 0, got {swaps_per_edge!r}")
+        check_number("swaps_per_edge", swaps_per_edge, low=0, low_inclusive=False)
         if m == n * (n - 1):
             raise ConstraintError(f"the graph is complete ({m} edges on {n} nodes): no {null_model!r} switch is possible, "
                                   "every null would be the graph itself")

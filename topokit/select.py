@@ -51,6 +51,7 @@ from topokit.errors import ConstraintError, UnknownNameError
 from topokit.graph import Graph
 from topokit.io import atomic_path
 from topokit.layered import LayeredGraph
+from topokit.validation import check_choice
 
 DEFAULT_HEIGHTS = (0.6, 0.65, 0.7, 0.75, 0.8, 0.85, 0.9, 0.95)
 RANKINGS = ("links", "persistence", "connectedness", "io")
@@ -93,8 +94,7 @@ class Rules:
             return rules or cls()
         known = [f.name for f in fields(cls)]
         for key in rules:
-            if key not in known:
-                raise UnknownNameError("selection rule", key, known)
+            check_choice("selection rule", key, known)
         return cls(**rules)
 
     def describe(self, name: str) -> str:
@@ -293,8 +293,7 @@ def select(graph: Graph, *, heights=DEFAULT_HEIGHTS, rules=None, rank="links", t
     """
     rules = Rules.of(rules)
     rank_key = _rank_key(rank)
-    if edges not in EDGE_MODES:
-        raise UnknownNameError("candidate edge mode", edges, EDGE_MODES)
+    check_choice("candidate edge mode", edges, EDGE_MODES)
     heights = tuple(sorted({float(h) for h in np.atleast_1d(heights)}))
     if not heights or not all(0 <= h <= 1 for h in heights):
         raise ConstraintError(f"cut heights must be in [0, 1] (height = 1 - similarity), got {heights}")

@@ -21,6 +21,7 @@ from atlas.viewer import scene
 from atlas.viewer.server import LOOPBACK, start_server, url_of
 from atlas.viewer.views import View, placement
 from topokit.errors import UnknownNameError
+from topokit.validation import check_choice
 
 SPHERE_RADIUS_MM = 0.12
 FOV = np.deg2rad(45.0)
@@ -67,8 +68,7 @@ class RegionInfo:
 
 
 def _check_color_by(by: str) -> None:
-    if by not in scene.COLOR_BY:
-        raise UnknownNameError("colouring", by, scene.COLOR_BY)
+    check_choice("colouring", by, scene.COLOR_BY)
 
 
 class Viewer:

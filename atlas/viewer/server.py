@@ -17,6 +17,7 @@ import threading
 import time
 
 from topokit.errors import ConstraintError
+from topokit.validation import check_number
 
 LOOPBACK = "127.0.0.1"
 PORT_TRIES = 20
@@ -34,8 +35,7 @@ def is_loopback(host: str) -> bool:
 def free_port(host: str = LOOPBACK, port: int = 8080, tries: int = PORT_TRIES) -> int:
     """The first port in ``port .. port + tries - 1`` that can be bound on ``host`` (``port=0``:
     one the OS picks). Raises :class:`ConstraintError` naming the range when all are taken."""
-    if not 0 <= port <= 65535:
-        raise ConstraintError(f"port must be in 0..65535, got {port}")
+    check_number("port", port, low=0, high=65535, integer=True)
     for candidate in [0] if port == 0 else range(port, min(port + tries, 65536)):
         with socket.socket(socket.AF_INET6 if ":" in host else socket.AF_INET) as sock:
             try:

@@ -22,6 +22,7 @@ from functools import lru_cache
 from snn.tasks import TASKS, ARSConfig, Protocol, get_task
 from snn.train import config_hash
 from topokit.errors import ConstraintError, UnknownNameError
+from topokit.validation import check_choice, check_number
 
 from brain_topokit.study.paper import PAPER_EVAL_EPISODES, PAPER_EVAL_EVERY, PAPER_N_SEEDS, PAPER_STEPS
 
@@ -64,13 +65,11 @@ class Grid:
             raise ConstraintError("a study needs at least one architecture, one task and one seed")
         known = [f.name for f in fields(ARSConfig)]
         for key, _ in self.ars:
-            if key not in known:
-                raise UnknownNameError("ARS setting", key, known)
+            check_choice("ARS setting", key, known)
         for name in self.architectures:
             check_architecture(name)
         for task in self.tasks:
-            if task not in TASKS:
-                raise UnknownNameError("task", task, TASKS)
+            check_choice("task", task, TASKS)
 
     def jobs(self) -> tuple[Job, ...]:
         """Every job, seed-major (seed 0 of every task and architecture first), so a study stopped
@@ -96,8 +95,7 @@ def task_id(name: str, gym_version: str = "v4") -> str:
     """The gymnasium id of a paper task name (``HalfCheetah`` -> ``HalfCheetah-v4``), or a known id itself."""
     if name in TASKS:
         return name
-    if gym_version not in GYM_VERSIONS:
-        raise UnknownNameError("gymnasium version", gym_version, GYM_VERSIONS)
+    check_choice("gymnasium version", gym_version, GYM_VERSIONS)
     by_lower = {t.lower(): t for t in PAPER_TASKS}
     if name.lower() not in by_lower:
         raise UnknownNameError("task", name, PAPER_TASKS + tuple(TASKS))
@@ -123,8 +121,7 @@ def paper_grid(seeds: int = PAPER_N_SEEDS, steps: int = PAPER_STEPS, tasks=None,
     the four tasks, 10 seeds, 300k steps, evaluation of 10 episodes every 10k steps).
     ``tasks``: paper names or gymnasium ids; ``architectures``: names (see :func:`check_architecture`);
     ``ars``: :class:`~snn.tasks.ARSConfig` fields to override on every task, e.g. ``{"n_directions": 8}``."""
-    if seeds < 1:
-        raise ConstraintError(f"seeds must be >= 1, got {seeds}")
+    check_number("seeds", seeds, low=1, integer=True)
     archs = tuple(architectures) if architectures else (
         PAPER_ARCHITECTURES + tuple(f"{SELECT_PREFIX}{k}" for k in range(1, select_top + 1)))
     ids = tuple(dict.fromkeys(task_id(t, gym_version) for t in (tasks or PAPER_TASKS)))

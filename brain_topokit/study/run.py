@@ -24,8 +24,9 @@ from pathlib import Path
 
 from snn.parallel import connect_ray, process_context
 from snn.train import TrainResult
-from topokit.errors import UnknownNameError
+
 from topokit.io import atomic_path
+from topokit.validation import check_choice
 
 from brain_topokit.study.grid import REFERENCE, Grid, Job, resolve
 
@@ -129,8 +130,7 @@ def run_study(grid: Grid, out, *, backend: str = "local", jobs: int = 1, workers
     """
     from tqdm.auto import tqdm
 
-    if backend not in BACKENDS:
-        raise UnknownNameError("study backend", backend, BACKENDS)
+    check_choice("study backend", backend, BACKENDS)
     runner = runner or run_job
     out = Path(out)
     cache_dir = str(out / "cache")

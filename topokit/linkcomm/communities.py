@@ -15,13 +15,14 @@ import numpy as np
 from scipy.cluster.hierarchy import fcluster
 
 from topokit.convert import as_graph
-from topokit.errors import ConstraintError, UnknownNameError
+from topokit.errors import ConstraintError
 from topokit.graph import Graph
 from topokit.linkcomm.dendrogram import LINKAGES, link_dendrogram
 from topokit.linkcomm.density import density_after_merges
 from topokit.linkcomm.links import MODES, LinkSet, select_links
 from topokit.linkcomm.partition import Partition, canonical_labels
 from topokit.linkcomm.similarity import DIAGONALS, SIMILARITIES, link_similarities
+from topokit.validation import check_choice, check_number
 
 DEFAULTS = dict(linkage="single", similarity="tanimoto", diagonal="mean", mode="directed",
                 self_loops=False, dirweight=0.5, combine="mean")
@@ -137,16 +138,13 @@ class LinkCommunities:
 def _resolve(named, options: dict) -> dict:
     settings = dict(DEFAULTS)
     if named is not None:
-        if named not in SETTINGS:
-            raise UnknownNameError("link-community settings", named, SETTINGS)
+        check_choice("link-community settings", named, SETTINGS)
         settings.update(SETTINGS[named])
     settings.update({k: v for k, v in options.items() if v is not None})
     for key, known in (("linkage", LINKAGES), ("similarity", SIMILARITIES), ("diagonal", DIAGONALS),
                        ("mode", MODES)):
-        if settings[key] not in known:
-            raise UnknownNameError(key, settings[key], known)
-    if not 0.0 <= float(settings["dirweight"]) <= 1.0:
-        raise ConstraintError(f"dirweight must be in [0, 1], got {settings['dirweight']}")
+        check_choice(key, settings[key], known)
+    check_number("dirweight", settings["dirweight"], low=0, high=1)
     return settings
 
 

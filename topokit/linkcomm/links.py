@@ -26,8 +26,9 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.sparse as sp
 
-from topokit.errors import ConstraintError, EmptyGraphError, UnknownNameError
+from topokit.errors import ConstraintError, EmptyGraphError
 from topokit.graph import Graph
+from topokit.validation import check_choice
 
 MODES = ("directed", "linkcomm", "undirected")
 COMBINE_RULES = ("mean", "max", "sum", "first")
@@ -77,10 +78,8 @@ def _combined_pairs(adj: sp.csr_array, combine: str) -> sp.coo_array:
 def select_links(graph: Graph, mode: str = "directed", *, self_loops: bool = False,
                  combine: str = "mean") -> LinkSet:
     """The links of ``graph`` in ``mode`` (see the module docstring), in row-major order."""
-    if mode not in MODES:
-        raise UnknownNameError("mode", mode, MODES)
-    if combine not in COMBINE_RULES:
-        raise UnknownNameError("combine rule", combine, COMBINE_RULES)
+    check_choice("mode", mode, MODES)
+    check_choice("combine rule", combine, COMBINE_RULES)
     if mode == "linkcomm" and self_loops:
         raise ConstraintError("mode='linkcomm' removes self-loops as linkcomm R does; "
                               "use self_loops=False, or mode='directed'/'undirected' to keep them")

@@ -44,8 +44,9 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.sparse as sp
 
-from topokit.errors import UnknownNameError
+
 from topokit.linkcomm.links import LinkSet
+from topokit.validation import check_choice
 
 SIMILARITIES = ("tanimoto", "jaccard")
 DIAGONALS = ("mean", "one")
@@ -190,10 +191,8 @@ def _similarity_linkcomm(W, diag, oi, oj, dirweight: float):
 def link_similarities(links: LinkSet, similarity: str = "tanimoto", diagonal: str = "mean",
                       dirweight: float = 0.5) -> LinkPairs:
     """Similarity of every pair of links sharing a node, as :class:`LinkPairs` (``a < b``)."""
-    if similarity not in SIMILARITIES:
-        raise UnknownNameError("similarity", similarity, SIMILARITIES)
-    if diagonal not in DIAGONALS:
-        raise UnknownNameError("diagonal convention", diagonal, DIAGONALS)
+    check_choice("similarity", similarity, SIMILARITIES)
+    check_choice("diagonal convention", diagonal, DIAGONALS)
     a, b, oi, oj, ra, rb = _incident_pairs(links)
     W, diag = _node_matrices(links, similarity, diagonal, dense=links.n_nodes <= DENSE_NODE_LIMIT)
     if links.mode == "undirected":

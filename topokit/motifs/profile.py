@@ -18,11 +18,12 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from topokit.errors import ConstraintError, UnknownNameError
+from topokit.errors import ConstraintError
 from topokit.graph import Graph
 from topokit.motifs.census import binary_adjacency, census_counts
 from topokit.motifs.classes import CONNECTED, MOTIFS, motif_class
 from topokit.nulls import NULL_MODELS, null_batches
+from topokit.validation import check_choice
 
 P_CONVENTIONS = ("fraction", "plus_one")
 STATISTICS = ("count", "frequency", "null_mean", "null_std", "z", "p", "credible_frequency")
@@ -124,8 +125,7 @@ def compare_profiles(profiles, what: str = "credible_frequency") -> MotifCompari
     profiles = tuple(profiles)
     if not profiles or not all(isinstance(p, MotifProfile) for p in profiles):
         raise ConstraintError("compare needs one or more MotifProfile objects (from topokit.motif_profile)")
-    if what not in STATISTICS:
-        raise UnknownNameError("motif statistic", what, STATISTICS)
+    check_choice("motif statistic", what, STATISTICS)
     return MotifComparison(profiles, what)
 
 
@@ -133,8 +133,7 @@ def plot_bars(profiles, ax=None, what: str = "credible_frequency", highlight=PAP
     """Bars of ``what`` per motif for one or more profiles (grouped), highlighted motifs marked."""
     import matplotlib.pyplot as plt
 
-    if what not in STATISTICS:
-        raise UnknownNameError("motif statistic", what, STATISTICS)
+    check_choice("motif statistic", what, STATISTICS)
     if ax is None:
         _, ax = plt.subplots(figsize=(8.0 if len(profiles) == 1 else 10.0, 3.6))
     marked = {motif_class(h).number for h in highlight}
@@ -183,8 +182,7 @@ def _glyph_row(ax, marked) -> None:
 
 def p_values(observed: np.ndarray, null_counts: np.ndarray, convention: str = "fraction") -> np.ndarray:
     """P per class: the share of nulls with count >= observed (see the module docstring for conventions)."""
-    if convention not in P_CONVENTIONS:
-        raise UnknownNameError("p convention", convention, P_CONVENTIONS)
+    check_choice("p convention", convention, P_CONVENTIONS)
     at_least = (null_counts >= observed[None, :]).sum(axis=0)
     nulls = null_counts.shape[0]
     return at_least / nulls if convention == "fraction" else (at_least + 1) / (nulls + 1)
@@ -199,10 +197,8 @@ def motif_profile(graph: Graph, nulls: int = 1000, null_model: str = "erdos_reny
     """
     from tqdm import tqdm
 
-    if null_model not in NULL_MODELS:
-        raise UnknownNameError("null model", null_model, NULL_MODELS)
-    if p_convention not in P_CONVENTIONS:
-        raise UnknownNameError("p convention", p_convention, P_CONVENTIONS)
+    check_choice("null model", null_model, NULL_MODELS)
+    check_choice("p convention", p_convention, P_CONVENTIONS)
     adj = binary_adjacency(graph)
     observed = census_counts(adj, include_disconnected=False)[0, list(CONNECTED)]
     total = observed.sum()
