@@ -177,6 +177,8 @@ def test_fewer_than_three_nodes_is_refused():
         topokit.motif_census(graph_of([(0, 1)], n=2))
 
 
-def test_not_a_graph_is_refused():
-    with pytest.raises(InvalidGraphError, match="as_graph"):
-        topokit.motif_census(np.ones((3, 3)))
+def test_graph_like_input_goes_through_as_graph_and_the_rest_is_refused():
+    full = topokit.motif_census(np.ones((3, 3)))  # a numpy matrix is a graph: the complete triad
+    assert full.counts.sum() == 1 and full.counts[-1] == 1
+    with pytest.raises(InvalidGraphError, match="cannot make a graph from str"):
+        topokit.motif_census("not a graph")

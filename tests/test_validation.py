@@ -51,3 +51,28 @@ def test_numpy_integers_are_integers():
 def test_entry_points_answer_unknown_names_the_same_way(call, kind):
     with pytest.raises(UnknownNameError, match=rf"^unknown {kind} '.*'; did you mean "):
         call()
+
+
+def test_one_way_to_seed():
+    from topokit.validation import as_rng
+
+    a, b = as_rng(7).random(3), as_rng(np.int64(7)).random(3)
+    assert np.array_equal(a, b)
+    g = np.random.default_rng(1)
+    assert as_rng(g) is g
+    for bad in (-1, 1.5, "0", None, True):
+        with pytest.raises(ConstraintError, match=r"^seed must be a whole number >= 0 or a numpy.random.Generator"):
+            as_rng(bad)
+
+
+def test_random_entry_points_are_seeded_by_default():
+    """Same graph, same answer: no entry point draws from an unseeded stream when no seed is given."""
+    import atlas
+    import topokit
+
+    net = atlas.presets.net46()
+    assert topokit.net_rand(net).edge_set() == topokit.net_rand(net).edge_set()
+    g = net.to_graph()
+    assert np.array_equal(topokit.motif_profile(g, nulls=5).null_mean, topokit.motif_profile(g, nulls=5).null_mean)
+    with pytest.raises(ConstraintError, match="seed must be"):
+        topokit.net_rand(net, seed=-1)

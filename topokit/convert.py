@@ -86,9 +86,14 @@ def to_igraph(graph: Graph):
 
 
 def as_graph(obj, **kwargs) -> Graph:
-    """Coerce a Graph, numpy array, scipy sparse matrix, networkx or igraph graph to a Graph."""
+    """Coerce a Graph, LayeredGraph, numpy array, scipy sparse matrix, networkx or igraph graph to a
+    Graph: the one door every public entry point that takes a graph goes through."""
+    from topokit.layered import LayeredGraph
+
     if isinstance(obj, Graph):
         return obj
+    if isinstance(obj, LayeredGraph):
+        return obj.to_graph()
     if sp.issparse(obj):
         return from_scipy(obj, **kwargs)
     module = type(obj).__module__.split(".")[0]
@@ -99,6 +104,6 @@ def as_graph(obj, **kwargs) -> Graph:
     if isinstance(obj, (np.ndarray, list, tuple)):
         return from_numpy(obj, **kwargs)
     raise InvalidGraphError(
-        f"cannot make a graph from {type(obj).__name__}; pass a topokit.Graph, a square array, "
+        f"cannot make a graph from {type(obj).__name__}; pass a topokit.Graph or LayeredGraph, a square array, "
         "a scipy.sparse matrix, a networkx or an igraph graph"
     )

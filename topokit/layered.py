@@ -24,7 +24,7 @@ from topokit.errors import (ConstraintError, GraphFormatError, InvalidGraphError
                             UnknownNameError)
 from topokit.graph import Graph
 from topokit.io import atomic_path
-from topokit.validation import check_choice, check_number
+from topokit.validation import as_rng, check_choice, check_number
 
 LAYERS = ("input", "hidden", "motor")
 ROLE_TO_LAYER = {"sensory": "input", "motor": "motor", "memory": "hidden", "other": "hidden"}
@@ -86,7 +86,7 @@ class LayeredGraph:
         role_to_layer: dict[str, str] | None = None,
         sign_rule: str = "edge",
         excitatory_fraction: float = 0.7,
-        seed=None,
+        seed=0,
         name: str | None = None,
         self_loops: bool = False,
     ) -> LayeredGraph:
@@ -301,11 +301,11 @@ def _as_format_error(what: str):
 
 
 def draw_signs(sources: np.ndarray, n_nodes: int, rule: str = "edge", excitatory_fraction: float = 0.7,
-               seed=None) -> np.ndarray:
+               seed=0) -> np.ndarray:
     """Excitatory (+1) / inhibitory (-1) signs: exactly round(f*m) excitatory edges placed at random
     (``edge``), or round(f*n) excitatory neurons whose out-edges are all excitatory (``dale``)."""
     check_number("excitatory_fraction", excitatory_fraction, low=0, high=1)
-    rng = np.random.default_rng(seed)
+    rng = as_rng(seed)
     if rule == "edge":
         m = len(sources)
         signs = -np.ones(m, dtype=np.int8)

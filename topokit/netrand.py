@@ -22,15 +22,16 @@ import numpy as np
 from topokit.errors import InvalidGraphError
 from topokit.layered import LayeredGraph, draw_signs
 from topokit.nulls import NULL_MODELS, null_batches
+from topokit.validation import as_rng
 
 
-def net_rand(layered: LayeredGraph, *, null_model: str = "erdos_renyi", seed=None, sign_rule: str = "edge",
+def net_rand(layered: LayeredGraph, *, null_model: str = "erdos_renyi", seed=0, sign_rule: str = "edge",
              excitatory_fraction: float = 0.7, swaps_per_edge: float = 10, name: str | None = None) -> LayeredGraph:
     """A random LayeredGraph with ``layered``'s nodes, layers and edge count (see the module docstring)."""
     if not isinstance(layered, LayeredGraph):
         raise InvalidGraphError(f"net_rand needs a topokit.LayeredGraph (nodes with input/hidden/motor layers), got "
                                 f"{type(layered).__name__}; make one with LayeredGraph.from_graph")
-    rng = np.random.default_rng(seed)
+    rng = as_rng(seed)
     n = layered.n_nodes
     loop = layered.sources == layered.targets
     src, dst, w = layered.sources[~loop], layered.targets[~loop], layered.weights[~loop]

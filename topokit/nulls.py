@@ -45,7 +45,7 @@ from topokit.convert import as_graph
 from topokit.errors import ConstraintError
 from topokit.graph import Graph
 from topokit.motifs.census import binary_adjacency
-from topokit.validation import check_choice, check_number
+from topokit.validation import as_rng, check_choice, check_number
 
 NULL_MODELS = ("erdos_renyi", "degree", "degree_reciprocal")
 BATCH_CELLS = 1_000_000  # batch size = this many adjacency cells (n^2 per null), at most 1000 nulls
@@ -230,7 +230,7 @@ def null_batches(adj: np.ndarray, nulls: int, null_model: str, swaps_per_edge: f
 
 
 def null_graphs(graph, nulls: int = 1000, null_model: str = "erdos_renyi", *, swaps_per_edge: float = 10,
-                seed=None, progress: bool = False) -> list[Graph]:
+                seed=0, progress: bool = False) -> list[Graph]:
     """``nulls`` binary null graphs of ``graph`` (anything :func:`~topokit.as_graph` reads) under
     ``null_model`` (see the module docstring), same node names.
 
@@ -242,7 +242,7 @@ def null_graphs(graph, nulls: int = 1000, null_model: str = "erdos_renyi", *, sw
     adj = binary_adjacency(graph)
     out = []
     with tqdm(total=nulls, desc=f"{null_model} nulls", disable=not progress, leave=False) as bar:
-        for batch in null_batches(adj, nulls, null_model, swaps_per_edge, np.random.default_rng(seed), bar):
+        for batch in null_batches(adj, nulls, null_model, swaps_per_edge, as_rng(seed), bar):
             out.extend(Graph(sp.csr_array(a.astype(np.float64)), graph.nodes, graph.roles,
                              name=f"{graph.name} {null_model} null".strip()) for a in batch.adjacency)
     return out

@@ -47,6 +47,7 @@ from pathlib import Path
 
 import numpy as np
 
+from topokit.convert import as_graph
 from topokit.errors import ConstraintError, UnknownNameError
 from topokit.graph import Graph
 from topokit.io import atomic_path
@@ -273,12 +274,13 @@ def _rank_key(ranking):
     return keys[ranking]
 
 
-def select(graph: Graph, *, heights=DEFAULT_HEIGHTS, rules=None, rank="links", top: int | None = None,
+def select(graph, *, heights=DEFAULT_HEIGHTS, rules=None, rank="links", top: int | None = None,
            link_communities=None, settings: str | None = "wang2024", linkage: str | None = None,
            similarity: str | None = None, diagonal: str | None = None, mode: str | None = None,
            self_loops: bool | None = None, edges: str = "induced", role_to_layer: dict | None = None,
            sign_rule: str = "edge", excitatory_fraction: float = 0.7, seed=0, progress: bool = False) -> Selection:
-    """Candidate topologies of ``graph`` (see the module docstring).
+    """Candidate topologies of ``graph`` (anything :func:`~topokit.as_graph` reads, with node roles;
+    see the module docstring).
 
     ``link_communities``: a precomputed :func:`topokit.link_communities` result to cut; else one is
     computed with the link-community ``settings`` (default ``"wang2024"``, the setting closest to the
@@ -297,6 +299,7 @@ def select(graph: Graph, *, heights=DEFAULT_HEIGHTS, rules=None, rank="links", t
     heights = tuple(sorted({float(h) for h in np.atleast_1d(heights)}))
     if not heights or not all(0 <= h <= 1 for h in heights):
         raise ConstraintError(f"cut heights must be in [0, 1] (height = 1 - similarity), got {heights}")
+    graph = as_graph(graph)
     _check_roles(graph, rules)
     if link_communities is None:
         from topokit.linkcomm import link_communities as compute
@@ -372,6 +375,4 @@ def select(graph: Graph, *, heights=DEFAULT_HEIGHTS, rules=None, rank="links", t
 
 def _with_rank(c: Candidate, rank: int) -> Candidate:
     name = f"cand{rank:02d}-h{c.height:g}-c{c.cluster}"
-    layered = LayeredGraph(c.layered.nodes, c.layered.layers, c.layered.sources, c.layered.targets,
-                           c.layered.weights, c.layered.signs, name=name)
-    return replace(c, rank=rank, layered=layered)
+    return replace(c, rank=rank, layered=replace(c.layered, name=name))

@@ -36,3 +36,16 @@ def check_number(name: str, value, *, low=None, high=None, low_inclusive: bool =
     if not ok:
         raise ConstraintError(f"{name} must be {kind}{' ' + ' and '.join(bounds) if bounds else ''}, got {value!r}")
     return value
+
+
+def as_rng(seed, name: str = "seed"):
+    """The one way topokit takes randomness: ``seed`` a whole number >= 0 (the same number, the same
+    bits) or a ``numpy.random.Generator`` (used as it is, advancing its state). Every function that
+    draws at random takes ``seed=0`` by default, so a result never depends on an unseeded stream."""
+    import numpy as np
+
+    if isinstance(seed, np.random.Generator):
+        return seed
+    if not isinstance(seed, Integral) or isinstance(seed, bool) or seed < 0:
+        raise ConstraintError(f"{name} must be a whole number >= 0 or a numpy.random.Generator, got {seed!r}")
+    return np.random.default_rng(int(seed))

@@ -155,10 +155,7 @@ def _topology(name: str, netrand_seed: int):
     if rank > len(candidates):
         raise ConstraintError(f"{name}: topokit.select finds only {len(candidates)} candidates on the shipped "
                               f"connectome with the default rules; ask for SELECT-1 .. SELECT-{len(candidates)}")
-    c = candidates[rank - 1].layered
-    from topokit.layered import LayeredGraph
-
-    return LayeredGraph(c.nodes, c.layers, c.sources, c.targets, c.weights, c.signs, name=name)
+    return replace(candidates[rank - 1].layered, name=name)
 
 
 @lru_cache(maxsize=1)

@@ -12,7 +12,6 @@ from dataclasses import dataclass
 from functools import cached_property
 
 import numpy as np
-from scipy.cluster.hierarchy import fcluster
 
 from topokit.convert import as_graph
 from topokit.errors import ConstraintError
@@ -112,6 +111,8 @@ class LinkCommunities:
         if not np.isfinite(value):
             raise ConstraintError(f"cut height must be a finite number, got {height!r}")
         height = value
+        from scipy.cluster.hierarchy import fcluster
+
         raw = fcluster(self.dendrogram, t=height, criterion="distance")
         return Partition(self.graph, self.link_set, canonical_labels(raw), height, self.directed_density)
 
@@ -124,7 +125,8 @@ class LinkCommunities:
         return pd.DataFrame({"height": heights, "partition_density": dens, "n_clusters": self.n_links - last})
 
     def plot(self, height: float | None = None, **kwargs):
-        """The paper's Figure 2 (dendrogram with D(h), participation, connectedness vs size)."""
+        """The paper's Figure 2 (dendrogram with D(h), participation, connectedness vs size): three
+        panels, so the one plot that returns a Figure rather than an Axes."""
         from topokit.linkcomm.plots import figure2
 
         return figure2(self, height=height, **kwargs)

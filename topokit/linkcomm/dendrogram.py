@@ -23,7 +23,6 @@ from __future__ import annotations
 import numpy as np
 import scipy.sparse as sp
 from scipy.sparse.csgraph import minimum_spanning_tree
-from tqdm.auto import tqdm
 
 from topokit.errors import UnknownNameError
 from topokit.linkcomm.similarity import LinkPairs
@@ -56,6 +55,9 @@ def _kruskal_linkage(m: int, us: list, vs: list, hs: list, progress: bool) -> np
         rows_n.append(size[x])
         parent[y] = x
         cluster[x] = m + len(rows_h) - 1
+
+    from tqdm.auto import tqdm
+
 
     with tqdm(total=m - 1, disable=not progress, desc="single linkage", unit="merge", mininterval=0.5) as bar:
         for x, y, h in zip(us, vs, hs):
@@ -189,6 +191,8 @@ def average_linkage(m: int, pairs: LinkPairs, progress: bool = False, dense_limi
     """Exact UPGMA tree of ``m`` links, absent pairs counting as similarity 0."""
     dense_limit = DENSE_CLUSTER_LIMIT if dense_limit is None else dense_limit
     merges: list = []
+    from tqdm.auto import tqdm
+
     with tqdm(total=m - 1, disable=not progress, desc="average linkage", unit="merge", mininterval=0.5) as bar:
         ids, size, sim, next_id = _reciprocal_rounds(m, pairs, dense_limit, merges, bar)
         if len(ids) > dense_limit:  # nothing similar is left: the rest joins at height 1

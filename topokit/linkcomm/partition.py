@@ -6,7 +6,6 @@ from dataclasses import dataclass
 from functools import cached_property
 
 import numpy as np
-import pandas as pd
 import scipy.sparse as sp
 
 from topokit.errors import ConstraintError
@@ -14,6 +13,9 @@ from topokit.graph import Graph
 from topokit.linkcomm.connectedness import community_connectedness
 from topokit.linkcomm.density import cluster_term, density_of_labels
 from topokit.linkcomm.links import LinkSet
+from topokit.validation import check_choice
+
+PLOTS = ("participation", "connectedness")
 
 
 def canonical_labels(raw: np.ndarray) -> np.ndarray:
@@ -119,8 +121,18 @@ class Partition:
         return Graph(adj, nodes=tuple(g.nodes[i] for i in nodes), roles=roles, directed=ls.oriented,
                      name=f"{g.name or 'graph'}-cluster{k}")
 
-    def to_frame(self) -> pd.DataFrame:
+    def plot(self, ax=None, kind: str = "participation", min_links: int = 2):
+        """Figure 2's panels of this cut: ``participation`` (nodes x clusters) or ``connectedness``
+        (Eq. 4 against community size), for clusters of >= ``min_links`` links; returns the Axes."""
+        from topokit.linkcomm import plots
+
+        draw = {"participation": plots.plot_participation, "connectedness": plots.plot_connectedness}
+        return draw[check_choice("partition plot", kind, PLOTS)](self, ax=ax, min_links=min_links)
+
+    def to_frame(self):
         """One row per cluster: size in links and nodes, own density, connectedness, node names."""
+        import pandas as pd
+
         names = self.graph.nodes
         return pd.DataFrame({
             "cluster": np.arange(self.n_clusters),
@@ -131,14 +143,18 @@ class Partition:
             "nodes": [";".join(names[i] for i in ns) for ns in self.node_sets],
         })
 
-    def links_frame(self) -> pd.DataFrame:
+    def links_frame(self):
         """One row per link: source, target, weight and cluster."""
+        import pandas as pd
+
         ls, names = self.link_set, np.asarray(self.graph.nodes, dtype=object)
         return pd.DataFrame({"source": names[ls.sources], "target": names[ls.targets], "weight": ls.weights,
                              "cluster": self.labels})
 
-    def participation_frame(self, min_links: int = 1) -> pd.DataFrame:
+    def participation_frame(self, min_links: int = 1):
         """The participation matrix (clusters of >= ``min_links`` links), node names as rows."""
+        import pandas as pd
+
         keep = self.nontrivial(min_links)
         return pd.DataFrame(self.membership(keep).toarray().astype(np.int8), index=list(self.graph.nodes),
                             columns=keep)

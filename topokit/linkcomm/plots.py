@@ -1,5 +1,7 @@
 """Figure 2 of Wang et al. 2024: the link dendrogram with D(h), the participation matrix of regions x
-clusters, and community connectedness against cluster size. Matplotlib, Agg-safe (no display)."""
+clusters, and community connectedness against cluster size. Each panel draws on the ``ax`` it is
+given (or a new one) and returns its Axes; :func:`figure2`, the three panels together, is the one
+multi-panel exception and returns its Figure."""
 
 from __future__ import annotations
 
@@ -8,11 +10,10 @@ import numpy as np
 
 def _axes(ax):
     if ax is not None:
-        return ax.figure, ax
+        return ax
     import matplotlib.pyplot as plt
 
-    fig, ax = plt.subplots(figsize=(7, 4))
-    return fig, ax
+    return plt.subplots(figsize=(7, 4))[1]
 
 
 FULL_TREE_LINKS = 20_000  # larger dendrograms are drawn as their top TRUNCATED_LEAVES clusters
@@ -24,7 +25,7 @@ def plot_dendrogram(lc, height: float | None = None, ax=None, density_ax=None, t
 
     from scipy.cluster.hierarchy import dendrogram
 
-    fig, ax = _axes(ax)
+    ax = _axes(ax)
     cut = lc.best_height if height is None else float(height)
     big = lc.n_links > FULL_TREE_LINKS
     limit = sys.getrecursionlimit()
@@ -44,14 +45,14 @@ def plot_dendrogram(lc, height: float | None = None, ax=None, density_ax=None, t
     dax.set_xlabel("partition density D", color="tab:blue")
     dax.axhline(cut, color="red", ls="--", lw=1)
     ax.set_title(f"cut at h = {cut:.3g}: D = {lc.density_at(cut):.3f}", fontsize=9)
-    return fig
+    return ax
 
 
 def plot_participation(part, ax=None, min_links: int = 2, max_labels: int = 80, max_clusters: int = 500,
                        max_nodes: int = 2000):
     """Nodes x clusters: which regions each link community touches (the largest ``max_clusters``
     clusters of >= min_links links, the ``max_nodes`` nodes in most of them)."""
-    fig, ax = _axes(ax)
+    ax = _axes(ax)
     keep = part.nontrivial(min_links)[:max_clusters]
     mat = part.membership(keep)
     if mat.shape[0] > max_nodes:
@@ -63,21 +64,21 @@ def plot_participation(part, ax=None, min_links: int = 2, max_labels: int = 80, 
     ax.set_ylabel(f"node ({len(rows)} of {part.graph.n_nodes})")
     if len(rows) <= max_labels and mat.shape[0] == part.graph.n_nodes:
         ax.set_yticks(range(len(rows)), [part.graph.nodes[i] for i in rows], fontsize=5)
-    return fig
+    return ax
 
 
 def plot_connectedness(part, ax=None, min_links: int = 2):
     """Community connectedness (Eq. 4) against the number of nodes of each community."""
-    fig, ax = _axes(ax)
+    ax = _axes(ax)
     keep = part.nontrivial(min_links)
     ax.scatter(part.node_counts[keep], part.connectedness()[keep], s=12, alpha=0.7)
     ax.set_xlabel("nodes in community")
     ax.set_ylabel("community connectedness C")
-    return fig
+    return ax
 
 
 def figure2(lc, height: float | None = None, min_links: int = 2):
-    """All three panels side by side, cut at ``height`` (None: the max-D cut)."""
+    """All three panels side by side, cut at ``height`` (None: the max-D cut); returns the Figure."""
     import matplotlib.pyplot as plt
 
     part = lc.cut(height)

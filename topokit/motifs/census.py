@@ -18,6 +18,7 @@ from math import comb
 
 import numpy as np
 
+from topokit.convert import as_graph
 from topokit.errors import InvalidGraphError
 from topokit.graph import Graph
 from topokit.motifs.classes import CONNECTED, DISCONNECTED, TRIADS, MotifClass
@@ -148,12 +149,14 @@ class MotifCensus:
                              "frequency": self.frequency}).astype({"motif": "Int64"})
 
 
-def motif_census(graph: Graph, include_disconnected: bool = False) -> MotifCensus:
-    """Count the directed 3-node classes of ``graph`` (self-loops and weights ignored).
+def motif_census(graph, include_disconnected: bool = False) -> MotifCensus:
+    """Count the directed 3-node classes of ``graph`` (anything :func:`~topokit.as_graph` reads;
+    self-loops and weights ignored).
 
     Returns the 13 connected classes in motif-number order (:data:`topokit.motifs.MOTIFS`), and
     the disconnected 003, 012, 102 after them when ``include_disconnected``.
     """
+    graph = as_graph(graph)
     adj = binary_adjacency(graph)
     counts = census_counts(adj, include_disconnected)[0]
     order = CONNECTED + (DISCONNECTED if include_disconnected else ())

@@ -18,12 +18,12 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from topokit.convert import as_graph
 from topokit.errors import ConstraintError
-from topokit.graph import Graph
 from topokit.motifs.census import binary_adjacency, census_counts
 from topokit.motifs.classes import CONNECTED, MOTIFS, motif_class
 from topokit.nulls import NULL_MODELS, null_batches
-from topokit.validation import check_choice
+from topokit.validation import as_rng, check_choice
 
 P_CONVENTIONS = ("fraction", "plus_one")
 STATISTICS = ("count", "frequency", "null_mean", "null_std", "z", "p", "credible_frequency")
@@ -188,23 +188,24 @@ def p_values(observed: np.ndarray, null_counts: np.ndarray, convention: str = "f
     return at_least / nulls if convention == "fraction" else (at_least + 1) / (nulls + 1)
 
 
-def motif_profile(graph: Graph, nulls: int = 1000, null_model: str = "erdos_renyi", *, swaps_per_edge: float = 10,
-                  seed=None, p_convention: str = "fraction", progress: bool = False) -> MotifProfile:
-    """Census of ``graph`` against ``nulls`` null graphs of ``null_model`` (see :mod:`topokit.nulls`).
+def motif_profile(graph, nulls: int = 1000, null_model: str = "erdos_renyi", *, swaps_per_edge: float = 10,
+                  seed=0, p_convention: str = "fraction", progress: bool = False) -> MotifProfile:
+    """Census of ``graph`` (anything :func:`~topokit.as_graph` reads) against ``nulls`` null graphs of ``null_model`` (see :mod:`topokit.nulls`).
 
-    Self-loops and weights are ignored. ``seed``: int, None or numpy Generator; the same int gives
+    Self-loops and weights are ignored. ``seed``: a whole number >= 0 (default 0) or a numpy Generator; the same number gives
     the same profile, bit for bit.
     """
     from tqdm import tqdm
 
     check_choice("null model", null_model, NULL_MODELS)
     check_choice("p convention", p_convention, P_CONVENTIONS)
+    graph = as_graph(graph)
     adj = binary_adjacency(graph)
     observed = census_counts(adj, include_disconnected=False)[0, list(CONNECTED)]
     total = observed.sum()
     if total == 0:
         raise ConstraintError(f"{graph!r} has no connected triad (no two edges share a node): there is no motif to score")
-    rng = np.random.default_rng(seed)
+    rng = as_rng(seed)
     rows, accepted = [], []
     with tqdm(total=nulls if isinstance(nulls, (int, np.integer)) else 0, desc=f"{null_model} nulls",
               disable=not progress, leave=False) as bar:

@@ -101,9 +101,9 @@ def run(args) -> int:
         from topokit.linkcomm import plots
 
         figures = {
-            "dendrogram.png": plots.plot_dendrogram(lc, part.height),
-            "participation.png": plots.plot_participation(part, min_links=args.min_links),
-            "connectedness.png": plots.plot_connectedness(part, min_links=args.min_links),
+            "dendrogram.png": plots.plot_dendrogram(lc, part.height).figure,
+            "participation.png": part.plot(kind="participation", min_links=args.min_links).figure,
+            "connectedness.png": part.plot(kind="connectedness", min_links=args.min_links).figure,
             "figure2.png": plots.figure2(lc, part.height, min_links=args.min_links),
         }
         for name, fig in figures.items():
