@@ -12,21 +12,22 @@ A view of a :class:`~topokit.LayeredGraph` colours its regions by layer as the p
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from functools import lru_cache
+from functools import cached_property, lru_cache
 from pathlib import Path
 
 import numpy as np
 import pandas as pd
 
-from atlas.connectome import load_connectome, regions
 from topokit import netrand
-from atlas import presets
-from topokit.linkcomm import link_communities
 from topokit.errors import ConstraintError, UnknownNameError
 from topokit.graph import Graph
 from topokit.io import read_graph
-from topokit.layered import draw_signs
+from topokit.layered import LayeredGraph, draw_signs
+from topokit.linkcomm import link_communities
 from topokit.select import select
+
+from atlas import presets
+from atlas.connectome import load_connectome, regions
 
 PRESETS = {"net31": "NET-31", "net46": "NET-46", "net49": "NET-49", "net46-authors": "NET-46"}
 SOURCES = ("connectome", *PRESETS, "netrand", "community", "candidate")   # and "file" with a path
@@ -36,20 +37,44 @@ LEFT_SUFFIX = "_L"  # atlas.load_connectome(hemisphere="both") names left-hemisp
 
 @dataclass(frozen=True, eq=False)
 class View:
-    """Regions ``nodes`` (acronyms; ``X_L`` = left hemisphere) and directed edges
-    ``sources[k] -> targets[k]`` with strength ``weights[k] > 0`` and sign ``signs[k]`` (+1/-1).
-    ``roles`` (if given) overrides the regions' atlas roles; ``clusters`` maps a region to the link
-    communities it belongs to, where known."""
+    """What one view draws: ``graph``, a :class:`topokit.LayeredGraph` (its own signs and layers) or a
+    :class:`topokit.Graph` (self-loops not drawn, signs drawn 70% excitatory per edge from ``seed``,
+    as in the paper), whose nodes are Allen acronyms (``X_L`` = left hemisphere). ``clusters`` maps a
+    region to the link communities it belongs to, where known. The edge arrays are the graph's own."""
 
     name: str
-    nodes: tuple[str, ...]
-    sources: np.ndarray
-    targets: np.ndarray
-    weights: np.ndarray
-    signs: np.ndarray
-    roles: tuple[str, ...] | None = None
+    graph: Graph | LayeredGraph
+    seed: int = 0
     clusters: dict = field(default_factory=dict)
     note: str = ""
+
+    @property
+    def layered(self) -> bool:
+        return isinstance(self.graph, LayeredGraph)
+
+    @property
+    def nodes(self) -> tuple[str, ...]:
+        return tuple(self.graph.nodes)
+
+    @property
+    def roles(self) -> tuple[str, ...] | None:
+        """Per-node roles: a LayeredGraph's layers as sensory / memory / motor, a Graph's own roles."""
+        return tuple(LAYER_ROLE[layer] for layer in self.graph.layers) if self.layered else self.graph.roles
+
+    @cached_property
+    def _edges(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        g = self.graph
+        if self.layered:
+            return g.sources, g.targets, g.weights, g.signs
+        src, dst, w = g.edges()
+        keep = src != dst
+        src, dst, w = np.asarray(src[keep], np.int64), np.asarray(dst[keep], np.int64), np.asarray(w[keep], np.float64)
+        return src, dst, w, draw_signs(src, g.n_nodes, "edge", 0.7, self.seed)
+
+    sources = property(lambda self: self._edges[0], doc="edge sources (node indices)")
+    targets = property(lambda self: self._edges[1], doc="edge targets (node indices)")
+    weights = property(lambda self: self._edges[2], doc="edge strengths, > 0")
+    signs = property(lambda self: self._edges[3], doc="edge signs, +1 excitatory / -1 inhibitory")
 
     @property
     def n_nodes(self) -> int:
@@ -71,21 +96,10 @@ class View:
 
 
 def view_of(obj, name: str | None = None, *, seed=0, clusters=None, note: str = "") -> View:
-    """A :class:`View` of a :class:`topokit.LayeredGraph` (its own signs and layers) or of a
-    :class:`topokit.Graph` (self-loops dropped, signs drawn 70% excitatory per edge from ``seed``,
-    as in the paper)."""
-    if hasattr(obj, "signs"):
-        src, dst, w, sg = obj.sources, obj.targets, obj.weights, obj.signs
-        roles = tuple(LAYER_ROLE[layer] for layer in obj.layers)
-    else:
-        src, dst, w = obj.edges()
-        keep = src != dst
-        src, dst, w = src[keep], dst[keep], w[keep]
-        sg = draw_signs(src, obj.n_nodes, "edge", 0.7, seed)
-        roles = obj.roles
-    return View(name or obj.name, tuple(obj.nodes), np.asarray(src, dtype=np.int64),
-                np.asarray(dst, dtype=np.int64), np.asarray(w, dtype=np.float64), np.asarray(sg, dtype=np.int8),
-                roles, dict(clusters or {}), note)
+    """A :class:`View` of a :class:`topokit.LayeredGraph` or a :class:`topokit.Graph` (see View)."""
+    if not isinstance(obj, (Graph, LayeredGraph)):
+        raise ConstraintError(f"a view shows a topokit.Graph or LayeredGraph, got {type(obj).__name__}")
+    return View(name or obj.name, obj, seed, dict(clusters or {}), note)
 
 
 def placement(nodes, roles=None) -> pd.DataFrame:
