@@ -6,11 +6,13 @@ import lazy_loader
 
 __getattr__, __dir__, __all__ = lazy_loader.attach(__name__, submod_attrs={
     "ars": ["ARS"],
-    "errors": ["CheckpointError", "SpecMismatchError"],
+    "errors": ["CheckpointError", "ScoreError", "SpecMismatchError"],
     "hillclimb": ["HillClimb"],
+    "jobs": ["JOB_BACKENDS", "run_jobs"],
     "network": ["Network"],
     "neurons": ["NeuronConstants"],
     "parallel": ["Evaluator"],
+    "race": ["RaceResult", "race", "race_scores"],
     "policies": ["LinearPolicy", "LSTMPolicy", "MLPPolicy", "Policy", "SNNPolicy", "make_baseline"],
     "rollout": ["EpisodeBatch", "RolloutWorker"],
     "sb3": ["SB3_BASELINES", "train_sb3"],

@@ -11,3 +11,7 @@ class SpecMismatchError(TopokitError, ValueError):
 
 class CheckpointError(TopokitError, ValueError):
     """A checkpoint that cannot be read, fails its checksum or belongs to another configuration."""
+
+
+class ScoreError(TopokitError, RuntimeError):
+    """Training jobs of a scoring run that failed (the finished ones are cached)."""

@@ -28,16 +28,43 @@ def process_context():
 
 
 def connect_ray(num_cpus: int | None = None):
-    """``ray``, initialised if it is not yet: the cluster of ``RAY_ADDRESS`` when that is set (Ray reads
-    it; a cluster refuses ``num_cpus``), else a local Ray with ``num_cpus`` CPUs (None: all)."""
+    """``ray``, initialised if it is not yet: the cluster of ``RAY_ADDRESS`` when that is set, else a
+    Ray already running on this machine (``ray start --head``), else a new local Ray with
+    ``num_cpus`` CPUs (None: all) bound to 127.0.0.1 only. A cluster is joined as it is (it refuses
+    ``num_cpus``); an address that answers nothing raises :class:`ConstraintError`."""
     try:
         import ray
     except ImportError as exc:  # pragma: no cover - depends on the environment
         raise ConstraintError("backend='ray' needs ray: pip install 'brain-topokit[ray]'") from exc
-    if not ray.is_initialized():
-        local = {} if os.environ.get("RAY_ADDRESS") else {"num_cpus": num_cpus}
-        ray.init(**local, include_dashboard=False, log_to_driver=False)
+    if ray.is_initialized():
+        return ray
+    quiet = {"include_dashboard": False, "log_to_driver": False}
+    address = os.environ.get("RAY_ADDRESS")
+    if address and address != "auto":
+        _check_reachable(address)
+    try:
+        ray.init(address=address or "auto", **quiet)
+    except ConnectionError as exc:
+        if address:
+            raise ConstraintError(f"no Ray cluster answers at RAY_ADDRESS={address!r} ({exc}); start one with "
+                                  "`ray start --head` or unset RAY_ADDRESS for a local Ray") from exc
+        ray.init(num_cpus=num_cpus, _node_ip_address="127.0.0.1", **quiet)
     return ray
+
+
+def _check_reachable(address: str, timeout: float = 3.0) -> None:
+    """Raise ConstraintError unless ``host:port`` of a Ray address (``ray://`` prefix allowed) accepts a
+    TCP connection within ``timeout`` seconds (``ray.init`` would otherwise retry for minutes)."""
+    import socket
+
+    host, _, port = address.removeprefix("ray://").rpartition(":")
+    try:
+        socket.create_connection((host or "127.0.0.1", int(port)), timeout=timeout).close()
+    except (OSError, ValueError) as exc:
+        raise ConstraintError(f"no Ray cluster answers at RAY_ADDRESS={address!r} ({exc}); start one with "
+                              "`ray start --head` or unset RAY_ADDRESS for a local Ray") from exc
+
+
 _WORKER: RolloutWorker | None = None
 
 

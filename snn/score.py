@@ -8,7 +8,8 @@ checkpoint after every iteration and its result as JSON once finished, both atom
 ``cache_dir`` under the hash of the job's full configuration. Running the same call again reads
 finished jobs from the cache and resumes unfinished ones from their checkpoints, so nothing is lost
 after a ``kill -9``. A damaged checkpoint or result file is moved aside (``*.corrupt``) with a
-warning and that job is rerun from scratch.
+warning and that job is rerun from scratch. Jobs run through :mod:`snn.jobs` (worker processes or
+Ray tasks, whole jobs each).
 """
 
 from __future__ import annotations
@@ -24,10 +25,8 @@ import numpy as np
 from topokit.errors import ConstraintError
 from topokit.io import atomic_path
 from topokit.layered import LayeredGraph
-from topokit.validation import check_number
 
-from snn.errors import CheckpointError
-from snn.parallel import process_context
+from snn.errors import CheckpointError, ScoreError
 from snn.policies import BASELINES, SNNPolicy, make_baseline
 from snn.sb3 import SB3_BASELINES, sb3_config, train_sb3
 from snn.tasks import Protocol, get_task
@@ -131,7 +130,7 @@ def build_policy(entry, obs_dim: int, act_dim: int, snn_options: dict, n_params:
 
 
 def _run_job(job) -> dict:
-    entry, obs_dim, act_dim, snn_options, n_params, task_name, seed, protocol, ars, optimizer, workers, backend, \
+    entry, obs_dim, act_dim, snn_options, n_params, task_name, seed, protocol, ars, optimizer, workers, \
         result_path, ckpt_path, progress = job
     if isinstance(entry, str) and entry in SB3_BASELINES:
         result = train_sb3(entry, task_name, seed=seed, protocol=protocol, options=snn_options.get("sb3"))
@@ -140,11 +139,11 @@ def _run_job(job) -> dict:
     policy = build_policy(entry, obs_dim, act_dim, snn_options, n_params)
     try:
         result = train(policy, task_name, seed=seed, protocol=protocol, ars=ars, optimizer=optimizer, workers=workers,
-                       backend=backend, checkpoint=ckpt_path, progress=progress)
+                       checkpoint=ckpt_path, progress=progress)
     except CheckpointError as exc:
         _move_aside(Path(ckpt_path), exc)
         result = train(policy, task_name, seed=seed, protocol=protocol, ars=ars, optimizer=optimizer, workers=workers,
-                       backend=backend, checkpoint=ckpt_path, progress=progress)
+                       checkpoint=ckpt_path, progress=progress)
     _write_json(Path(result_path), result.to_dict())
     Path(ckpt_path).unlink(missing_ok=True)
     return result.to_dict()
@@ -178,13 +177,45 @@ def score(graphs, task: str = "MountainCarContinuous-v0", seeds=10, steps: int |
 
     ``graphs``: a LayeredGraph, a baseline name, or a list / ``{name: entry}`` dict of them.
     ``seeds``: a count (seeds 0..n-1) or a list. ``steps`` overrides ``protocol.steps`` (default the
-    paper's protocol: 300k steps, evaluation of 10 episodes every 10k). ``jobs`` training jobs run in
-    parallel processes, each with ``workers`` rollout workers (``backend`` local/process/ray).
-    ``cache_dir`` (default ``$SNN_CACHE`` or ``~/.cache/topokit/score``) holds results and checkpoints.
-    ``snn_options``: keywords of :meth:`SNNPolicy.from_graph`, plus ``"sb3"``: constructor options of
-    the SB3 baselines.
-    ``baseline_params``: the parameter count MLP/LSTM baselines are sized to (default: the first SNN entry's).
+    paper's protocol: 300k steps, evaluation of 10 episodes every 10k). Every (entry, seed) is one job
+    (:mod:`snn.jobs`): ``backend="local"`` runs ``jobs`` of them at a time in worker processes,
+    ``backend="ray"`` sends each to Ray as a task; each job plays its rollouts with ``workers``
+    processes. ``cache_dir`` (default ``$SNN_CACHE`` or ``~/.cache/topokit/score``) holds results and
+    checkpoints. ``snn_options``: keywords of :meth:`SNNPolicy.from_graph`, plus ``"sb3"``: constructor
+    options of the SB3 baselines. ``baseline_params``: the parameter count MLP/LSTM baselines are sized
+    to (default: the first SNN entry's). A job that fails raises :class:`ScoreError` after the other
+    jobs have finished (their results stay in the cache).
     """
+    from tqdm.auto import tqdm
+
+    from snn.jobs import run_jobs
+
+    pending, results, names, seeds = plan(graphs, task, seeds, steps, protocol=protocol, ars=ars, optimizer=optimizer,
+                                          workers=workers, cache_dir=cache_dir, progress=progress and jobs == 1,
+                                          snn_options=snn_options, baseline_params=baseline_params)
+    failures = []
+    with tqdm(total=len(names) * len(seeds), initial=len(results), desc=f"score {get_task(task).name}", unit="job",
+              disable=not progress) as bar:
+        for index, data, error in run_jobs(_run_job, [job for _, job in pending], backend=backend, jobs=jobs,
+                                           cpus_per_job=workers):
+            key = pending[index][0]
+            if error is None:
+                results[key] = TrainResult.from_dict(data)
+            else:
+                failures.append(f"{names[key[0]]} seed {seeds[key[1]]}: {error.message}")
+            bar.update()
+    if failures:
+        raise ScoreError(f"{len(failures)} of {len(pending)} jobs failed ({'; '.join(failures[:3])}); the finished "
+                         "ones are cached, so rerunning resumes")
+    table = tuple(tuple(results[i, k] for k in range(len(seeds))) for i in range(len(names)))
+    return ScoreTable(task=get_task(task).name, names=names, seeds=seeds, results=table)
+
+
+def plan(graphs, task, seeds, steps=None, *, protocol=None, ars=None, optimizer="ars", workers=1, cache_dir=None,
+         progress=False, snn_options=None, baseline_params=None):
+    """The jobs of a :func:`score` call: ``(pending, cached, names, seeds)`` with ``pending`` a list of
+    ``((entry index, seed index), job)`` still to train and ``cached`` ``{(entry index, seed index):
+    TrainResult}`` read from the cache."""
     task_obj = get_task(task)
     protocol = protocol or Protocol()
     if steps is not None:
@@ -193,7 +224,8 @@ def score(graphs, task: str = "MountainCarContinuous-v0", seeds=10, steps: int |
     seeds = tuple(range(seeds)) if isinstance(seeds, int) else tuple(int(s) for s in seeds)
     if not seeds:
         raise ConstraintError("give at least one seed")
-    check_number("jobs", jobs, low=1, integer=True)
+    if len(set(seeds)) != len(seeds):
+        raise ConstraintError(f"seeds must be distinct, got {list(seeds)}")
     entries = _entries(graphs)
     snn_options = dict(snn_options or {})
     obs_dim, act_dim = task_obj.spaces()
@@ -203,8 +235,7 @@ def score(graphs, task: str = "MountainCarContinuous-v0", seeds=10, steps: int |
     ars = ars or task_obj.ars
     cache = Path(cache_dir) if cache_dir is not None else DEFAULT_CACHE
     cache.mkdir(parents=True, exist_ok=True)
-
-    results: dict[tuple[int, int], TrainResult] = {}
+    cached: dict[tuple[int, int], TrainResult] = {}
     pending = []
     for i, (_, entry) in enumerate(entries):
         sb3 = isinstance(entry, str) and entry in SB3_BASELINES
@@ -214,34 +245,10 @@ def score(graphs, task: str = "MountainCarContinuous-v0", seeds=10, steps: int |
                       else run_config(policy, task_obj, seed, protocol, ars, optimizer))
             key = config_hash(config)
             result_path, ckpt_path = cache / f"{key}.json", cache / f"{key}.ckpt.npz"
-            cached = _read_cached(result_path)
-            if cached is not None:
-                results[i, k] = cached
+            found = _read_cached(result_path)
+            if found is not None:
+                cached[i, k] = found
                 continue
             pending.append(((i, k), (entry, obs_dim, act_dim, snn_options, n_params, task_obj.name, seed, protocol, ars,
-                                     optimizer, workers, backend, str(result_path), str(ckpt_path),
-                                     progress and jobs == 1)))
-    from tqdm.auto import tqdm
-
-    with tqdm(total=len(entries) * len(seeds), initial=len(results), desc=f"score {task_obj.name}", unit="job",
-              disable=not progress) as bar:
-        if jobs == 1 or len(pending) <= 1:
-            for key, job in pending:
-                results[key] = TrainResult.from_dict(_run_job(job))
-                bar.update()
-        else:
-            pool = process_context().Pool(min(jobs, len(pending)))
-            try:
-                keys = [key for key, _ in pending]
-                for key, data in zip(keys, pool.imap(_run_job, [job for _, job in pending])):
-                    results[key] = TrainResult.from_dict(data)
-                    bar.update()
-                pool.close()
-            except BaseException:
-                pool.terminate()
-                raise
-            finally:
-                pool.join()
-    names = tuple(n for n, _ in entries)
-    table = tuple(tuple(results[i, k] for k in range(len(seeds))) for i in range(len(entries)))
-    return ScoreTable(task=task_obj.name, names=names, seeds=seeds, results=table)
+                                     optimizer, workers, str(result_path), str(ckpt_path), progress)))
+    return pending, cached, tuple(n for n, _ in entries), seeds

@@ -22,15 +22,12 @@ import traceback
 from dataclasses import asdict, dataclass
 from pathlib import Path
 
-from snn.parallel import connect_ray, process_context
+from snn.jobs import run_jobs
 from snn.train import TrainResult
 
 from topokit.io import atomic_path
-from topokit.validation import check_choice
 
 from brain_topokit.study.grid import REFERENCE, Grid, Job, resolve
-
-BACKENDS = ("local", "ray")
 
 
 @dataclass(frozen=True)
@@ -111,7 +108,9 @@ def run_job(job: Job, grid: Grid, cache_dir, *, workers: int = 1, progress: bool
     return table.results[0][0]
 
 
-def _execute(runner, job: Job, grid: Grid, cache_dir: str, workers: int, progress: bool) -> JobRecord:
+def _execute(args) -> JobRecord:
+    """One study job as a record: done with its result, or failed with the error (the study goes on)."""
+    runner, job, grid, cache_dir, workers, progress = args
     start = time.perf_counter()
     try:
         result = runner(job, grid, cache_dir, workers=workers, progress=progress)
@@ -130,7 +129,6 @@ def run_study(grid: Grid, out, *, backend: str = "local", jobs: int = 1, workers
     """
     from tqdm.auto import tqdm
 
-    check_choice("study backend", backend, BACKENDS)
     runner = runner or run_job
     out = Path(out)
     cache_dir = str(out / "cache")
@@ -151,47 +149,10 @@ def run_study(grid: Grid, out, *, backend: str = "local", jobs: int = 1, workers
         bar.update()
 
     with tqdm(total=len(grid.jobs()), initial=len(records), desc="study", unit="job", disable=not progress) as bar:
-        if backend == "ray":
-            _run_ray(runner, pending, grid, cache_dir, workers, lambda rec: finish(rec, bar))
-        elif jobs <= 1 or len(pending) <= 1:
-            for job in pending:
-                bar.set_postfix_str(job.label, refresh=True)
-                finish(_execute(runner, job, grid, cache_dir, workers, progress), bar)
-        else:
-            _run_pool(runner, pending, grid, cache_dir, workers, jobs, lambda rec: finish(rec, bar))
+        items = [(runner, job, grid, cache_dir, workers, progress and jobs == 1 and backend == "local")
+                 for job in pending]
+        for index, rec, error in run_jobs(_execute, items, backend=backend, jobs=jobs, cpus_per_job=workers):
+            finish(rec if error is None else JobRecord(pending[index], "failed", 0.0,
+                                                       error=f"{error.message}; rerun the study to retry"), bar)
     ordered = tuple(records[j] for j in grid.jobs() if j in records)
     return StudyRun(out, ordered, len(pending))
-
-
-def _run_pool(runner, pending, grid, cache_dir, workers, jobs, finish) -> None:
-    from concurrent.futures import ProcessPoolExecutor, as_completed
-    from concurrent.futures.process import BrokenProcessPool
-
-    with ProcessPoolExecutor(min(jobs, len(pending)), mp_context=process_context()) as pool:
-        futures = {pool.submit(_execute, runner, job, grid, cache_dir, workers, False): job for job in pending}
-        try:
-            for future in as_completed(futures):
-                try:
-                    finish(future.result())
-                except BrokenProcessPool as exc:  # a worker died (e.g. a native crash): rerun next time
-                    job = futures[future]
-                    finish(JobRecord(job, "failed", 0.0, error=f"worker process died ({exc}); rerun the study to retry"))
-        except BaseException:  # interrupted: stop the workers too (their jobs resume from checkpoints next time)
-            for future in futures:
-                future.cancel()
-            for proc in list(getattr(pool, "_processes", {}).values()):
-                proc.terminate()
-            raise
-
-
-def _run_ray(runner, pending, grid, cache_dir, workers, finish) -> None:
-    ray = connect_ray()
-    remote = ray.remote(num_cpus=workers)(_execute)
-    refs = {remote.remote(runner, job, grid, cache_dir, workers, False): job for job in pending}
-    waiting = list(refs)
-    while waiting:
-        done, waiting = ray.wait(waiting, num_returns=1)
-        try:
-            finish(ray.get(done[0]))
-        except ray.exceptions.RayError as exc:  # the task's worker died
-            finish(JobRecord(refs[done[0]], "failed", 0.0, error=f"Ray task failed ({type(exc).__name__}: {exc})"))

@@ -21,6 +21,8 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
+from brain_topokit.cli.training import add_ars_arguments, ars_overrides
+
 
 HELP = "reproduce the paper's experiments (Table 1, Figures 5-7) as a resumable study"
 
@@ -48,10 +50,7 @@ def register(subparsers) -> None:
     q.add_argument("--gym-version", default="v4", choices=GYM_VERSIONS,
                    help="gymnasium MuJoCo version (default v4, closest to the paper's mujoco-py v2; see the report)")
     q.add_argument("--netrand-seed", type=int, default=0, help="seed of the NET-Rand topology (default 0)")
-    q.add_argument("--directions", type=int, default=None, help="ARS directions N on every task (default: each task's)")
-    q.add_argument("--top-directions", type=int, default=None, help="ARS top directions b (default: each task's)")
-    q.add_argument("--step-size", type=float, default=None, help="ARS step size alpha (default: each task's)")
-    q.add_argument("--noise", type=float, default=None, help="ARS exploration noise nu (default: each task's)")
+    add_ars_arguments(q)
     q.add_argument("--out", type=Path, default=Path("results/study"), help="study folder (default results/study)")
     q.add_argument("--backend", default="local", choices=("local", "ray"),
                    help="local: --jobs worker processes; ray: every job a Ray task ($RAY_ADDRESS for a cluster)")
@@ -73,8 +72,7 @@ def run(args) -> int:
                       eval_every=args.eval_every, eval_episodes=args.eval_episodes,
                       max_episode_steps=args.max_episode_steps, gym_version=args.gym_version,
                       select_top=args.select_top, netrand_seed=args.netrand_seed,
-                      ars={"n_directions": args.directions, "top_directions": args.top_directions,
-                           "step_size": args.step_size, "noise": args.noise})
+                      ars=ars_overrides(args))
     status = 0
     if not args.report_only:
         done = run_study(grid, args.out, backend=args.backend, jobs=args.jobs, workers=args.workers,

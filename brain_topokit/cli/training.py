@@ -1,0 +1,57 @@
+"""The training flags that ``score``, ``search`` and ``study`` share, declared once: the ARS setting
+(``--directions``, ``--top-directions``, ``--step-size``, ``--noise``: each task's default unless
+given), the protocol (``--steps``, ``--eval-every``, ``--eval-episodes``) and where jobs run
+(``--jobs``, ``--workers``, ``--backend``)."""
+
+from __future__ import annotations
+
+import argparse
+
+ARS_FLAGS = {"directions": "n_directions", "top_directions": "top_directions", "step_size": "step_size",
+             "noise": "noise"}
+
+
+def add_ars_arguments(p: argparse.ArgumentParser) -> None:
+    g = p.add_argument_group("ARS (default: the task's setting in snn.tasks)")
+    g.add_argument("--directions", type=int, default=None, help="directions N per update")
+    g.add_argument("--top-directions", type=int, default=None, help="best directions b used in an update")
+    g.add_argument("--step-size", type=float, default=None, help="step size alpha")
+    g.add_argument("--noise", type=float, default=None, help="exploration noise nu")
+
+
+def ars_overrides(args) -> dict:
+    """``{ARSConfig field: value}`` of the ARS flags that were given."""
+    return {field: getattr(args, flag) for flag, field in ARS_FLAGS.items() if getattr(args, flag) is not None}
+
+
+def ars_config(args, task):
+    """The task's ARS setting with the given flags applied (checked by ARSConfig)."""
+    from dataclasses import replace
+
+    from snn.tasks import get_task
+
+    return replace(get_task(task).ars, **ars_overrides(args))
+
+
+def add_protocol_arguments(p: argparse.ArgumentParser, steps: int = 300_000) -> None:
+    g = p.add_argument_group("protocol (default: the paper's)")
+    g.add_argument("--steps", type=int, default=steps, help=f"training environment steps per job (default {steps:,})")
+    g.add_argument("--eval-every", type=int, default=10_000, help="evaluate every this many steps (default 10k)")
+    g.add_argument("--eval-episodes", type=int, default=10, help="noise-free episodes per evaluation (default 10)")
+
+
+def protocol(args):
+    from snn.tasks import Protocol
+
+    return Protocol(steps=args.steps, eval_every=min(args.eval_every, args.steps), eval_episodes=args.eval_episodes)
+
+
+def add_execution_arguments(p: argparse.ArgumentParser) -> None:
+    from snn.jobs import JOB_BACKENDS
+
+    g = p.add_argument_group("where jobs run")
+    g.add_argument("--jobs", type=int, default=1, help="training jobs in parallel processes (default 1; local backend)")
+    g.add_argument("--workers", type=int, default=1, help="rollout processes per job (default 1)")
+    g.add_argument("--backend", default="local", choices=JOB_BACKENDS,
+                   help="local processes (default) or Ray tasks, whole jobs each (RAY_ADDRESS, a running "
+                   "`ray start --head`, or a new local Ray on 127.0.0.1)")

@@ -1,0 +1,67 @@
+"""What a GRAPH argument names, for ``topokit score`` and ``topokit search``: a preset (``net31``,
+``net46``, ``net49``, ``net46-authors``, ``netrand`` = NET-Rand of NET-46), an ARS baseline
+(``linear``, ``mlp``, ``lstm``), an SB3 baseline (``ppo``, ``recurrent-ppo``), a LayeredGraph file
+(``.json`` / ``.graphml``, :meth:`topokit.LayeredGraph.save`) or, for search, a ``topokit select``
+candidates folder (every candidate of its ``summary.csv``, in rank order)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+PRESET_NAMES = ("net31", "net46", "net49", "net46-authors", "netrand")
+
+
+def resolve(spec: str, netrand_seed: int = 0):
+    """A LayeredGraph or a baseline name for one GRAPH argument."""
+    from atlas import presets
+    from snn.policies import BASELINES
+    from snn.sb3 import SB3_BASELINES
+    from topokit.errors import UnknownNameError
+    from topokit.layered import LayeredGraph
+    from topokit.netrand import net_rand
+
+    key = spec.lower()
+    if key in BASELINES + SB3_BASELINES:
+        return key
+    if key in ("net31", "net46", "net49"):
+        return getattr(presets, key)()
+    if key == "net46-authors":
+        return presets.net46(edges="authors")
+    if key == "netrand":
+        return net_rand(presets.net46(), seed=netrand_seed, name="NET-Rand")
+    path = Path(spec)
+    if path.suffix.lower() in (".json", ".graphml") or path.is_file():
+        return LayeredGraph.load(path)
+    raise UnknownNameError("graph", spec, PRESET_NAMES + BASELINES + SB3_BASELINES)
+
+
+def candidates_folder(folder: Path) -> dict:
+    """``{name: LayeredGraph}`` of a ``topokit select`` output folder, in the rank order of its summary."""
+    import pandas as pd
+
+    from topokit.errors import GraphFormatError
+    from topokit.layered import LayeredGraph
+
+    summary = folder / "summary.csv"
+    if not summary.is_file():
+        raise GraphFormatError(f"{folder} is not a candidates folder: it has no summary.csv (write one with "
+                               "`topokit select --out FOLDER`)")
+    names = pd.read_csv(summary)["name"].astype(str).tolist()
+    return {name: LayeredGraph.load(folder / f"{name}.json") for name in names}
+
+
+def resolve_many(specs, netrand_seed: int = 0) -> dict:
+    """``{name: entry}`` of GRAPH arguments (folders expand to their candidates); a name given twice is an error."""
+    from topokit.errors import ConstraintError
+
+    out: dict = {}
+    for spec in specs:
+        path = Path(spec)
+        found = candidates_folder(path) if path.is_dir() else {None: resolve(spec, netrand_seed)}
+        for name, entry in found.items():
+            name = name or (entry if isinstance(entry, str) else (entry.name or spec))
+            if name in out:
+                raise ConstraintError(f"two candidates are named {name!r}; give each GRAPH once (rename a "
+                                      "LayeredGraph file's 'name' to keep both)")
+            out[name] = entry
+    return out

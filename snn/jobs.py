@@ -1,0 +1,101 @@
+"""Where whole training jobs run: the one job executor of :func:`snn.score`, the paper's study and the
+topology race.
+
+A job is one call ``fn(item)`` (one (graph, seed) training run); whole jobs travel, never single
+rollouts or steps. Backends (:data:`JOB_BACKENDS`):
+
+- ``local``: ``jobs=1`` runs them one after another in this process, ``jobs>1`` in that many worker
+  processes (forkserver);
+- ``ray``: every job is a Ray task asking for ``cpus_per_job`` CPUs, on the cluster of
+  ``RAY_ADDRESS`` when that is set, else on a Ray already running on this machine (``ray start
+  --head``), else on a new local Ray bound to 127.0.0.1 (:func:`snn.parallel.connect_ray`).
+
+:func:`run_jobs` yields ``(index, result, error)`` in completion order; ``error`` is None or a
+:class:`JobError` (the job raised, or its worker died). Ctrl-C / SIGTERM stop every worker; jobs that
+checkpoint resume next time.
+"""
+
+from __future__ import annotations
+
+import traceback
+from collections.abc import Callable, Iterator, Sequence
+from dataclasses import dataclass
+
+from topokit.validation import check_choice, check_number
+
+JOB_BACKENDS = ("local", "ray")
+
+
+@dataclass(frozen=True)
+class JobError:
+    """Why a job produced no result: the exception's type and message, and its traceback."""
+
+    message: str
+    traceback: str = ""
+
+
+def _call(fn, item):
+    try:
+        return fn(item), None
+    except Exception as exc:  # a job's failure is data; KeyboardInterrupt still stops everything
+        return None, JobError(f"{type(exc).__name__}: {exc}", traceback.format_exc())
+
+
+def run_jobs(fn: Callable, items: Sequence, *, backend: str = "local", jobs: int = 1,
+             cpus_per_job: int = 1) -> Iterator[tuple[int, object, JobError | None]]:
+    """Run ``fn(item)`` for every item (see the module docstring); ``fn`` must be a module-level
+    function when the jobs leave this process (``jobs > 1`` or ``backend="ray"``)."""
+    check_choice("job backend", backend, JOB_BACKENDS)
+    check_number("jobs", jobs, low=1, integer=True)
+    check_number("cpus_per_job", cpus_per_job, low=1, integer=True)
+    if not items:
+        return
+    if backend == "ray":
+        yield from _ray(fn, items, cpus_per_job)
+    elif jobs == 1 or len(items) == 1:
+        for i, item in enumerate(items):
+            yield (i, *_call(fn, item))
+    else:
+        yield from _pool(fn, items, min(jobs, len(items)))
+
+
+def _pool(fn, items, n_procs: int):
+    from concurrent.futures import ProcessPoolExecutor, as_completed
+    from concurrent.futures.process import BrokenProcessPool
+
+    from snn.parallel import process_context
+
+    with ProcessPoolExecutor(n_procs, mp_context=process_context()) as pool:
+        futures = {pool.submit(_call, fn, item): i for i, item in enumerate(items)}
+        try:
+            for future in as_completed(futures):
+                try:
+                    yield (futures[future], *future.result())
+                except BrokenProcessPool as exc:  # a worker died (e.g. a native crash)
+                    yield futures[future], None, JobError(f"worker process died ({exc})")
+        except BaseException:  # interrupted: stop the workers too
+            for future in futures:
+                future.cancel()
+            for proc in list(getattr(pool, "_processes", {}).values()):
+                proc.terminate()
+            raise
+
+
+def _ray(fn, items, cpus_per_job: int):
+    from snn.parallel import connect_ray
+
+    ray = connect_ray()
+    remote = ray.remote(num_cpus=cpus_per_job, max_retries=0)(_call)
+    refs = {remote.remote(fn, item): i for i, item in enumerate(items)}
+    waiting = list(refs)
+    try:
+        while waiting:
+            done, waiting = ray.wait(waiting, num_returns=1)
+            try:
+                yield (refs[done[0]], *ray.get(done[0]))
+            except ray.exceptions.RayError as exc:  # the task's worker died
+                yield refs[done[0]], None, JobError(f"Ray task failed ({type(exc).__name__}: {exc})")
+    except BaseException:
+        for ref in waiting:
+            ray.cancel(ref, force=True)
+        raise

@@ -1,0 +1,154 @@
+"""Racing topologies by reward (snn.race): the statistics against scipy/statsmodels and hand cases,
+the paired-seed bookkeeping, the error rate on simulated races, a real MountainCar race with broken
+candidates, resuming from the cache, and the bad inputs."""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+import pytest
+from scipy import stats
+
+from snn.race import mean_ci, paired_p, race, race_scores
+from snn.tasks import ARSConfig, Protocol
+from topokit.errors import ConstraintError
+
+
+def simulated(means, sd, seed=0, calls=None):
+    """evaluate(names, seeds) of candidates with known mean rewards: reward = mean + sd * noise, one
+    draw per (name, seed), the same draw whenever that job is asked for again."""
+    rng = np.random.default_rng(seed)
+    drawn = {}
+
+    def evaluate(names, seeds):
+        if calls is not None:
+            calls.append((tuple(names), tuple(seeds)))
+        for n in names:
+            for s in seeds:
+                drawn.setdefault((n, s), means[n] + sd * rng.standard_normal())
+        return [[drawn[n, s] for s in seeds] for n in names]
+
+    return evaluate
+
+
+def test_paired_p_is_scipys_one_sided_paired_t():
+    a, b = np.array([3.0, 5.0, 4.0, 6.0]), np.array([2.5, 4.0, 4.5, 5.0])
+    assert paired_p(a, b) == pytest.approx(stats.ttest_rel(a, b, alternative="greater").pvalue)
+    assert paired_p([2.0, 2.0], [1.0, 1.0]) == 0.0 and paired_p([1.0, 1.0], [1.0, 1.0]) == 1.0
+
+
+def test_mean_ci_is_the_student_t_interval():
+    x = np.array([1.0, 2.0, 4.0])
+    low, high = mean_ci(x, 0.9)
+    half = stats.t.ppf(0.95, 2) * x.std(ddof=1) / np.sqrt(3)
+    assert (low, high) == pytest.approx((x.mean() - half, x.mean() + half))
+
+
+def test_a_clear_winner_is_separated_and_losers_cost_less():
+    means = {"best": 100.0, "mid": 60.0, "bad": 10.0, "worse": 0.0}
+    calls = []
+    result = race(simulated(means, 5.0, calls=calls), list(means), steps_per_job=1000, budget=80_000,
+                  confidence=0.95, min_seeds=3)
+    assert result.winner == "best" and result.separated
+    ranking = result.ranking()
+    assert ranking.candidate.tolist() == ["best", "mid", "bad", "worse"] and ranking["rank"].tolist() == [1, 2, 3, 4]
+    assert set(ranking.columns) >= {"candidate", "rank", "n_seeds", "env_steps", "final_mean", "ci_low", "ci_high",
+                                    "eliminated_round"}
+    assert pd_isna(ranking.eliminated_round[0]) and ranking.eliminated_round[1:].notna().all()
+    # paired bookkeeping: every candidate got a prefix of one seed order, no job was asked for twice
+    asked = [(n, s) for names, seeds in calls for n in names for s in seeds]
+    assert len(asked) == len(set(asked))
+    for name, rewards in result.rewards.items():
+        assert [s for n, s in asked if n == name] == list(result.seeds[:len(rewards)])
+    assert result.env_steps_total == len(asked) * 1000 <= 80_000
+    assert result.decision() == {"winner": "best", "separated": True, "confidence": 0.95, "test": result.test,
+                                      "env_steps_total": result.env_steps_total, "rounds": len(result.rounds),
+                                      "candidates": 4}
+
+
+def pd_isna(x) -> bool:
+    import pandas as pd
+
+    return bool(pd.isna(x))
+
+
+def test_ties_are_not_separated_and_the_budget_holds():
+    means = dict.fromkeys("abcd", 50.0)
+    result = race(simulated(means, 10.0, seed=1), list(means), steps_per_job=10, budget=1000, confidence=0.95)
+    assert not result.separated and result.env_steps_total <= 1000
+
+
+def test_simulated_error_rate_beats_uniform_seeds_at_the_same_budget():
+    """40 simulated races of 12 candidates (means N(1500, 250), seed sd 30% of the mean): picking the best
+    mean of 10 seeds each vs racing with the same number of jobs. Racing spends the seeds on the close
+    contenders, so it must find the true best at least as often."""
+    rng = np.random.default_rng(2024)
+    wrong_uniform = wrong_race = 0
+    names = [f"c{i}" for i in range(12)]
+    for trial in range(40):
+        means = dict(zip(names, rng.normal(1500, 250, len(names))))
+        evaluate = simulated(means, 450.0, seed=trial)
+        best = max(means, key=means.get)
+        uniform = np.mean(evaluate(names, list(range(10))), axis=1)
+        wrong_uniform += names[int(np.argmax(uniform))] != best
+        result = race(evaluate, names, steps_per_job=1, budget=120, min_seeds=2, seeds=range(100, 220))
+        wrong_race += result.winner != best
+    assert wrong_race <= wrong_uniform
+
+
+def test_bad_input():
+    ev = simulated({"a": 1.0, "b": 2.0}, 1.0)
+    with pytest.raises(ConstraintError, match="at least two candidates"):
+        race(ev, [], steps_per_job=1, budget=10)
+    with pytest.raises(ConstraintError, match=r"distinct; repeated: \['a'\]"):
+        race(ev, ["a", "a", "b"], steps_per_job=1, budget=100)
+    with pytest.raises(ConstraintError, match="smaller than one round: 2 candidates x 3 seeds x 10 steps = 60"):
+        race(ev, ["a", "b"], steps_per_job=10, budget=59)
+    for bad in (0, 1, 1.5, -0.1):
+        with pytest.raises(ConstraintError, match="confidence must be a number > 0 and < 1"):
+            race(ev, ["a", "b"], steps_per_job=1, budget=100, confidence=bad)
+
+
+# -- a real race -----------------------------------------------------------------------------------
+def broken(net, name):
+    """``net`` without the edges into its motor neurons: no path from input to motor, so the action
+    never depends on the observation."""
+    motor = np.array([layer == "motor" for layer in net.layers])
+    keep = ~motor[net.targets]
+    return dataclasses.replace(net, sources=net.sources[keep], targets=net.targets[keep], weights=net.weights[keep],
+                               signs=net.signs[keep], name=name)
+
+
+@pytest.mark.slow
+def test_mountaincar_race_ranks_broken_networks_last_and_resumes(tmp_path):
+    import atlas
+
+    net46 = atlas.presets.net46()
+    entries = {"NET-46": net46, "linear": "linear", "NET-46 cut": broken(net46, "NET-46 cut"),
+               "NET-49 cut": broken(atlas.presets.net49(), "NET-49 cut")}
+    protocol = Protocol(steps=60_000, eval_every=60_000, eval_episodes=2)
+    options = dict(ars=ARSConfig(8, 4, 0.02, 0.3), cache_dir=tmp_path, progress=False, jobs=2)
+    rounds = []
+
+    def stop_after_round_one(partial):
+        rounds.append(partial.rounds[-1])
+        raise KeyboardInterrupt  # as if the search was killed after its first round
+
+    with pytest.raises(KeyboardInterrupt):
+        race_scores(entries, "MountainCarContinuous-v0", budget=720_000, min_seeds=2, protocol=protocol,
+                    on_round=stop_after_round_one, **options)
+    finished = {p.name: p.stat().st_mtime_ns for p in tmp_path.glob("*.json")}
+    assert len(finished) == 8  # round 1: 4 candidates x 2 seeds, each job cached
+    result, runs = race_scores(entries, "MountainCarContinuous-v0", budget=720_000, min_seeds=2, protocol=protocol,
+                               **options)
+    assert all(tmp_path.joinpath(n).stat().st_mtime_ns == t for n, t in finished.items())  # reused, not retrained
+    ranking = result.ranking()
+    assert set(ranking.candidate[-2:]) == {"NET-46 cut", "NET-49 cut"}
+    leader = ranking.candidate[0]
+    assert all(result.env_steps(b) < result.env_steps(leader) for b in ("NET-46 cut", "NET-49 cut"))
+    assert result.rounds[0].means == rounds[0].means  # the same jobs, the same numbers
+    again, _ = race_scores(entries, "MountainCarContinuous-v0", budget=720_000, min_seeds=2, protocol=protocol,
+                           **options)
+    assert again.decision() == result.decision() and again.ranking().equals(ranking)
+    assert set(runs) == {(n, s) for n, r in result.rewards.items() for s in result.seeds[:len(r)]}
