@@ -417,16 +417,16 @@ def test_sparse_paths_match_naive(W, mode, linkage):
 def test_sparse_node_matrices_stay_sparse():
     from unittest import mock
 
+    import scipy.sparse as sp
+
     from topokit.linkcomm import select_links
-    from topokit.linkcomm.similarity import _node_matrices
+    from topokit.linkcomm.similarity import link_similarities
 
     W = np.random.default_rng(0).random((30, 30)) * (np.random.default_rng(1).random((30, 30)) < 0.2)
     with mock.patch("topokit.linkcomm.similarity.DENSE_NODE_LIMIT", 0), \
-            mock.patch("numpy.diag", side_effect=AssertionError("densified")):
+            mock.patch.object(sp.csr_array, "toarray", side_effect=AssertionError("densified")):
         for mode in ("directed", "linkcomm", "undirected"):
-            link_communities(W, mode=mode)
-    M, _ = _node_matrices(select_links(Graph(W), "directed"), "tanimoto", "mean", dense=False)
-    assert not isinstance(M, np.ndarray)
+            assert len(link_similarities(select_links(Graph(W), mode)))
 
 
 def test_wang2024_cut_against_the_published_figure():

@@ -3,12 +3,14 @@
 Links are clustered by the similarity of the links they share a node with (Eq. 1-2), merged into
 a dendrogram (Algorithm 1, single or average linkage), and every cut of the dendrogram is scored
 by partition density (Eq. 3). Heights follow linkcomm: height = 1 - similarity; a cut at ``h``
-keeps every merge with height <= h.
+keeps every merge with height <= h. The graph is analysed in canonical node order (sorted names,
+:func:`~topokit.linkcomm.links.canonical_order`) with sums in a fixed order, so the partition does
+not depend on the order of the nodes in a file nor on the number of BLAS threads.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from functools import cached_property
 
 import numpy as np
@@ -18,13 +20,15 @@ from topokit.errors import ConstraintError
 from topokit.graph import Graph
 from topokit.linkcomm.dendrogram import LINKAGES, link_dendrogram
 from topokit.linkcomm.density import density_after_merges
-from topokit.linkcomm.links import MODES, LinkSet, select_links
+from topokit.linkcomm.links import MODES, LinkSet, in_canonical_order, select_links
 from topokit.linkcomm.partition import Partition, canonical_labels
 from topokit.linkcomm.similarity import DIAGONALS, SIMILARITIES, link_similarities
 from topokit.validation import check_choice, check_number
 
 DEFAULTS = dict(linkage="single", similarity="tanimoto", diagonal="mean", mode="directed",
-                self_loops=False, dirweight=0.5, combine="mean")
+                self_loops=False, dirweight=0.5, combine="mean", ties="finest")
+TIE_RULES = ("finest", "coarsest")
+TIE_TOLERANCE = 1e-12  # levels whose D is this close to the maximum are tied (float sums of one value)
 
 #: Named settings. ``wang2024`` is the setting closest to the paper's "71 clusters at height 0.8,
 #: concentrated in < 10, 30-60 and > 100 nodes" on the Oh 2014 ipsilateral matrix (all non-zero
@@ -32,10 +36,13 @@ DEFAULTS = dict(linkage="single", similarity="tanimoto", diagonal="mean", mode="
 #: settings tried: ``python -m bench.linkcomm --part paper``). It is what linkcomm R's
 #: getLinkCommunities(directed=TRUE) computes on this graph, since above 10^4 links linkcomm
 #: silently uses single linkage;
-#: ``ahn2010`` is Ahn's reference code; ``linkcomm`` is linkcomm R's getLinkCommunities(directed=TRUE)
-#: on a graph of at most 10^4 links (above that linkcomm silently switches to single linkage).
+#: ``ahn2010`` is the authors' reference code (undirected, reciprocal weights combined by max, the
+#: max-D tie going to the coarsest level: its ``>=``); ``linkcomm`` is linkcomm R's
+#: getLinkCommunities(directed=TRUE) on a graph of at most 10^4 links (above that linkcomm silently
+#: switches to single linkage). Both linkcomm settings break max-D ties as R's ``which.max``: finest.
 SETTINGS = {
-    "ahn2010": dict(linkage="single", similarity="tanimoto", diagonal="mean", mode="undirected"),
+    "ahn2010": dict(linkage="single", similarity="tanimoto", diagonal="mean", mode="undirected",
+                    combine="max", ties="coarsest"),
     "linkcomm": dict(linkage="average", similarity="tanimoto", diagonal="one", mode="linkcomm"),
     "wang2024": dict(linkage="single", similarity="tanimoto", diagonal="one", mode="linkcomm"),
 }
@@ -46,9 +53,10 @@ class LinkCommunities:
     """The link dendrogram of a graph and its partition density at every merge.
 
     ``dendrogram`` is a scipy linkage matrix over the links in ``links`` order; ``partition_density[t]``
-    is D after merge ``t``; ``best_height`` is the height of the max-D cut. Tie rule: among cut
-    heights with the same maximal D the lowest height (finest partition) wins, as in Ahn's code;
-    only complete levels count (all merges of one height are applied together).
+    is D after merge ``t``; ``best_height`` is the height of the max-D cut. Only complete levels
+    count (all merges of one height applied together); among levels tied at the maximal D (within
+    ``TIE_TOLERANCE``) ``settings["ties"]`` decides: ``"finest"``, the lowest height (linkcomm R's
+    ``which.max``), or ``"coarsest"``, the highest (the authors' code, ``if D >= best``).
     """
 
     graph: Graph
@@ -89,11 +97,12 @@ class LinkCommunities:
     @cached_property
     def best_height(self) -> float:
         heights, dens = self.levels
-        return float(heights[int(np.argmax(dens))])  # argmax: first (lowest) height among ties
+        tied = np.flatnonzero(dens >= dens.max() - TIE_TOLERANCE)
+        return float(heights[tied[0] if self.settings["ties"] == "finest" else tied[-1]])
 
     @property
     def best_density(self) -> float:
-        return float(self.levels[1].max())
+        return self.density_at(self.best_height)
 
     def density_at(self, height: float) -> float:
         """D of the cut at ``height`` (0 below the first merge: all links apart)."""
@@ -144,7 +153,7 @@ def _resolve(named, options: dict) -> dict:
         settings.update(SETTINGS[named])
     settings.update({k: v for k, v in options.items() if v is not None})
     for key, known in (("linkage", LINKAGES), ("similarity", SIMILARITIES), ("diagonal", DIAGONALS),
-                       ("mode", MODES)):
+                       ("mode", MODES), ("ties", TIE_RULES)):
         check_choice(key, settings[key], known)
     check_number("dirweight", settings["dirweight"], low=0, high=1)
     return settings
@@ -153,21 +162,25 @@ def _resolve(named, options: dict) -> dict:
 def link_communities(graph, settings: str | None = None, *, linkage: str | None = None,
                      similarity: str | None = None, diagonal: str | None = None, mode: str | None = None,
                      self_loops: bool | None = None, dirweight: float | None = None,
-                     combine: str | None = None, progress: bool = False) -> LinkCommunities:
+                     combine: str | None = None, ties: str | None = None,
+                     progress: bool = False) -> LinkCommunities:
     """Link communities of ``graph`` (anything :func:`topokit.as_graph` accepts).
 
     Defaults: ``linkage="single"``, ``similarity="tanimoto"``, ``diagonal="mean"``,
     ``mode="directed"``, ``self_loops=False``, ``dirweight=0.5``, ``combine="mean"`` (how the two
-    weights of a reciprocal pair combine in ``undirected`` mode). ``settings`` (``"wang2024"``,
+    weights of a reciprocal pair combine in ``undirected`` mode), ``ties="finest"`` (the max-D tie
+    rule, see :class:`LinkCommunities`). ``settings`` (``"wang2024"``,
     ``"ahn2010"``, ``"linkcomm"``: a named entry of :data:`SETTINGS`) sets several at once; explicit arguments override it. A graph
     whose links fall into separate components is fine: the components join at height 1.
     """
     graph = graph if isinstance(graph, Graph) else as_graph(graph)
     s = _resolve(settings, dict(linkage=linkage, similarity=similarity, diagonal=diagonal, mode=mode,
-                              self_loops=self_loops, dirweight=dirweight, combine=combine))
-    links = select_links(graph, s["mode"], self_loops=bool(s["self_loops"]), combine=s["combine"])
+                              self_loops=self_loops, dirweight=dirweight, combine=combine, ties=ties))
+    canonical, original = in_canonical_order(graph)
+    links = select_links(canonical, s["mode"], self_loops=bool(s["self_loops"]), combine=s["combine"])
     s["mode"] = links.mode
     pairs = link_similarities(links, s["similarity"], s["diagonal"], float(s["dirweight"]))
     Z = link_dendrogram(links.m, pairs, s["linkage"], progress=progress)
+    links = replace(links, sources=original[links.sources], targets=original[links.targets])
     dens = density_after_merges(Z, links, directed=links.mode == "directed")
     return LinkCommunities(graph, links, Z, dens, s)

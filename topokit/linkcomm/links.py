@@ -8,11 +8,19 @@ Three views of a weighted directed graph ``W`` (rows = sources):
 ``linkcomm``
     As linkcomm R's ``getLinkCommunities(directed=TRUE)`` with its default ``check.duplicates``:
     self-loops are dropped and, of each reciprocal pair, only the link that comes first in row-major
-    order (``i -> j`` with ``i < j``) is kept, with that direction's weight.
+    order (``i -> j`` with ``i < j``) is kept, with that direction's weight. Row-major order is
+    that of the canonical node order (:func:`canonical_order`), which
+    :func:`~topokit.linkcomm.link_communities` puts every graph in first, so the kept link does not
+    depend on the order a file lists the nodes in.
 ``undirected``
     One link per node pair ``{i, j}`` (``i < j``) with either cell non-zero; the two weights of a
     reciprocal pair combine by ``combine``: ``mean`` of the directions present (default), ``max``,
     ``sum`` or ``first`` (the row-first cell, i.e. what linkcomm's ``directed=FALSE`` keeps).
+
+Canonical node order: sorted node names, numerically when every name is a whole number (a graph
+from a matrix without names, "0", "1", ...), else by code point; the Oh et al. matrix sorted by
+acronym is what linkcomm R was given. Every mode is computed in this order, so ties and
+floating-point sums, hence partitions, are the same for any node order.
 
 Self-loops (``W[k, k] > 0``) are links only when ``self_loops=True`` (not allowed in ``linkcomm``
 mode, which removes them like linkcomm does); a loop touches one node. An undirected
@@ -36,8 +44,9 @@ COMBINE_RULES = ("mean", "max", "sum", "first")
 
 @dataclass(frozen=True, eq=False)
 class LinkSet:
-    """The ``m`` links being clustered, in row-major ``(sources, targets)`` order (undirected:
-    ``sources <= targets``)."""
+    """The ``m`` links being clustered, in row-major ``(sources, targets)`` order of the graph given
+    (undirected: ``sources <= targets``); :func:`~topokit.linkcomm.link_communities` gives the
+    canonical order and keeps the graph's own node indices."""
 
     sources: np.ndarray
     targets: np.ndarray
@@ -57,6 +66,21 @@ class LinkSet:
     @property
     def is_loop(self) -> np.ndarray:
         return self.sources == self.targets
+
+
+def canonical_order(nodes) -> np.ndarray:
+    """Indices that put ``nodes`` (names) in the canonical order of the module docstring."""
+    numeric = all(x.isdecimal() or (x[:1] == "-" and x[1:].isdecimal()) for x in nodes)
+    key = (lambda i: (int(nodes[i]), nodes[i])) if numeric else nodes.__getitem__
+    return np.array(sorted(range(len(nodes)), key=key), dtype=np.int64)
+
+
+def in_canonical_order(graph: Graph) -> tuple[Graph, np.ndarray]:
+    """``graph`` with its nodes in canonical order, and the original index of each new node."""
+    order = canonical_order(graph.nodes)
+    if np.array_equal(order, np.arange(graph.n_nodes)):
+        return graph, order
+    return graph.subgraph([graph.nodes[i] for i in order]), order
 
 
 def _combined_pairs(adj: sp.csr_array, combine: str) -> sp.coo_array:

@@ -33,7 +33,8 @@ Per mode (see :mod:`topokit.linkcomm.links`):
     treats ``dirweight=0`` as 1, a quirk not copied).
 
 Everything is vectorised: pairs are enumerated node by node (sum over nodes of C(k, 2)) and the dot
-products come from node-level matrix products, dense for small graphs and sparse otherwise; no
+products come from node-level sparse matrix products (scipy's own loops, summing in index order: no
+BLAS, so the thread count cannot change a bit), gathered from a dense copy for small graphs; no
 m x m matrix is ever built.
 """
 
@@ -50,7 +51,7 @@ from topokit.validation import check_choice
 
 SIMILARITIES = ("tanimoto", "jaccard")
 DIAGONALS = ("mean", "one")
-DENSE_NODE_LIMIT = 2048  # node-level matrices are dense up to this many nodes
+DENSE_NODE_LIMIT = 2048  # node-level products are gathered from a dense copy up to this many nodes
 _OUT, _IN, _LOOP = 0, 1, 2
 
 
@@ -87,12 +88,11 @@ def _incident_pairs(links: LinkSet):
     return link[p], link[q], other[p], other[q], role[p], role[q]
 
 
-def _diag(values: np.ndarray, like):
-    """diag(values) as the same kind of matrix as ``like`` (dense array or sparse)."""
-    return np.diag(values) if isinstance(like, np.ndarray) else sp.diags_array(values, format="csr")
+def _diag(values: np.ndarray) -> sp.csr_array:
+    return sp.diags_array(values, format="csr")
 
 
-def _node_matrices(links: LinkSet, similarity: str, diagonal: str, dense: bool):
+def _node_matrices(links: LinkSet, similarity: str, diagonal: str):
     """Oriented weights ``W`` (no loops), the diagonal ``d`` and the loop weights, per node."""
     n = links.n_nodes
     w = links.weights if similarity == "tanimoto" else np.ones(links.m)
@@ -107,16 +107,11 @@ def _node_matrices(links: LinkSet, similarity: str, diagonal: str, dense: bool):
     loop_w = np.zeros(n)
     if similarity == "tanimoto":
         loop_w[links.sources[loop]] = w[loop]
-    W = sp.csr_array((wn, (s, t)), shape=(n, n))
-    if dense:
-        W = W.toarray()
-    return W, d + loop_w
+    return sp.csr_array((wn, (s, t)), shape=(n, n)), d + loop_w
 
 
 def _lookup(matrix, i: np.ndarray, j: np.ndarray) -> np.ndarray:
-    """``matrix[i, j]`` for index arrays, dense or sparse, without densifying."""
-    if isinstance(matrix, np.ndarray):
-        return matrix[i, j]
+    """``matrix[i, j]`` of a sparse matrix for index arrays, without densifying."""
     csr = sp.csr_array(matrix)
     csr.sum_duplicates()
     csr.sort_indices()
@@ -139,9 +134,11 @@ def _rowsum(x) -> np.ndarray:
 def _tanimoto_at(gram, norm: np.ndarray, i: np.ndarray, j: np.ndarray, shrink=None) -> np.ndarray:
     """T_ij = gram_ij / (n_i + n_j - gram_ij) at the pairs (i, j), n_i = norm_i - shrink_ij.
 
-    Dense node matrices: the whole n x n coefficient matrix, then one gather; sparse: lookups."""
-    if isinstance(gram, np.ndarray):
-        n_i = norm[:, None] - (0.0 if shrink is None else shrink)
+    Up to ``DENSE_NODE_LIMIT`` nodes: the whole n x n coefficient matrix, then one gather; above:
+    lookups in the sparse matrices."""
+    if len(norm) <= DENSE_NODE_LIMIT:
+        gram = gram.toarray()
+        n_i = norm[:, None] - (0.0 if shrink is None else shrink.toarray())
         with np.errstate(divide="ignore", invalid="ignore"):  # nodes without links are never gathered
             return (gram / (n_i + n_i.T - gram))[i, j]
     dot = _lookup(gram, i, j)
@@ -152,12 +149,12 @@ def _tanimoto_at(gram, norm: np.ndarray, i: np.ndarray, j: np.ndarray, shrink=No
 
 
 def _similarity_undirected(W, diag, oi, oj):
-    U = W + W.T + _diag(diag, W)
+    U = W + W.T + _diag(diag)
     return _tanimoto_at(U @ U, _rowsum(U * U), oi, oj)
 
 
 def _similarity_directed(W, diag, oi, oj, opposite):
-    A = W + _diag(diag, W)
+    A = W + _diag(diag)
     sq = A * A
     norm = _rowsum(sq) + _rowsum(sq.T)
     s = np.empty(len(oi))
@@ -178,7 +175,7 @@ def _max_over_duplicates(a, b, s, m):
 
 def _similarity_linkcomm(W, diag, oi, oj, dirweight: float):
     """linkcomm's directed Tanimoto, as matrix products (see the module docstring)."""
-    U = W + W.T + _diag(diag, W)
+    U = W + W.T + _diag(diag)
     O = (W > 0).astype(np.float64)
     B = (U > 0).astype(np.float64)
     shrink = 1.0 - dirweight**2
@@ -194,7 +191,7 @@ def link_similarities(links: LinkSet, similarity: str = "tanimoto", diagonal: st
     check_choice("similarity", similarity, SIMILARITIES)
     check_choice("diagonal convention", diagonal, DIAGONALS)
     a, b, oi, oj, ra, rb = _incident_pairs(links)
-    W, diag = _node_matrices(links, similarity, diagonal, dense=links.n_nodes <= DENSE_NODE_LIMIT)
+    W, diag = _node_matrices(links, similarity, diagonal)
     if links.mode == "undirected":
         s = _similarity_undirected(W, diag, oi, oj)
     elif links.mode == "directed":
