@@ -94,7 +94,7 @@ def test_bad_input():
     lg = LayeredGraph(("a", "b", "c"), ("input", "hidden", "motor"), [0, 1], [1, 2], [1.0, 1.0], [1, 1])
     with pytest.raises(UnknownNameError, match="null model"):
         net_rand(lg, null_model="erdos")
-    with pytest.raises(ConstraintError, match="swaps_per_edge must be a number > 0, got -1"):
+    with pytest.raises(ConstraintError, match="swaps_per_edge must be a number > 0 and <= 1000, got -1"):
         net_rand(lg, null_model="degree", swaps_per_edge=-1)
     with pytest.raises(InvalidGraphError, match="LayeredGraph.from_graph"):
         net_rand(lg.to_graph())

@@ -90,7 +90,7 @@ def test_frame_compare_and_plots(tmp_path):
     assert frame.index.tolist() == list(range(1, 14)) and frame.attrs["nulls"] == 20
     assert {"triad", "milo_id", "count", "frequency", "z", "p", "credible_frequency"} <= set(frame.columns)
     data = json.loads(pa.to_json())
-    assert data["nulls"] == 20 and data["accepted_swaps_per_edge"] is None and len(data["motifs"]) == 13
+    assert data["nulls"] == 20 and data["mixing"]["accepted_per_edge_min"] is None and len(data["motifs"]) == 13
     assert data["motifs"][4]["triad"] == "030T" and data["motifs"][4]["count"] == int(pa.counts[4])
     comparison = pa.compare([pb], what="z")
     table = comparison.to_frame()

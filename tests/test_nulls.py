@@ -146,6 +146,8 @@ def test_a_degree_sequence_with_no_switch_is_refused():
     ({"nulls": 2.5}, ConstraintError, "nulls must be"),
     ({"null_model": "configuration"}, UnknownNameError, "null model"),
     ({"null_model": "degree", "swaps_per_edge": 0}, ConstraintError, "swaps_per_edge"),
+    ({"null_model": "degree", "swaps_per_edge": 1e6}, ConstraintError, "swaps_per_edge must be .* <= 1000"),
+    ({"null_model": "degree", "accepted_per_edge": -1}, ConstraintError, "accepted_per_edge must be"),
 ])
 def test_bad_requests(kwargs, error, match):
     g = topokit.Graph(random_adjacency(8, 0.4, 0).astype(float))
@@ -161,7 +163,47 @@ def test_edgeless_and_undirected_graphs_are_refused():
         topokit.null_graphs(topokit.Graph((sym | sym.T).astype(float), directed=False), 2)
 
 
-def test_too_few_switches_warns():
+def test_a_chain_stopped_unmixed_at_the_cap_warns_and_says_so(monkeypatch):
     g = topokit.Graph(random_adjacency(10, 0.5, 0).astype(float))
-    with pytest.warns(UserWarning, match="accepted switches per edge"):
-        topokit.null_graphs(g, 4, "degree", swaps_per_edge=0.2)
+    monkeypatch.setattr("topokit.nulls.MAX_SWAPS_PER_EDGE", 1)
+    with pytest.warns(UserWarning, match="not mixed after 1 proposed"):
+        prof = topokit.motif_profile(g, 4, "degree", swaps_per_edge=0.2)
+    assert not prof.mixing.met and prof.mixing.accepted_per_edge_min < 5
+    assert prof.mixing.proposed_per_edge == pytest.approx(1, rel=0.2)
+
+
+# -- mixing ------------------------------------------------------------------------------------------
+def motif_counts(a, count, seed, **kwargs):
+    from topokit.motifs.census import census_counts
+    from topokit.motifs.classes import CONNECTED
+
+    return np.concatenate([census_counts(b.adjacency, include_disconnected=False)[:, list(CONNECTED)]
+                           for b in null_batches(a, count, "degree_reciprocal", rng=np.random.default_rng(seed), **kwargs)])
+
+
+def z_scores(x, reference):
+    se = np.sqrt(x.var(axis=0) / len(x) + reference.var(axis=0) / len(reference))
+    return (x.mean(axis=0) - reference.mean(axis=0))[se > 0] / se[se > 0]
+
+
+def test_mixed_null_means_match_a_long_chain_and_an_unmixed_chain_does_not():
+    """A dense graph with many reciprocal pairs (few switches accepted): the default criterion's null
+    means agree with a chain run 5x longer within sampling error (13 motifs: sum of z^2 ~ chi^2(13)),
+    while a fixed 2 proposals per edge (the old kind of stopping rule) are far off."""
+    a = random_adjacency(10, 0.45, 1, mutual=0.6)
+    reference = motif_counts(a, 600, 1, accepted_per_edge=25)
+    mixed = motif_counts(a, 600, 2)
+    unmixed = motif_counts(a, 600, 3, accepted_per_edge=0, swaps_per_edge=2)
+    z = z_scores(mixed, reference)
+    assert (z**2).sum() < len(z) + 4 * np.sqrt(2 * len(z)) and np.abs(z).max() < 3.5, z.round(2)
+    assert (z_scores(unmixed, reference) ** 2).sum() > 100
+
+
+@pytest.mark.parametrize("model", ["degree", "degree_reciprocal"])
+def test_profile_reports_the_mixing_criterion_it_met(model):
+    g = topokit.Graph(random_adjacency(12, 0.4, 2, mutual=0.5).astype(float))
+    mix = topokit.motif_profile(g, 20, model, accepted_per_edge=3).mixing
+    assert mix.met and mix.accepted_per_edge_min >= 3 and "3 accepted switches per edge" in mix.criterion
+    assert mix.proposed_per_edge >= 10 and mix.accepted_per_edge_mean >= mix.accepted_per_edge_min
+    exact = topokit.motif_profile(g, 5).mixing
+    assert exact.met and np.isnan(exact.accepted_per_edge_min)

@@ -26,7 +26,8 @@ from topokit.validation import as_rng
 
 
 def net_rand(layered: LayeredGraph, *, null_model: str = "erdos_renyi", seed=0, sign_rule: str = "edge",
-             excitatory_fraction: float = 0.7, swaps_per_edge: float = 10, name: str | None = None) -> LayeredGraph:
+             excitatory_fraction: float = 0.7, swaps_per_edge: float = 10, accepted_per_edge: float = 5,
+             name: str | None = None) -> LayeredGraph:
     """A random LayeredGraph with ``layered``'s nodes, layers and edge count (see the module docstring)."""
     if not isinstance(layered, LayeredGraph):
         raise InvalidGraphError(f"net_rand needs a topokit.LayeredGraph (nodes with input/hidden/motor layers), got "
@@ -40,7 +41,7 @@ def net_rand(layered: LayeredGraph, *, null_model: str = "erdos_renyi", seed=0, 
     if len(src) == 0 and null_model in NULL_MODELS:
         null = adj  # only self-loops: nothing to rewire
     else:
-        null = next(null_batches(adj, 1, null_model, swaps_per_edge, rng)).adjacency[0]
+        null = next(null_batches(adj, 1, null_model, swaps_per_edge, rng, accepted_per_edge=accepted_per_edge)).adjacency[0]
     new_src, new_dst = np.nonzero(null)
     if null_model == "erdos_renyi":
         new_w = rng.permutation(w)

@@ -16,9 +16,14 @@ Models (``NULL_MODELS``):
   empty both ways, so no new mutual pair appears) and mutual pairs switch among mutual pairs
   ({a,b}, {c,d} -> {a,d}, {c,b} or {a,c}, {b,d}).
 
-``swaps_per_edge`` x edges switches are proposed per null (10 by default; like igraph's ``rewire``,
-proposals, not successes: ``MotifProfile.accepted_swaps_per_edge`` says how many were accepted).
-They run in rounds, vectorised over a batch of nulls: each round draws k distinct edges twice (one
+Mixing criterion of the switch models: a batch of nulls is switched until every null in it has had
+at least ``accepted_per_edge`` switches *accepted* per edge of each kind (5 by default; the kinds
+are single edges and, in ``degree_reciprocal``, mutual pairs, so neither stays put while the other
+moves) and at least
+``swaps_per_edge`` x edges proposed (10 by default), a count of successes rather than of proposals,
+since a dense graph accepts few (NET-46 under ``degree_reciprocal``: about 1 in 20). A chain that
+has not met it after ``MAX_SWAPS_PER_EDGE`` proposals per edge stops with a warning;
+:class:`Mixing` (``MotifProfile.mixing``) reports what was reached. Switches run in rounds, vectorised over a batch of nulls: each round draws k distinct edges twice (one
 per stratum of the edge list, rotated at random), pairs them, and every pair proposes its switch at
 once (k ~ n^2 / 32, so proposals rarely collide). A proposal is accepted when its new edges are
 absent, no other proposal of the round creates the same edge, and no other proposal creates an edge
@@ -28,7 +33,6 @@ it can reach, as for the sequential switch chain (tested against exhaustive enum
 graphs). In the reciprocal model each null switches either single edges or mutual pairs in a round,
 chosen with probability equal to their share of the edges. As with any 2-switch chain, some degree
 sequences need a 3-cycle reversal to reach every graph (Rao et al. 1996); the chain cannot do that.
-Dense graphs accept few proposals (each new cell must be empty): check ``accepted_swaps_per_edge``.
 """
 
 from __future__ import annotations
@@ -50,17 +54,43 @@ from topokit.validation import as_rng, check_choice, check_number
 NULL_MODELS = ("erdos_renyi", "degree", "degree_reciprocal")
 BATCH_CELLS = 1_000_000  # batch size = this many adjacency cells (n^2 per null), at most 1000 nulls
 PROPOSAL_CELLS = 32  # one switch proposed per this many adjacency cells per round (fewer collisions)
+MAX_SWAPS_PER_EDGE = 1000  # a switch chain stops here (with a warning) if the mixing criterion is not met
 
 
 @dataclass(frozen=True, eq=False)
 class NullBatch:
-    """A batch of binary null adjacencies ``(b, n, n)`` and the switches each accepted (0 for G(n, m))."""
+    """A batch of binary null adjacencies ``(b, n, n)``, the switches each accepted (0 for G(n, m)) and
+    the switches proposed per null."""
 
     adjacency: np.ndarray
     accepted: np.ndarray
+    proposed: float = 0.0
+    mixed: bool = True
 
 
-def check_null_request(adj: np.ndarray, nulls: int, null_model: str, swaps_per_edge: float) -> None:
+@dataclass(frozen=True)
+class Mixing:
+    """How mixed a set of nulls is: the criterion and, per edge of the graph, the fewest and the mean
+    accepted switches of a null and the mean proposed (NaN for ``erdos_renyi``, an exact sampler)."""
+
+    criterion: str
+    met: bool
+    accepted_per_edge_min: float = float("nan")
+    accepted_per_edge_mean: float = float("nan")
+    proposed_per_edge: float = float("nan")
+
+    @classmethod
+    def of(cls, batches: list[NullBatch], null_model: str, edges: int, accepted_per_edge: float) -> "Mixing":
+        if null_model == "erdos_renyi":
+            return cls("independent uniform draws (no chain)", True)
+        accepted = np.concatenate([b.accepted for b in batches]) / edges
+        proposed = sum(b.proposed * len(b.accepted) for b in batches) / len(accepted) / edges
+        return cls(f">= {accepted_per_edge:g} accepted switches per edge of each kind in every null",
+                   all(b.mixed for b in batches), float(accepted.min()), float(accepted.mean()), float(proposed))
+
+
+def check_null_request(adj: np.ndarray, nulls: int, null_model: str, swaps_per_edge: float,
+                       accepted_per_edge: float = 5) -> None:
     """Raise a ConstraintError for a request no null model can satisfy."""
     check_choice("null model", null_model, NULL_MODELS)
     check_number("nulls", nulls, low=1, integer=True)
@@ -68,7 +98,8 @@ def check_null_request(adj: np.ndarray, nulls: int, null_model: str, swaps_per_e
     if m == 0:
         raise ConstraintError("the graph has no edges between distinct nodes: there is nothing to randomise")
     if null_model != "erdos_renyi":
-        check_number("swaps_per_edge", swaps_per_edge, low=0, low_inclusive=False)
+        check_number("swaps_per_edge", swaps_per_edge, low=0, low_inclusive=False, high=MAX_SWAPS_PER_EDGE)
+        check_number("accepted_per_edge", accepted_per_edge, low=0)
         if m == n * (n - 1):
             raise ConstraintError(f"the graph is complete ({m} edges on {n} nodes): no {null_model!r} switch is possible, "
                                   "every null would be the graph itself")
@@ -113,6 +144,13 @@ class _Switcher:
         self.share = {kind: len(x) // b * (2 if kind == "mutual" else 1) / edges for kind, (x, _) in self.lists.items()}
         self.per_round = {kind: max(1, min(len(x) // b // 2, per_round)) for kind, (x, _) in self.lists.items()}
         self.expected_per_round = sum(self.share[k] * self.per_round[k] for k in self.lists)
+        self.accepted_by_kind = {kind: np.zeros(b, dtype=np.int64) for kind in self.lists}
+
+    def mixed(self, accepted_per_edge: float) -> bool:
+        """Whether every copy has accepted ``accepted_per_edge`` switches per item of each kind (single
+        edges; mutual pairs), so that neither kind stays put while the other moves."""
+        return all(self.accepted_by_kind[k].min() >= accepted_per_edge * (len(x) // self.b)
+                   for k, (x, _) in self.lists.items())
 
     def _cells(self, x, y, base):
         """Flat cells of x -> y and y -> x, and the conflict key: the cell (degree model) or the
@@ -175,6 +213,7 @@ class _Switcher:
             ok = self._empty(n1[0], n1[1]) & self._empty(n2[0], n2[1])
             ok &= (hits[n1[2]] == 1) & (hits[n2[2]] == 1) & (hits[o1[2]] == 0) & (hits[o2[2]] == 0)
             self.accepted[rows] += ok.sum(axis=1)
+            self.accepted_by_kind[kind][rows] += ok.sum(axis=1)
             idx = np.flatnonzero(ok)
             for cells, value in ((o1, False), (o2, False), (n1, True), (n2, True)):
                 self.flat[cells[0].ravel()[idx]] = value
@@ -190,39 +229,52 @@ class _Switcher:
         return out.reshape(self.b, self.n, self.n)
 
 
-def _switched(adj: np.ndarray, b: int, reciprocal: bool, swaps_per_edge: float, rng) -> NullBatch:
+def _switched(adj: np.ndarray, b: int, reciprocal: bool, swaps_per_edge: float, accepted_per_edge: float,
+              rng) -> NullBatch:
+    """Rounds until the mixing criterion (module docstring) holds for all ``b`` nulls, or the cap."""
     switcher = _Switcher(adj, b, reciprocal, rng)
     if not switcher.lists:
         raise ConstraintError("fewer than two edges of a kind to switch: no degree-preserving null exists but the graph")
-    for _ in range(math.ceil(swaps_per_edge * int(adj.sum()) / switcher.expected_per_round)):
+    m = int(adj.sum())
+    least, most = (math.ceil(x * m / switcher.expected_per_round) for x in (swaps_per_edge, MAX_SWAPS_PER_EDGE))
+    rounds = 0
+    while rounds < least or (rounds < most and not switcher.mixed(accepted_per_edge)):
         switcher.round()
-    return NullBatch(switcher.adjacency(), switcher.accepted)
+        rounds += 1
+        if rounds == least and not switcher.accepted.any():
+            break  # nothing moves: null_batches says why
+    return NullBatch(switcher.adjacency(), switcher.accepted, rounds * switcher.expected_per_round,
+                     switcher.mixed(accepted_per_edge))
 
 
 def null_batches(adj: np.ndarray, nulls: int, null_model: str, swaps_per_edge: float = 10,
-                 rng: np.random.Generator | None = None, progress=None) -> Iterator[NullBatch]:
-    """Yield batches of ``nulls`` binary null adjacencies of ``adj`` (bool, no diagonal) under ``null_model``.
+                 rng: np.random.Generator | None = None, progress=None,
+                 accepted_per_edge: float = 5) -> Iterator[NullBatch]:
+    """Yield batches of ``nulls`` binary null adjacencies of ``adj`` (bool, no diagonal) under ``null_model``,
+    switch chains run until the mixing criterion of the module docstring holds.
 
     Raises ConstraintError if no switch at all is accepted in the first batch (the degree sequence
-    admits essentially only this graph); warns when fewer than one switch per edge was accepted.
+    admits essentially only this graph); warns when a batch stopped at the cap unmixed.
     """
-    check_null_request(adj, nulls, null_model, swaps_per_edge)
+    check_null_request(adj, nulls, null_model, swaps_per_edge, accepted_per_edge)
     rng = np.random.default_rng(rng)
     n, m = adj.shape[0], int(adj.sum())
-    size, done = batch_size(n, nulls), 0
+    size, done, warned = batch_size(n, nulls), 0, False
     while done < nulls:
         b = min(size, nulls - done)
         if null_model == "erdos_renyi":
             batch = _erdos_renyi(b, n, m, rng)
         else:
-            batch = _switched(adj, b, null_model == "degree_reciprocal", swaps_per_edge, rng)
+            batch = _switched(adj, b, null_model == "degree_reciprocal", swaps_per_edge, accepted_per_edge, rng)
             if done == 0 and not batch.accepted.any():
                 raise ConstraintError(
                     f"no {null_model!r} switch was accepted in {b} nulls x {swaps_per_edge} swaps per edge: this degree "
                     "sequence admits (essentially) only the graph itself; use null_model='erdos_renyi'")
-            if done == 0 and batch.accepted.mean() < m:
-                warnings.warn(f"only {batch.accepted.mean() / m:.2f} accepted switches per edge on average: the "
-                              f"{null_model!r} nulls stay close to the graph; raise swaps_per_edge", stacklevel=3)
+            if not warned and not batch.mixed:
+                warned = True
+                warnings.warn(f"{null_model!r} nulls not mixed after {batch.proposed / m:.0f} proposed switches per "
+                              f"edge: fewer than {accepted_per_edge:g} accepted per edge of some kind (single edges or "
+                              "reciprocal pairs) in some null; this degree sequence admits few switches", stacklevel=3)
         done += b
         if progress is not None:
             progress.update(b)
@@ -230,7 +282,7 @@ def null_batches(adj: np.ndarray, nulls: int, null_model: str, swaps_per_edge: f
 
 
 def null_graphs(graph, nulls: int = 1000, null_model: str = "erdos_renyi", *, swaps_per_edge: float = 10,
-                seed=0, progress: bool = False) -> list[Graph]:
+                accepted_per_edge: float = 5, seed=0, progress: bool = False) -> list[Graph]:
     """``nulls`` binary null graphs of ``graph`` (anything :func:`~topokit.as_graph` reads) under
     ``null_model`` (see the module docstring), same node names.
 
@@ -242,7 +294,7 @@ def null_graphs(graph, nulls: int = 1000, null_model: str = "erdos_renyi", *, sw
     adj = binary_adjacency(graph)
     out = []
     with tqdm(total=nulls, desc=f"{null_model} nulls", disable=not progress, leave=False) as bar:
-        for batch in null_batches(adj, nulls, null_model, swaps_per_edge, as_rng(seed), bar):
+        for batch in null_batches(adj, nulls, null_model, swaps_per_edge, as_rng(seed), bar, accepted_per_edge):
             out.extend(Graph(sp.csr_array(a.astype(np.float64)), graph.nodes, graph.roles,
                              name=f"{graph.name} {null_model} null".strip()) for a in batch.adjacency)
     return out

@@ -14,7 +14,8 @@ Per connected class (motif numbers 1..13, see :mod:`topokit.motifs.classes`):
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+import dataclasses
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -22,7 +23,7 @@ from topokit.convert import as_graph
 from topokit.errors import ConstraintError
 from topokit.motifs.census import binary_adjacency, census_counts
 from topokit.motifs.classes import CONNECTED, MOTIFS, motif_class
-from topokit.nulls import NULL_MODELS, null_batches
+from topokit.nulls import NULL_MODELS, Mixing, null_batches
 from topokit.validation import as_rng, check_choice
 
 P_CONVENTIONS = ("fraction", "plus_one")
@@ -49,7 +50,12 @@ class MotifProfile:
     seed: int | None
     n_nodes: int
     n_edges: int  # between distinct nodes; self-loops are ignored
-    accepted_swaps_per_edge: float = field(default=float("nan"))  # mean over nulls; NaN for erdos_renyi
+    mixing: Mixing
+
+    @property
+    def accepted_swaps_per_edge(self) -> float:
+        """Mean accepted switches per edge of a null (NaN for ``erdos_renyi``); see ``mixing``."""
+        return self.mixing.accepted_per_edge_mean
 
     @property
     def nulls(self) -> int:
@@ -77,7 +83,8 @@ class MotifProfile:
         meta = {"name": self.name, "null_model": self.null_model, "nulls": self.nulls, "p_convention": self.p_convention,
                 "swaps_per_edge": self.swaps_per_edge, "seed": None if self.seed is None else int(self.seed),
                 "n_nodes": self.n_nodes, "n_edges": self.n_edges,
-                "accepted_swaps_per_edge": None if np.isnan(self.accepted_swaps_per_edge) else self.accepted_swaps_per_edge}
+                "mixing": {k: None if isinstance(v, float) and np.isnan(v) else v
+                           for k, v in dataclasses.asdict(self.mixing).items()}}
         return json.dumps({**meta, "motifs": json.loads(frame.to_json(orient="records"))}, indent=1)
 
     def plot(self, ax=None, what: str = "credible_frequency", highlight=PAPER_HIGHLIGHT, glyphs: bool = True):
@@ -189,9 +196,12 @@ def p_values(observed: np.ndarray, null_counts: np.ndarray, convention: str = "f
 
 
 def motif_profile(graph, nulls: int = 1000, null_model: str = "erdos_renyi", *, swaps_per_edge: float = 10,
-                  seed=0, p_convention: str = "fraction", progress: bool = False) -> MotifProfile:
+                  accepted_per_edge: float = 5, seed=0, p_convention: str = "fraction",
+                  progress: bool = False) -> MotifProfile:
     """Census of ``graph`` (anything :func:`~topokit.as_graph` reads) against ``nulls`` null graphs of ``null_model`` (see :mod:`topokit.nulls`).
 
+    Switch nulls run until each has ``accepted_per_edge`` accepted switches per edge (and at least
+    ``swaps_per_edge`` proposed; :mod:`topokit.nulls`); ``profile.mixing`` reports what they reached.
     Self-loops and weights are ignored. ``seed``: a whole number >= 0 (default 0) or a numpy Generator; the same number gives
     the same profile, bit for bit.
     """
@@ -206,13 +216,13 @@ def motif_profile(graph, nulls: int = 1000, null_model: str = "erdos_renyi", *, 
     if total == 0:
         raise ConstraintError(f"{graph!r} has no connected triad (no two edges share a node): there is no motif to score")
     rng = as_rng(seed)
-    rows, accepted = [], []
+    rows, batches = [], []
     with tqdm(total=nulls if isinstance(nulls, (int, np.integer)) else 0, desc=f"{null_model} nulls",
               disable=not progress, leave=False) as bar:
         try:
-            for batch in null_batches(adj, nulls, null_model, swaps_per_edge, rng, bar):
+            for batch in null_batches(adj, nulls, null_model, swaps_per_edge, rng, bar, accepted_per_edge):
                 rows.append(census_counts(batch.adjacency, include_disconnected=False)[:, list(CONNECTED)])
-                accepted.append(batch.accepted)
+                batches.append(dataclasses.replace(batch, adjacency=None))  # the adjacencies can go
         except ConstraintError as exc:
             raise ConstraintError(f"{graph.name or 'graph'}: {exc}") from None
     null_counts = np.concatenate(rows)
@@ -227,5 +237,5 @@ def motif_profile(graph, nulls: int = 1000, null_model: str = "erdos_renyi", *, 
         null_std=std, z=z, p=p, credible_frequency=frequency * (1 - p), null_model=null_model,
         swaps_per_edge=float(swaps_per_edge), p_convention=p_convention,
         seed=seed if isinstance(seed, (int, np.integer)) else None, n_nodes=graph.n_nodes, n_edges=m,
-        accepted_swaps_per_edge=float(np.concatenate(accepted).mean() / m) if null_model != "erdos_renyi" else float("nan"),
+        mixing=Mixing.of(batches, null_model, m, accepted_per_edge),
     )

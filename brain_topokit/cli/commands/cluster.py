@@ -16,7 +16,7 @@ MATRIX_CELLS = 20_000_000  # larger participation matrices are written in long f
 
 
 def register(subparsers) -> None:
-    from topokit.linkcomm.communities import DEFAULTS, SETTINGS
+    from topokit.linkcomm.communities import DEFAULTS, SETTINGS, TIE_RULES
     from topokit.linkcomm.dendrogram import LINKAGES
     from topokit.linkcomm.links import COMBINE_RULES, MODES
     from topokit.linkcomm.similarity import DIAGONALS, SIMILARITIES
@@ -41,6 +41,8 @@ def register(subparsers) -> None:
     p.add_argument("--dirweight", type=float, default=None, help="weight of opposite orientation (default 0.5)")
     p.add_argument("--combine", choices=COMBINE_RULES, default=None,
                    help="undirected mode: how a reciprocal pair's weights combine (default mean)")
+    p.add_argument("--ties", choices=TIE_RULES, default=None,
+                   help="max-D cut among tied levels: finest (linkcomm R, default) or coarsest (the authors' code)")
     p.add_argument("--self-loops", action="store_true", default=None, help="cluster self-loops too")
     p.add_argument("--min-links", type=int, default=2, help="smallest cluster in participation.csv and the plots (default 2)")
     p.add_argument("--no-plots", action="store_true", help="write the tables only")
@@ -67,7 +69,7 @@ def run(args) -> int:
     print(f"clustering the links of {graph!r}", file=sys.stderr)
     lc = link_communities(graph, args.settings, linkage=args.linkage, mode=args.mode, similarity=args.similarity,
                           diagonal=args.diagonal, dirweight=args.dirweight, combine=args.combine,
-                          self_loops=args.self_loops, progress=progress)
+                          ties=args.ties, self_loops=args.self_loops, progress=progress)
     part = lc.cut(args.height)
     out: Path = args.out
     out.mkdir(parents=True, exist_ok=True)

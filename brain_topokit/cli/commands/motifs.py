@@ -35,7 +35,11 @@ def register(subparsers) -> None:
     p.add_argument("--null-model", default="erdos_renyi", choices=NULL_MODELS,
                    help="erdos_renyi (the paper's: same nodes and edges), degree (in/out degrees), "
                    "degree_reciprocal (also reciprocal pairs)")
-    p.add_argument("--swaps-per-edge", type=float, default=10, help="switch proposals per edge and null (default 10)")
+    p.add_argument("--swaps-per-edge", type=float, default=10,
+                   help="fewest switch proposals per edge and null (default 10)")
+    p.add_argument("--accepted-per-edge", type=float, default=5,
+                   help="mixing criterion: switch until every null has this many accepted switches per edge of "
+                   "each kind (default 5)")
     p.add_argument("--p-convention", default="fraction", choices=P_CONVENTIONS,
                    help="fraction: #(null >= observed)/nulls (the paper's); plus_one: (#+1)/(nulls+1)")
     p.add_argument("--plot", default="credible_frequency", choices=STATISTICS, help="statistic to draw")
@@ -82,11 +86,13 @@ def run(args) -> int:
     for graph in graphs_from(args):
         print(f"{graph!r}: {args.nulls} {args.null_model} nulls", file=sys.stderr)
         profile = motif_profile(graph, args.nulls, args.null_model, swaps_per_edge=args.swaps_per_edge,
+                                accepted_per_edge=args.accepted_per_edge,
                                 seed=args.seed, p_convention=args.p_convention, progress=True)
         frame = profile.to_frame()
         path = out / f"motifs_{slug(graph.name)}.csv"
         write_atomically(path, frame.to_csv)
-        print(f"\n{graph.name}  (wrote {path})")
+        print(f"\n{graph.name}  (wrote {path}; mixing: {profile.mixing.criterion}, "
+              f"{'met' if profile.mixing.met else 'NOT met'})")
         print(frame.to_string(float_format=lambda v: f"{v:.4g}"))
         profiles.append(profile)
     if len(profiles) > 1:
