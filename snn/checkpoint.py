@@ -55,10 +55,10 @@ def load(path, config_hash: str | None = None) -> dict:
         with np.load(path, allow_pickle=False) as data:
             arrays = {k: data[k] for k in data.files}
     except (OSError, ValueError, EOFError, zipfile.BadZipFile, KeyError) as exc:
-        raise CheckpointError(f"checkpoint {path} cannot be read ({exc}); delete it to start that run afresh") from exc
+        raise CheckpointError(f"checkpoint {path} cannot be read ({exc})", "delete it to start that run afresh") from exc
     stored = str(arrays.pop("_sha256", ""))
     if stored != _digest(arrays):
-        raise CheckpointError(f"checkpoint {path} fails its checksum (damaged or edited); delete it to start afresh")
+        raise CheckpointError(f"checkpoint {path} fails its checksum (damaged or edited)", "delete it to start afresh")
     if config_hash is not None and str(arrays.get("config_hash", "")) != config_hash:
-        raise CheckpointError(f"checkpoint {path} belongs to another configuration; delete it or pick another path")
+        raise CheckpointError(f"checkpoint {path} belongs to another configuration", "delete it or pick another path")
     return arrays

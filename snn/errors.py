@@ -10,4 +10,9 @@ class SpecMismatchError(TopokitError, ValueError):
 
 
 class CheckpointError(TopokitError, ValueError):
-    """A checkpoint that cannot be read, fails its checksum or belongs to another configuration."""
+    """A checkpoint that cannot be read, fails its checksum or belongs to another configuration:
+    ``problem`` says what is wrong, ``fix`` what to do (the message is both)."""
+
+    def __init__(self, problem: str, fix: str):
+        super().__init__(f"{problem}; {fix}")
+        self.problem, self.fix = problem, fix

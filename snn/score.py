@@ -7,8 +7,9 @@ parameter count of the first SNN entry) or an SB3 baseline (``ppo``, ``recurrent
 checkpoint after every iteration and its result as JSON once finished, both atomically, in
 ``cache_dir`` under the hash of the job's full configuration. Running the same call again reads
 finished jobs from the cache and resumes unfinished ones from their checkpoints, so nothing is lost
-after a ``kill -9``. A damaged checkpoint or result file is moved aside (``*.corrupt``) with a
-warning and that job is rerun from scratch.
+after a ``kill -9``. A result record carries the SHA-256 of its content (:func:`topokit.io.write_record`).
+A damaged checkpoint, or a result file that is damaged, edited or has no checksum, is moved aside
+(``*.corrupt``) with a warning and that job is rerun from scratch.
 """
 
 from __future__ import annotations
@@ -22,7 +23,7 @@ from pathlib import Path
 import numpy as np
 
 from topokit.errors import ConstraintError
-from topokit.io import atomic_path
+from topokit.io import read_record, write_record
 from topokit.layered import LayeredGraph
 from topokit.validation import check_number
 
@@ -135,38 +136,33 @@ def _run_job(job) -> dict:
         result_path, ckpt_path, progress = job
     if isinstance(entry, str) and entry in SB3_BASELINES:
         result = train_sb3(entry, task_name, seed=seed, protocol=protocol, options=snn_options.get("sb3"))
-        _write_json(Path(result_path), result.to_dict())
+        write_record(result_path, result.to_dict())
         return result.to_dict()
     policy = build_policy(entry, obs_dim, act_dim, snn_options, n_params)
     try:
         result = train(policy, task_name, seed=seed, protocol=protocol, ars=ars, optimizer=optimizer, workers=workers,
                        backend=backend, checkpoint=ckpt_path, progress=progress)
     except CheckpointError as exc:
-        _move_aside(Path(ckpt_path), exc)
+        _move_aside(Path(ckpt_path), exc.problem)
         result = train(policy, task_name, seed=seed, protocol=protocol, ars=ars, optimizer=optimizer, workers=workers,
                        backend=backend, checkpoint=ckpt_path, progress=progress)
-    _write_json(Path(result_path), result.to_dict())
+    write_record(result_path, result.to_dict())
     Path(ckpt_path).unlink(missing_ok=True)
     return result.to_dict()
 
 
-def _move_aside(path: Path, exc) -> None:
-    warnings.warn(f"{exc}; moved to {path.name}.corrupt and restarting that job", stacklevel=3)
+def _move_aside(path: Path, problem: str) -> None:
+    warnings.warn(f"{problem}; moved to {path.name}.corrupt and restarting that job", stacklevel=3)
     os.replace(path, path.with_name(path.name + ".corrupt"))
-
-
-def _write_json(path: Path, data: dict) -> None:
-    with atomic_path(path) as tmp:
-        tmp.write_text(json.dumps(data))
 
 
 def _read_cached(path: Path):
     if not path.exists():
         return None
     try:
-        return TrainResult.from_dict(json.loads(path.read_text()))
-    except (ValueError, KeyError, TypeError) as exc:
-        _move_aside(path, f"cached result {path} is damaged ({exc})")
+        return TrainResult.from_dict(read_record(path))
+    except (ValueError, KeyError, TypeError) as exc:  # DamagedFileError is a ValueError
+        _move_aside(path, f"cached result {path.name} is damaged: {exc}")
         return None
 
 

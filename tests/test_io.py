@@ -90,7 +90,7 @@ def test_other_bad_files(tmp_path):
         read_graph(tmp_path / "missing.csv")
     binary = tmp_path / "blob.csv"
     binary.write_bytes(b"\x89PNG\r\n\x1a\n\xff\xfe\x00")
-    with pytest.raises(GraphFormatError, match="not a text file"):
+    with pytest.raises(GraphFormatError, match="not UTF-8 text .byte 0x89 at offset 0.; save it as UTF-8"):
         read_graph(binary)
     with pytest.raises(InvalidGraphError, match="repeats an edge"):
         read_graph(write(tmp_path, "dup.csv", "source,target\na,b\na,b\n"))

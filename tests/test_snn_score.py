@@ -56,10 +56,26 @@ def test_damaged_cached_result_is_moved_aside_and_rerun(tmp_path):
     # a damaged checkpoint of an unfinished job: moved aside, the job restarts from scratch
     path.unlink()
     path.with_name(path.stem + ".ckpt.npz").write_bytes(b"PK\x03\x04 garbage")
-    with pytest.warns(UserWarning, match="cannot be read"):
+    with pytest.warns(UserWarning, match="cannot be read") as caught:
         third = score(small_graph(), seeds=[5], protocol=PROTOCOL, ars=ARS, cache_dir=tmp_path, progress=False)
     assert np.array_equal(first.results[0][0].theta, third.results[0][0].theta)
     assert list(tmp_path.glob("*.ckpt.npz.corrupt"))
+    message = str(caught[0].message)
+    assert "moved to" in message and "delete" not in message  # one instruction, the one that happened
+
+
+def test_an_edited_cached_result_fails_its_checksum_and_is_rerun(tmp_path):
+    import json
+
+    first = score(small_graph(), seeds=[5], protocol=PROTOCOL, ars=ARS, cache_dir=tmp_path, progress=False)
+    (path,) = tmp_path.glob("*.json")
+    stored = json.loads(path.read_text())
+    stored["record"]["eval_mean"][-1] += 500.0  # a hand edit of the final score
+    path.write_text(json.dumps(stored))
+    with pytest.warns(UserWarning, match="fails its checksum"):
+        second = score(small_graph(), seeds=[5], protocol=PROTOCOL, ars=ARS, cache_dir=tmp_path, progress=False)
+    assert second.results[0][0].final_mean == first.results[0][0].final_mean
+    assert list(tmp_path.glob("*.json.corrupt"))
 
 
 def test_bad_entries():

@@ -49,7 +49,7 @@ def test_failed_job_is_recorded_and_the_study_goes_on(tmp_path):
     assert "Traceback" in bad.traceback
     done = [r for r in run.records if r.status == "done"]
     assert len(done) == 5 and all(r.result.final_mean == pytest.approx(fake_final(r.job)) for r in done)
-    saved = json.loads(record_path(tmp_path, grid, bad.job).read_text())
+    saved = json.loads(record_path(tmp_path, grid, bad.job).read_text())["record"]
     assert saved["status"] == "failed" and saved["protocol"]["steps"] == 400
 
     # next run: finished jobs are not redone, the failed one is retried (and now succeeds)

@@ -36,7 +36,12 @@ def from_networkx(nx_graph, weight: str = "weight", name: str = "") -> Graph:
     if nx_graph.is_multigraph():
         raise InvalidGraphError("the networkx graph has multi-edges; merge them into a DiGraph or Graph first")
     nodes = list(nx_graph.nodes)
-    adj = nx.to_scipy_sparse_array(nx_graph, nodelist=nodes, weight=weight, format="csr")
+    try:
+        adj = nx.to_scipy_sparse_array(nx_graph, nodelist=nodes, weight=weight, format="csr")
+    except (TypeError, ValueError) as exc:
+        raise InvalidGraphError(f"the networkx edge attribute {weight!r} must be a number on every edge ({exc}); "
+                                f"convert it, e.g. float(d[{weight!r}]), or pass weight=None for unit weights"
+                                ) from None
     roles = [nx_graph.nodes[n].get("role") for n in nodes]
     roles = None if any(r is None for r in roles) else roles
     return Graph(adj, nodes=tuple(map(str, nodes)), roles=roles, directed=nx_graph.is_directed(),

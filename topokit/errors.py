@@ -32,6 +32,10 @@ class GraphFormatError(TopokitError, ValueError):
     """A file that is neither a matrix with a header, an edge list nor GraphML."""
 
 
+class DamagedFileError(TopokitError, ValueError):
+    """A file written by the toolkit that cannot be read back or fails its checksum."""
+
+
 class ConstraintError(TopokitError, ValueError):
     """Parameters or rules that cannot be satisfied (e.g. no cluster passes a filter)."""
 

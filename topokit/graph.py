@@ -20,6 +20,9 @@ ROLES = ("sensory", "memory", "motor", "other")
 
 
 def _validated_csr(matrix) -> sp.csr_array:
+    if np.iscomplexobj(matrix) or (sp.issparse(matrix) and matrix.dtype.kind == "c"):
+        raise InvalidGraphError("adjacency must be real: got complex numbers; pass the real strengths "
+                                "(e.g. numpy.abs or .real of the matrix, whichever you mean)")
     if sp.issparse(matrix):
         csr = sp.csr_array(matrix, dtype=np.float64)
     else:

@@ -1,13 +1,18 @@
 """Reading and writing graph files: CSV matrix with a header, CSV edge list, GraphML.
 
 A *matrix CSV* has the node names as its first row and first column (the Oh 2014 layout: rows are
-sources). An *edge-list CSV* has a header with ``source,target`` and optionally ``weight`` (and
-``role`` columns are not read from it). :func:`read_graph` tells the two apart by their header.
+sources; an empty or 0 cell is no edge). An *edge-list CSV* has a header with ``source,target`` and
+optionally ``weight`` (and ``role`` columns are not read from it); every line is an edge, so a weight
+of 0 is refused rather than dropped. Files are UTF-8. :func:`read_graph` tells the two apart by
+their header. :func:`write_record` / :func:`read_record`: JSON records with a checksum of their
+content, for results the toolkit caches.
 """
 
 from __future__ import annotations
 
 import csv
+import hashlib
+import json
 import os
 from contextlib import contextmanager
 from pathlib import Path
@@ -16,7 +21,7 @@ import numpy as np
 import scipy.sparse as sp
 
 from topokit.convert import from_networkx, to_networkx
-from topokit.errors import GraphFormatError, InvalidGraphError
+from topokit.errors import DamagedFileError, GraphFormatError, InvalidGraphError
 from topokit.graph import Graph
 
 EDGE_LIST_HEADER = ("source", "target", "weight")
@@ -25,8 +30,9 @@ EDGE_LIST_HEADER = ("source", "target", "weight")
 def _rows(path: Path) -> list[list[str]]:
     try:
         text = path.read_text(encoding="utf-8-sig")
-    except UnicodeDecodeError:
-        raise GraphFormatError(f"{path} is not a text file; expected a CSV matrix, edge list or GraphML") from None
+    except UnicodeDecodeError as exc:
+        raise GraphFormatError(f"{path} is not UTF-8 text (byte {exc.object[exc.start]:#04x} at offset {exc.start}); "
+                               "save it as UTF-8 (e.g. iconv -f latin1 -t utf-8), or it is not a CSV at all") from None
     delimiter = "\t" if path.suffix.lower() in (".tsv", ".tab") else ","
     rows = [r for r in csv.reader(text.splitlines(), delimiter=delimiter) if any(c.strip() for c in r)]
     if not rows:
@@ -64,6 +70,9 @@ def _read_edge_list(rows: list[list[str]], path: Path, name: str, directed: bool
             weight = float(r[col["weight"]]) if "weight" in col else 1.0
         except (IndexError, ValueError) as exc:
             raise GraphFormatError(f"{path}, line {line_no}: cannot read an edge ({exc})") from None
+        if weight == 0:
+            raise InvalidGraphError(f"{path}, line {line_no}: the edge {s} -> {t} has weight 0, which is no edge; "
+                                    "drop the line or give it a weight > 0")
         src.append(nodes.setdefault(s, len(nodes)))
         dst.append(nodes.setdefault(t, len(nodes)))
         w.append(weight)
@@ -82,6 +91,8 @@ def _read_edge_list(rows: list[list[str]], path: Path, name: str, directed: bool
 def read_graph(path, *, directed: bool = True) -> Graph:
     """Read a matrix CSV, an edge-list CSV (``source,target[,weight]``) or a GraphML file."""
     path = Path(path)
+    if path.is_dir():
+        raise GraphFormatError(f"{path} is a folder; give a graph file in it (matrix CSV, edge-list CSV or GraphML)")
     if not path.is_file():
         raise GraphFormatError(f"no such file: {path}")
     name = path.stem
@@ -103,6 +114,31 @@ def read_graph(path, *, directed: bool = True) -> Graph:
         f"{path} is neither a matrix CSV (node names as first row and first column) nor an edge list "
         "(header with 'source' and 'target' columns)"
     )
+
+
+def _digest(data) -> str:
+    return hashlib.sha256(json.dumps(data, sort_keys=True).encode()).hexdigest()
+
+
+def write_record(path, data: dict) -> Path:
+    """``data`` as JSON with the SHA-256 of its content, atomically (read it with :func:`read_record`)."""
+    with atomic_path(path) as tmp:
+        tmp.write_text(json.dumps({"sha256": _digest(data), "record": data}))
+    return Path(path)
+
+
+def read_record(path) -> dict:
+    """The record :func:`write_record` wrote at ``path``; :class:`DamagedFileError` if it cannot be read,
+    has no checksum or fails it (damaged or edited by hand). FileNotFoundError if there is none."""
+    text = Path(path).read_text()
+    try:
+        stored = json.loads(text)
+        data, digest = stored["record"], stored["sha256"]
+    except (ValueError, KeyError, TypeError) as exc:
+        raise DamagedFileError(f"{path} cannot be read as a record ({type(exc).__name__}: {exc})") from None
+    if _digest(data) != digest:
+        raise DamagedFileError(f"{path} fails its checksum (damaged or edited)")
+    return data
 
 
 @contextmanager

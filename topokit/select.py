@@ -52,7 +52,7 @@ from topokit.errors import ConstraintError, UnknownNameError
 from topokit.graph import Graph
 from topokit.io import atomic_path
 from topokit.layered import LayeredGraph
-from topokit.validation import check_choice
+from topokit.validation import check_choice, check_number
 
 DEFAULT_HEIGHTS = (0.6, 0.65, 0.7, 0.75, 0.8, 0.85, 0.9, 0.95)
 RANKINGS = ("links", "persistence", "connectedness", "io")
@@ -239,8 +239,9 @@ def jaccard(a: set, b: set) -> float:
 
 def _check_roles(graph: Graph, rules: Rules) -> None:
     if graph.roles is None:
-        raise ConstraintError("select needs node roles (sensory / memory / motor / other); "
-                              "pass a graph with roles, e.g. graph.with_roles({...})")
+        raise ConstraintError("select needs node roles (sensory / memory / motor / other); pass a graph with "
+                              "roles, e.g. graph.with_roles({node: role}), or read a GraphML file whose nodes have "
+                              "a 'role' attribute")
     present = set(graph.roles)
     for role in ("sensory", "memory", "motor"):
         if getattr(rules, f"min_{role}") > 0 and role not in present:
@@ -296,6 +297,8 @@ def select(graph, *, heights=DEFAULT_HEIGHTS, rules=None, rank="links", top: int
     rules = Rules.of(rules)
     rank_key = _rank_key(rank)
     check_choice("candidate edge mode", edges, EDGE_MODES)
+    if top is not None:
+        check_number("top", top, low=1, integer=True)
     heights = tuple(sorted({float(h) for h in np.atleast_1d(heights)}))
     if not heights or not all(0 <= h <= 1 for h in heights):
         raise ConstraintError(f"cut heights must be in [0, 1] (height = 1 - similarity), got {heights}")

@@ -15,7 +15,6 @@ cluster shares the grid; ``OUT`` should then be on a shared file system for chec
 
 from __future__ import annotations
 
-import json
 import os
 import time
 import traceback
@@ -25,7 +24,6 @@ from pathlib import Path
 from snn.parallel import connect_ray, process_context
 from snn.train import TrainResult
 
-from topokit.io import atomic_path
 from topokit.validation import check_choice
 
 from brain_topokit.study.grid import REFERENCE, Grid, Job, resolve
@@ -77,9 +75,12 @@ def record_path(out, grid: Grid, job: Job) -> Path:
 
 
 def read_record(path: Path) -> JobRecord | None:
-    """The record at ``path``, or None if there is none or it cannot be read (then it is rerun)."""
+    """The record at ``path``, or None if there is none, it cannot be read or fails its checksum (then
+    it is moved aside as ``*.corrupt`` and rerun)."""
+    from topokit.io import read_record as read_checked
+
     try:
-        return JobRecord.from_dict(json.loads(path.read_text()))
+        return JobRecord.from_dict(read_checked(path))
     except FileNotFoundError:
         return None
     except (ValueError, KeyError, TypeError):
@@ -88,9 +89,11 @@ def read_record(path: Path) -> JobRecord | None:
 
 
 def write_record(path: Path, data: dict) -> None:
+    """``data`` with a checksum of its content (:func:`topokit.io.write_record`)."""
+    from topokit.io import write_record as write_checked
+
     path.parent.mkdir(parents=True, exist_ok=True)
-    with atomic_path(path) as tmp:
-        tmp.write_text(json.dumps(data))
+    write_checked(path, data)
 
 
 def run_job(job: Job, grid: Grid, cache_dir, *, workers: int = 1, progress: bool = False) -> TrainResult:
