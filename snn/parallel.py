@@ -36,7 +36,14 @@ def connect_ray(num_cpus: int | None = None):
         raise ConstraintError("backend='ray' needs ray: pip install 'brain-topokit[ray]'") from exc
     if not ray.is_initialized():
         local = {} if os.environ.get("RAY_ADDRESS") else {"num_cpus": num_cpus}
-        ray.init(**local, include_dashboard=False, log_to_driver=False)
+        try:
+            ray.init(**local, include_dashboard=False, log_to_driver=False)
+        except ValueError as exc:
+            if "existing cluster" not in str(exc):
+                raise
+            raise ConstraintError("a Ray cluster is already running on this machine and RAY_ADDRESS is not set: "
+                                  "set RAY_ADDRESS=auto to send the work to it, or stop it (ray stop) for a "
+                                  "local Ray") from None
     return ray
 _WORKER: RolloutWorker | None = None
 

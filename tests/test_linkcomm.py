@@ -247,8 +247,9 @@ def test_invariants(W, linkage, mode):
     assert np.all(np.diff(lc.heights) >= 0)
     assert is_valid_linkage(lc.dendrogram) and is_monotonic(lc.dendrogram) and len(lc.dendrogram) == lc.n_links - 1
     assert lc.density_at(-1.0) == 0.0
-    singletons = lc.cut(-1.0)
-    assert singletons.n_clusters == lc.n_links and singletons.partition_density == 0.0
+    if lc.heights[0] > 0:  # just below the first merge: every link alone
+        singletons = lc.cut(np.nextafter(lc.heights[0], 0))
+        assert singletons.n_clusters == lc.n_links and singletons.partition_density == 0.0
     for h in [*lc.levels[0], None]:
         part = lc.cut(h)
         assert part.labels.shape == (lc.n_links,)  # every link in exactly one community
@@ -385,6 +386,9 @@ def test_bad_input():
         link_communities(np.ones((3, 3))).cut().cluster_graph(99)
     with pytest.raises(ConstraintError, match="finite number, got 'x'"):
         link_communities(np.ones((3, 3))).cut("x")
+    for height in (-0.5, 1.5):
+        with pytest.raises(ConstraintError, match=r"cut height \(1 - similarity\) must be a number >= 0 and <= 1"):
+            link_communities(np.ones((3, 3))).cut(height)
 
 
 @pytest.mark.parametrize("linkage", ["single", "average"])

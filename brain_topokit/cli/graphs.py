@@ -54,7 +54,16 @@ def load_graph(args):
     from topokit.io import read_graph
 
     graph = read_graph(args.graph, directed=not args.undirected)
-    return graph if args.roles is None else graph.with_roles(read_roles(args.roles))
+    if args.roles is None:
+        return graph
+    roles = read_roles(args.roles)
+    unknown = [n for n in roles if n not in graph._index]
+    missing = [n for n in graph.nodes if n not in roles]
+    if unknown or missing:
+        raise GraphFormatError(f"--roles {args.roles} does not match GRAPH's nodes: "
+                               + "; ".join(f"{len(x)} {what}, e.g. {x[:3]}" for x, what in
+                                           ((unknown, "not in GRAPH"), (missing, "without a role")) if x))
+    return graph.with_roles(roles)
 
 
 def read_roles(path: Path) -> dict[str, str]:
@@ -63,8 +72,11 @@ def read_roles(path: Path) -> dict[str, str]:
 
     if not path.is_file():
         raise GraphFormatError(f"no such roles file: {path} (--roles)")
-    with path.open(newline="") as fh:
-        rows = list(csv.DictReader(fh))
+    try:
+        with path.open(newline="", encoding="utf-8-sig") as fh:
+            rows = list(csv.DictReader(fh))
+    except (UnicodeDecodeError, csv.Error) as exc:
+        raise GraphFormatError(f"--roles {path} is not a UTF-8 CSV ({exc})") from None
     if not rows or not {"node", "role"} <= set(rows[0]):
         raise GraphFormatError(f"{path}: --roles needs a CSV with a header naming the columns 'node' and 'role'")
-    return {r["node"]: r["role"] for r in rows}
+    return {(r["node"] or "").strip(): (r["role"] or "").strip() for r in rows}

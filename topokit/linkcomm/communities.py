@@ -110,7 +110,7 @@ class LinkCommunities:
         return 0.0 if idx < 0 else float(self.partition_density[idx])
 
     def cut(self, height: float | None = None) -> Partition:
-        """Link communities at ``height`` (None: the max-D cut), merges with height <= it kept."""
+        """Link communities at ``height`` in [0, 1] (None: the max-D cut), merges with height <= it kept."""
         if height is None:
             height = self.best_height
         try:
@@ -119,7 +119,7 @@ class LinkCommunities:
             value = np.nan
         if not np.isfinite(value):
             raise ConstraintError(f"cut height must be a finite number, got {height!r}")
-        height = value
+        height = check_number("cut height (1 - similarity)", value, low=0, high=1)
         from scipy.cluster.hierarchy import fcluster
 
         raw = fcluster(self.dendrogram, t=height, criterion="distance")

@@ -64,6 +64,12 @@ def run(args) -> int:
 
     from topokit.linkcomm import link_communities
 
+    from brain_topokit.cli.checks import at_least, in_range, output_folder
+
+    if args.height is not None:
+        in_range("--height", args.height, 0, 1)
+    at_least("--min-links", args.min_links, 1)
+    out = output_folder(args.out)
     graph = load_graph(args)
     progress = args.progress if args.progress is not None else graph.n_edges > AUTO_PROGRESS_LINKS
     print(f"clustering the links of {graph!r}", file=sys.stderr)
@@ -71,8 +77,6 @@ def run(args) -> int:
                           diagonal=args.diagonal, dirweight=args.dirweight, combine=args.combine,
                           ties=args.ties, self_loops=args.self_loops, progress=progress)
     part = lc.cut(args.height)
-    out: Path = args.out
-    out.mkdir(parents=True, exist_ok=True)
 
     keep = part.nontrivial(args.min_links)
     if graph.n_nodes * len(keep) <= MATRIX_CELLS:

@@ -80,8 +80,9 @@ def write_atomically(path: Path, write) -> Path:
 def run(args) -> int:
     from topokit.motifs.profile import compare_profiles, motif_profile
 
-    out = Path(args.out)
-    out.mkdir(parents=True, exist_ok=True)
+    from brain_topokit.cli.checks import output_folder
+
+    out = output_folder(args.out)
     profiles = []
     for graph in graphs_from(args):
         print(f"{graph!r}: {args.nulls} {args.null_model} nulls", file=sys.stderr)

@@ -34,6 +34,10 @@ def register(subparsers) -> None:
 
 
 def run(args) -> int:
+    from brain_topokit.cli.checks import output_folder
+    from brain_topokit.cli.commands.select import check_selection_arguments
     from brain_topokit.pipeline import run_pipeline
 
+    check_selection_arguments(args)
+    output_folder(args.out)
     return run_pipeline(args)

@@ -69,9 +69,17 @@ def resolve_graph(spec: str, netrand_seed: int = 0):
 
 
 def run(args) -> int:
+    from brain_topokit.cli.checks import at_least, output_file, output_folder
     from snn.score import score
     from snn.tasks import Protocol
 
+    for flag in ("--seeds", "--steps", "--eval-every", "--eval-episodes", "--jobs", "--workers", "--unfolds"):
+        at_least(flag, getattr(args, flag[2:].replace("-", "_")), 1)
+    for flag in ("--out", "--plot"):
+        if getattr(args, flag[2:]) is not None:
+            output_file(getattr(args, flag[2:]), flag)
+    if args.cache is not None:
+        output_folder(args.cache, "--cache")
     graphs = {}
     for spec in args.graphs:
         entry = resolve_graph(spec, args.netrand_seed)

@@ -8,7 +8,6 @@ from __future__ import annotations
 
 import argparse
 import sys
-from pathlib import Path
 
 from brain_topokit.cli.graphs import add_graph_arguments, load_graph, uses_shipped_connectome
 
@@ -52,6 +51,21 @@ def rules_from(args) -> dict:
             "ei_ratio": tuple(args.ei_ratio) if args.ei_ratio else None}
 
 
+def check_selection_arguments(args) -> None:
+    from brain_topokit.cli.checks import at_least, in_range
+
+    in_range("--heights", args.heights, 0, 1)
+    at_least("--top", args.top, 1)
+
+
+def require_roles(graph) -> None:
+    from topokit.errors import ConstraintError
+
+    if graph.roles is None:
+        raise ConstraintError("select needs node roles (sensory / memory / motor / other) and GRAPH has none; give "
+                              "--roles FILE.csv (columns node,role) or a GraphML file with a node attribute 'role'")
+
+
 def run_selection(args, graph, link_communities=None, progress: bool = True):
     from topokit.select import select
 
@@ -71,9 +85,13 @@ def preset_references(graph=None) -> dict:
 
 
 def run(args) -> int:
+    from brain_topokit.cli.checks import output_folder
+
+    check_selection_arguments(args)
+    out = output_folder(args.out)
     graph, shipped = load_graph(args), uses_shipped_connectome(args)
+    require_roles(graph)
     selection = run_selection(args, graph)
-    out = Path(args.out)
     selection.save(out)
     print(selection.report_frame().to_string(index=False))
     print()

@@ -65,7 +65,10 @@ def register(subparsers) -> None:
 
 
 def run(args) -> int:
+    from brain_topokit.cli.checks import output_folder
     from brain_topokit.study.grid import paper_grid
+
+    output_folder(args.out)
     from brain_topokit.study.report import write_report
     from brain_topokit.study.run import run_study
 
