@@ -26,9 +26,16 @@ def command_names() -> list[str]:
     return sorted(m.name for m in pkgutil.iter_modules(commands.__path__))
 
 
+class _Parser(argparse.ArgumentParser):
+    """argparse whose usage errors are one line, ``topokit CMD: error: ...`` (``--help`` shows the usage)."""
+
+    def error(self, message: str):
+        self.exit(2, f"{self.prog}: error: {message}\n")
+
+
 def build_parser(argv: list[str] | None = None) -> argparse.ArgumentParser:
     """The parser, with the command named in ``argv`` (or, for ``None``, every command) in full."""
-    parser = argparse.ArgumentParser(
+    parser = _Parser(
         prog="topokit",
         description="Brain connectome -> link communities, motifs and layered topologies -> "
         "spiking networks scored by reinforcement learning (Wang et al. 2024).",
@@ -54,7 +61,10 @@ def main(argv: list[str] | None = None) -> int:
     argv = sys.argv[1:] if argv is None else list(argv)
     os.environ.setdefault("MPLBACKEND", "Agg")  # figures go to files; the one place that chooses a backend
     parser = build_parser(argv)
-    args = parser.parse_args(argv)
+    args, extra = parser.parse_known_args(argv)
+    if extra:  # reported by the command's own name, as its other usage errors are
+        parser.exit(2, f"topokit{' ' + args.command if args.command else ''}: error: unrecognized arguments: "
+                       f"{' '.join(extra)}\n")
     if not getattr(args, "run", None):
         parser.print_help()
         return 0
