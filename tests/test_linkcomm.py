@@ -201,7 +201,7 @@ def _check_against_naive(W, **kw):
         np.testing.assert_allclose(np.sort(lc.heights), np.sort(heights), atol=1e-9)
     for h in np.unique(np.round(heights, 9)):
         last = np.flatnonzero(heights <= h + 1e-9)[-1]
-        part = lc.cut(h + 1e-9)
+        part = lc.cut(min(h + 1e-9, 1.0))
         assert as_sets(part.labels) == {frozenset(c) for c in states[last]}
         assert part.partition_density == pytest.approx(dens[last], abs=1e-9)
         assert lc.density_at(h + 1e-9) == pytest.approx(dens[last], abs=1e-9)

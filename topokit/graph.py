@@ -20,7 +20,7 @@ ROLES = ("sensory", "memory", "motor", "other")
 
 
 def _validated_csr(matrix) -> sp.csr_array:
-    if np.iscomplexobj(matrix) or (sp.issparse(matrix) and matrix.dtype.kind == "c"):
+    if matrix.dtype.kind == "c" if sp.issparse(matrix) else np.iscomplexobj(matrix):
         raise InvalidGraphError("adjacency must be real: got complex numbers; pass the real strengths "
                                 "(e.g. numpy.abs or .real of the matrix, whichever you mean)")
     if sp.issparse(matrix):

@@ -117,7 +117,7 @@ def select_links(graph: Graph, mode: str = "directed", *, self_loops: bool = Fal
         coo = sp.coo_array(adj)
         src, dst, w = coo.row.astype(np.int64), coo.col.astype(np.int64), coo.data.astype(np.float64)
         keep = src != dst
-        if mode == "linkcomm":  # drop j -> i when i -> j (i < j) exists: it comes later in row order
+        if mode == "linkcomm" and len(src):  # drop j -> i when i -> j (i < j) exists: it comes later in row order
             reverse = np.asarray(adj[dst, src]).ravel() > 0
             keep &= ~(reverse & (src > dst))
         src, dst, w = src[keep], dst[keep], w[keep]
