@@ -201,7 +201,7 @@ def _check_against_naive(W, **kw):
         np.testing.assert_allclose(np.sort(lc.heights), np.sort(heights), atol=1e-9)
     for h in np.unique(np.round(heights, 9)):
         last = np.flatnonzero(heights <= h + 1e-9)[-1]
-        part = lc.cut(h + 1e-9)
+        part = lc.cut(min(h + 1e-9, 1.0))
         assert as_sets(part.labels) == {frozenset(c) for c in states[last]}
         assert part.partition_density == pytest.approx(dens[last], abs=1e-9)
         assert lc.density_at(h + 1e-9) == pytest.approx(dens[last], abs=1e-9)
@@ -247,8 +247,9 @@ def test_invariants(W, linkage, mode):
     assert np.all(np.diff(lc.heights) >= 0)
     assert is_valid_linkage(lc.dendrogram) and is_monotonic(lc.dendrogram) and len(lc.dendrogram) == lc.n_links - 1
     assert lc.density_at(-1.0) == 0.0
-    singletons = lc.cut(-1.0)
-    assert singletons.n_clusters == lc.n_links and singletons.partition_density == 0.0
+    if lc.heights[0] > 0:  # just below the first merge: every link alone
+        singletons = lc.cut(np.nextafter(lc.heights[0], 0))
+        assert singletons.n_clusters == lc.n_links and singletons.partition_density == 0.0
     for h in [*lc.levels[0], None]:
         part = lc.cut(h)
         assert part.labels.shape == (lc.n_links,)  # every link in exactly one community
@@ -385,6 +386,9 @@ def test_bad_input():
         link_communities(np.ones((3, 3))).cut().cluster_graph(99)
     with pytest.raises(ConstraintError, match="finite number, got 'x'"):
         link_communities(np.ones((3, 3))).cut("x")
+    for height in (-0.5, 1.5):
+        with pytest.raises(ConstraintError, match=r"cut height \(1 - similarity\) must be a number >= 0 and <= 1"):
+            link_communities(np.ones((3, 3))).cut(height)
 
 
 @pytest.mark.parametrize("linkage", ["single", "average"])
@@ -417,16 +421,16 @@ def test_sparse_paths_match_naive(W, mode, linkage):
 def test_sparse_node_matrices_stay_sparse():
     from unittest import mock
 
+    import scipy.sparse as sp
+
     from topokit.linkcomm import select_links
-    from topokit.linkcomm.similarity import _node_matrices
+    from topokit.linkcomm.similarity import link_similarities
 
     W = np.random.default_rng(0).random((30, 30)) * (np.random.default_rng(1).random((30, 30)) < 0.2)
     with mock.patch("topokit.linkcomm.similarity.DENSE_NODE_LIMIT", 0), \
-            mock.patch("numpy.diag", side_effect=AssertionError("densified")):
+            mock.patch.object(sp.csr_array, "toarray", side_effect=AssertionError("densified")):
         for mode in ("directed", "linkcomm", "undirected"):
-            link_communities(W, mode=mode)
-    M, _ = _node_matrices(select_links(Graph(W), "directed"), "tanimoto", "mean", dense=False)
-    assert not isinstance(M, np.ndarray)
+            assert len(link_similarities(select_links(Graph(W), mode)))
 
 
 def test_wang2024_cut_against_the_published_figure():

@@ -55,7 +55,7 @@ def test_bad_input(tmp_path, capsys, monkeypatch):
     one_line_error(capsys, ["search", good, "linear", "--budget", "1000", *out, *TINY], "smaller than one round")
     one_line_error(capsys, ["search", good, "linear", "--budget", "100000", "--confidence", "1.5", *out, *TINY],
                    "--confidence must be a number > 0 and < 1, got 1.5")
-    one_line_error(capsys, ["search", good, "linear", "--budget", "100000", "--out", good, *TINY], "is a file")
+    one_line_error(capsys, ["search", good, "linear", "--budget", "100000", "--out", good, *TINY], "is a file; give a folder")
     one_line_error(capsys, ["search", str(tmp_path / "nope.json"), "linear", "--budget", "100000", *out, *TINY],
                    "nope.json")
     monkeypatch.setenv("RAY_ADDRESS", "127.0.0.1:9")

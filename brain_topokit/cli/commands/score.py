@@ -44,8 +44,16 @@ def register(subparsers) -> None:
 
 
 def run(args) -> int:
+    from brain_topokit.cli.checks import at_least, output_file, output_folder
     from snn.score import score
 
+    for flag in ("--seeds", "--steps", "--eval-every", "--eval-episodes", "--jobs", "--workers", "--unfolds"):
+        at_least(flag, getattr(args, flag[2:].replace("-", "_")), 1)
+    for flag in ("--out", "--plot"):
+        if getattr(args, flag[2:]) is not None:
+            output_file(getattr(args, flag[2:]), flag)
+    if args.cache is not None:
+        output_folder(args.cache, "--cache")
     graphs = resolve_many(args.graphs, args.netrand_seed)
     table = score(graphs, task=args.task, seeds=args.seeds, protocol=protocol(args), ars=ars_config(args, args.task),
                   optimizer=args.optimizer,

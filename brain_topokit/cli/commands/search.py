@@ -48,14 +48,16 @@ def register(subparsers) -> None:
 def run(args) -> int:
     from topokit.validation import check_number
 
+    from brain_topokit.cli.checks import at_least, output_folder
     from brain_topokit.search import run_search, with_nulls
 
-    check_number("--nulls", args.nulls, low=0, integer=True)
+    at_least("--nulls", args.nulls, 0)
+    for flag in ("--budget", "--steps", "--eval-every", "--eval-episodes", "--jobs", "--workers"):
+        at_least(flag, getattr(args, flag[2:].replace("-", "_")), 1)
     check_number("--confidence", args.confidence, low=0, high=1, low_inclusive=False, high_inclusive=False)
-    if args.out.exists() and not args.out.is_dir():
-        from topokit.errors import ConstraintError
-
-        raise ConstraintError(f"--out {args.out} is a file; give a folder")
+    output_folder(args.out)
+    if args.cache is not None:
+        output_folder(args.cache, "--cache")
     candidates = with_nulls(resolve_many(args.graphs, args.netrand_seed), args.nulls, args.null_model)
     result = run_search(candidates, args.task, args.out, budget=args.budget, confidence=args.confidence,
                         min_seeds=args.min_seeds, protocol=protocol(args), ars=ars_config(args, args.task),
