@@ -75,8 +75,26 @@ def test_report_with_no_finished_job(tmp_path):
     assert "Jobs finished: 0 of 1" in text and "n/a" in text
 
 
-def test_paper_table_is_only_cited_values():
-    assert all(score.source and score.n == 10 for score in TABLE1.values())
+def test_the_papers_sixteen_cells_ship_with_their_rules():
+    """Spot checks typed from the paper's Table 1 (not read from the shipped file)."""
+    assert len(TABLE1) == 16 and all(score.source and score.n == 10 for score in TABLE1.values())
+    assert TABLE1["MountainCarContinuous", "NET-46"] == paper_score("MountainCarContinuous-v0", "NET-46")
+    assert (TABLE1["MountainCarContinuous", "NET-46"].mean, TABLE1["MountainCarContinuous", "NET-46"].std) == (99.14, 0.12)
+    cell = TABLE1["HumanoidStandup", "NET-46"]
+    assert (cell.mean, cell.std, cell.rule, cell.sparsity) == (147697, 11931, "ARS", 0.61)
+    assert {TABLE1[t, "MLP"].rule for t in ("MountainCarContinuous", "HalfCheetah", "Humanoid", "HumanoidStandup")} == {"PPO"}
+    assert {TABLE1[t, "LSTM"].rule for t in ("MountainCarContinuous", "HalfCheetah", "Humanoid", "HumanoidStandup")} == {"BPTT"}
+    assert paper_score("HalfCheetah-v4", "NET-31") is None
+
+
+def test_only_cells_trained_by_the_same_rule_are_tested(partial_study):
+    grid, out = partial_study
+    frame = table1(collect(grid, out)).set_index("architecture")
+    assert frame.loc["MLP", "paper_rule"] == "PPO" and np.isnan(frame.loc["MLP", "p_vs_paper_welch"])
+    assert frame.loc["MLP", "paper_mean"] == 1601.05  # shown beside ours, marked PPO in the report
+    assert np.isfinite(frame.loc["NET-Rand", "p_vs_paper_welch"])
+    text = write_report(grid, out, nulls=10).read_text()
+    assert "1601.05 ± 506.50 (PPO)" in text
 
 
 def test_cli_report_only_and_errors(partial_study, capsys):

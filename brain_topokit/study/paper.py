@@ -1,12 +1,13 @@
 """What Wang et al. 2024 (Front. Neurosci. 18:1325062) report, as data, with where each figure comes from.
 
-Table 1 of the paper gives, per task, the final reward (mean +- std over n = 10 seeds) of NET-31,
-NET-46, NET-49, NET-Rand, MLP and LSTM, and each network's sparsity. Only the figures we could
-cite are shipped: the stored copies of the paper available while writing this (Frontiers' page,
-abstract only) did not include the table's body, so :data:`TABLE1` holds the one value quoted in
-the project's issue tracker (HalfCheetah, NET-46). Every other cell is *absent*, never guessed:
-the report prints "n/a" there. Add a value with its source to :data:`TABLE1` to have the report
-compare against it.
+Table 1 of the paper ("The performance comparisons in Mujoco RL") gives, per task, the final reward
+(mean +- std over n = 10 seeds) of NET-46, NET-Rand ("Random"), an MLP and an LSTM, the rule that
+trained each row (the SNNs by its search rule, ARS; the MLP by PPO, Schulman et al. 2017; the LSTM
+by BPTT) and the network sparsity (61% for both SNNs, 0 for the ANNs). All 16 cells ship in
+``data/wang2024_table1.csv`` (task names as the paper's: ``MountainCar`` is the continuous mountain
+car), read into :data:`TABLE1`. NET-31 and NET-49 have no cells (the paper shows them in Figure 5
+only). A comparison with a cell is made only between runs trained by the same rule
+(:attr:`PaperScore.rule`).
 
 The layer and edge counts of the three networks (Figure 3, Section 3.3) are
 :data:`atlas.presets.PAPER_COUNTS`; the paper's tasks were gym's mujoco-py ``-v2`` versions
@@ -15,7 +16,9 @@ The layer and edge counts of the three networks (Figure 3, Section 3.3) are
 
 from __future__ import annotations
 
+import csv
 from dataclasses import dataclass
+from importlib.resources import files
 
 PAPER_N_SEEDS = 10  # Wang et al. 2024, Section 4.1: every score is over 10 random seeds
 PAPER_STEPS = 300_000
@@ -25,18 +28,28 @@ PAPER_EVAL_EPISODES = 10
 
 @dataclass(frozen=True)
 class PaperScore:
-    """One Table 1 cell: mean +- std of the final reward over ``n`` seeds, and where it was read."""
+    """One Table 1 cell: mean +- std of the final reward over ``n`` seeds, the rule that trained it,
+    the network's sparsity, and where it was read."""
 
     mean: float
     std: float
+    rule: str
+    sparsity: float
     n: int = PAPER_N_SEEDS
-    source: str = ""
+    source: str = "Wang et al. 2024, Table 1"
 
 
-TABLE1: dict[tuple[str, str], PaperScore] = {  # (paper task, architecture) -> score
-    ("HalfCheetah", "NET-46"): PaperScore(2468.18, 962.36, source="Table 1, as quoted in the project's issues 6 "
-                                                                   "and 8"),
-}
+PAPER_TASK_NAMES = {"MountainCar": "MountainCarContinuous"}  # the table's names -> the study's
+
+
+def _read_table1() -> dict[tuple[str, str], PaperScore]:
+    with (files("brain_topokit.study") / "data" / "wang2024_table1.csv").open(newline="") as fh:
+        rows = list(csv.DictReader(fh))
+    return {(PAPER_TASK_NAMES.get(r["task"], r["task"]), r["architecture"]):
+            PaperScore(float(r["mean"]), float(r["std"]), r["rule"], float(r["network_sparsity"])) for r in rows}
+
+
+TABLE1: dict[tuple[str, str], PaperScore] = _read_table1()  # (paper task, architecture) -> the cell
 
 # The paper's environments (gym + mujoco-py, -v2): (observation width, action width).
 PAPER_TASK_SPACES = {

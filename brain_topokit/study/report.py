@@ -24,6 +24,8 @@ from brain_topokit.study.grid import REFERENCE, Grid, describe, is_topology, res
 from brain_topokit.study.paper import PAPER_N_SEEDS, PAPER_TASK_SPACES, paper_score, paper_task
 from brain_topokit.study.run import JobRecord, read_record, record_path
 
+OUR_RULE = "ARS"  # every architecture of the study, baselines included, is trained by the same ARS
+
 STEP_UNIT = 10_000  # the paper's figures count training steps in units of 10k
 
 
@@ -72,6 +74,7 @@ def table1(results: StudyResults):
             finals = results.finals(task, arch)
             done = results.done(task, arch)
             paper = paper_score(task, arch)
+            same_rule = paper is not None and paper.rule == OUR_RULE  # compare like with like only
             sparsity, n_edges = _sparsity(arch, grid)
             vs_ref = arch != REFERENCE and ref.size > 0
             rows.append({
@@ -79,8 +82,8 @@ def table1(results: StudyResults):
                 "seeds_failed": sum(1 for r in results.failed if r.job.task == task and r.job.architecture == arch),
                 "mean": finals.mean() if finals.size else np.nan, "std": stats.sample_std(finals),
                 "paper_mean": paper.mean if paper else np.nan, "paper_std": paper.std if paper else np.nan,
-                "paper_n": paper.n if paper else np.nan,
-                "p_vs_paper_welch": stats.welch_vs_summary(finals, paper.mean, paper.std, paper.n) if paper else np.nan,
+                "paper_n": paper.n if paper else np.nan, "paper_rule": paper.rule if paper else "",
+                "p_vs_paper_welch": stats.welch_vs_summary(finals, paper.mean, paper.std, paper.n) if same_rule else np.nan,
                 f"p_vs_{REFERENCE}_welch": stats.welch(finals, ref) if vs_ref else np.nan,
                 f"p_vs_{REFERENCE}_mannwhitney": stats.mann_whitney(finals, ref) if vs_ref else np.nan,
                 "sparsity": sparsity if sparsity is not None else np.nan,
@@ -129,7 +132,7 @@ def _num(x: float) -> str:
     return f"{x:.2f}" if abs(x) >= 1 or x == 0 else f"{x:.3g}"
 
 
-def table1markdown_table(frame, grid: Grid) -> str:
+def table1_markdown(frame, grid: Grid) -> str:
     """Table 1's layout: one row per architecture, per task ours and the paper's cell, then sparsity."""
     header = ["architecture"] + [f"{paper_task(t)} {who}" for t in grid.tasks for who in ("(ours)", "(paper)")]
     header.append("sparsity")
@@ -139,7 +142,8 @@ def table1markdown_table(frame, grid: Grid) -> str:
         for task in grid.tasks:
             row = frame[(frame.task == task) & (frame.architecture == arch)].iloc[0]
             ours = _cell(row["mean"], row["std"], int(row["seeds_done"]) if row["seeds_done"] else None)
-            cells += [ours, _cell(row["paper_mean"], row["paper_std"])]
+            rule = row["paper_rule"] if row["paper_rule"] and row["paper_rule"] != OUR_RULE else ""
+            cells += [ours, _cell(row["paper_mean"], row["paper_std"]) + (f" ({rule})" if rule else "")]
         sp = frame[frame.architecture == arch]["sparsity"].iloc[0]
         cells.append(f"{sp:.3f}" if np.isfinite(sp) else "0 (dense)")
         lines.append("| " + " | ".join(cells) + " |")
@@ -257,10 +261,12 @@ def write_report(grid: Grid, out, *, report_dir=None, nulls: int = 1000, motifs:
              f"(the paper: {PAPER_N_SEEDS} seeds, 300k steps, 10 episodes every 10k). Optimiser: ARS V2-t, "
              f"{_ars_text(grid)}. Score = the last evaluation's mean reward; mean ± sample std "
              "(ddof 1) over seeds. MLP and LSTM are sized to NET-46's parameter count on each task.", "",
-             "## Table 1", "", table1markdown_table(frame, grid), "",
-             "Sparsity = 1 − edges / (n(n − 1)) of our topology (`LayeredGraph.sparsity`); the paper's sparsity "
-             "column is not reproduced here (see `snn/study/paper.py`: only the Table 1 cells we could cite are "
-             "shipped, \"n/a\" elsewhere).", "",
+             "## Table 1", "", table1_markdown(frame, grid), "",
+             "Sparsity = 1 − edges / (n(n − 1)) of our topology (`LayeredGraph.sparsity`; the paper's column says "
+             "0.61 for both SNNs). The paper's 16 cells ship in `brain_topokit/study/data/wang2024_table1.csv` "
+             "(Wang et al. 2024, Table 1); NET-31 and NET-49 have none (\"n/a\"). The paper trained its MLP by PPO "
+             "and its LSTM by BPTT (marked beside their cells); ours are trained by the same ARS as the SNNs, so the "
+             "Welch test against the paper's cell is made for the ARS rows only.", "",
              "## Does NET-46 beat NET-Rand and the ANNs? (the paper's claim)", "",
              *(claim_lines(frame) or ["No NET-46 result to compare yet."]), "",
              "Both tests two-sided; with n and m seeds the exact Mann-Whitney p cannot go below 2 / C(n + m, n) "
