@@ -88,6 +88,27 @@ def test_damaged_record_is_moved_aside_and_rerun(tmp_path):
     assert path.with_name(path.name + ".corrupt").exists()
 
 
+def test_committed_records_are_read_back_and_another_algorithm_versions_are_rerun(tmp_path, monkeypatch):
+    """A records folder copied to another machine (a fresh clone) counts as finished; a record made by
+    another algorithm version is moved aside as stale and its job runs again, the rest go on."""
+    import shutil
+
+    from brain_topokit.study import run as run_module
+    from topokit.io import read_record, write_record
+
+    grid = paper_grid(architectures=["MLP"], **TINY)
+    run_study(grid, tmp_path / "a", runner=fake_runner, progress=False)
+    shutil.copytree(tmp_path / "a" / "jobs", tmp_path / "b" / "jobs")  # only the records travel, no cache
+    stale = record_path(tmp_path / "b", grid, grid.jobs()[1])
+    data = read_record(stale)
+    write_record(stale, {**data, "algorithm_version": run_module.ALGORITHM_VERSION - 1})
+    calls = []
+    with pytest.warns(UserWarning, match="made by algorithm version .* moved to .*stale"):
+        run = run_study(grid, tmp_path / "b", runner=counting_runner(calls), progress=False)
+    assert calls == [grid.jobs()[1]] and not run.failed and len(run.records) == 2
+    assert stale.with_name(stale.name + ".stale").exists()
+
+
 def test_killed_study_resumes_without_redoing_finished_jobs(tmp_path):
     log = tmp_path / "executions.log"
     script = tmp_path / "study_script.py"

@@ -22,7 +22,7 @@ from dataclasses import asdict, dataclass
 from pathlib import Path
 
 from snn.jobs import run_jobs
-from snn.train import TrainResult
+from snn.train import ALGORITHM_VERSION, TrainResult
 
 
 from brain_topokit.study.grid import REFERENCE, Grid, Job, resolve
@@ -43,7 +43,7 @@ class JobRecord:
         return {"job": asdict(self.job), "status": self.status, "wall_s": self.wall_s,
                 "protocol": asdict(grid.protocol), "netrand_seed": grid.netrand_seed, "ars": dict(grid.ars),
                 "result": self.result.to_dict() if self.result is not None else None,
-                "error": self.error, "traceback": self.traceback,
+                "error": self.error, "traceback": self.traceback, "algorithm_version": ALGORITHM_VERSION,
                 "finished_at": time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime())}
 
     @classmethod
@@ -73,16 +73,26 @@ def record_path(out, grid: Grid, job: Job) -> Path:
 
 def read_record(path: Path) -> JobRecord | None:
     """The record at ``path``, or None if there is none, it cannot be read or fails its checksum (then
-    it is moved aside as ``*.corrupt`` and rerun)."""
+    it is moved aside as ``*.corrupt``), or another algorithm version made it (:data:`snn.train.ALGORITHM_VERSION`;
+    moved aside as ``*.stale``, with a warning): in every None case the job is run again."""
+    import warnings
+
     from topokit.io import read_record as read_checked
 
     try:
-        return JobRecord.from_dict(read_checked(path))
+        data = read_checked(path)
+        record = JobRecord.from_dict(data)
     except FileNotFoundError:
         return None
     except (ValueError, KeyError, TypeError):
         os.replace(path, path.with_name(path.name + ".corrupt"))
         return None
+    if data.get("algorithm_version") != ALGORITHM_VERSION:
+        warnings.warn(f"{path.name} was made by algorithm version {data.get('algorithm_version')}, this is "
+                      f"{ALGORITHM_VERSION}: moved to {path.name}.stale and that job runs again", stacklevel=2)
+        os.replace(path, path.with_name(path.name + ".stale"))
+        return None
+    return record
 
 
 def write_record(path: Path, data: dict) -> None:
