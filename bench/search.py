@@ -13,7 +13,7 @@
   one run: jobs per second and the ratios (targets: Ray >= 0.9x process at the same worker count,
   2 processes >= 1.8x one).
 
-    python -m bench.search [--races N] [--quick]
+    python -m bench.search [--races N] [--part decision|throughput] [--quick]
 """
 
 from __future__ import annotations
@@ -116,12 +116,15 @@ def job_throughput(n_jobs: int = 8, steps: int = 20_000) -> dict:
 def main(argv=None) -> int:
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--races", type=int, default=200)
+    p.add_argument("--part", choices=("decision", "throughput"), default=None, help="run one part only")
     p.add_argument("--quick", action="store_true", help="20 races, no throughput")
     args = p.parse_args(argv)
-    results = {"decision_cost": decision_cost(20 if args.quick else args.races)}
-    if not args.quick:
+    results = {}
+    if args.part in (None, "decision"):
+        results["decision_cost"] = decision_cost(20 if args.quick else args.races)
+    if args.part in (None, "throughput") and not args.quick:
         results["job_throughput"] = job_throughput()
-    write_results("search", results)
+    write_results(f"search_{args.part}" if args.part else "search", results)
     return 0
 
 
