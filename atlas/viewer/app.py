@@ -1,13 +1,19 @@
-"""The browser's scene: draws a :class:`~atlas.viewer.views.View` into a viser server.
+"""The browser's scene: draws a :class:`~atlas.viewer.views.View` into a viser server or one client.
 
-A view costs a handful of scene nodes whatever its size: the whole-brain outline (one mesh), one
-batched mesh holding every centroid sphere, one line-segments object holding every edge (all
-16,954 - 213 drawable cells of the full connectome in one), one for the selected region's edges
-and one label; plus one mesh per region when region meshes are shown (``atlas.meshes``).
+A :class:`Viewer` draws on a whole server (every tab sees it: scripts, screenshots) or on one
+client (``Viewer(server, client)``: one browser tab with its own scene, selection and camera, as
+``topokit view`` does for every tab). A view costs a handful of scene nodes whatever its size: the
+brain outline, one batched mesh of centroid spheres, one merged mesh of every region with vertex
+colours (fewer faces for views of more than :data:`DETAIL_REGIONS` regions), one line-segments
+object of the edges and one batched mesh of their arrowheads; a selection adds its own edges and
+arrowheads, a community its greyed connectome, a view of up to :data:`DETAIL_REGIONS` regions a
+label per region.
 """
 
 from __future__ import annotations
 
+import json
+import struct
 import threading
 import time
 from dataclasses import dataclass
@@ -19,22 +25,36 @@ import trimesh
 from atlas import meshes
 from atlas.viewer import scene
 from atlas.viewer.server import LOOPBACK, start_server, url_of
-from atlas.viewer.views import View, placement
+from atlas.viewer.views import View, check_threshold, placement
 from topokit.errors import UnknownNameError
 from topokit.validation import check_choice
 
 SPHERE_RADIUS_MM = 0.12
 FOV = np.deg2rad(45.0)
 MAX_LISTED = 20  # link communities listed in the region panel
-EDGE_PX, SELECTED_EDGE_PX = 2.0, 4.0
+TOP_LISTED = 5  # strongest targets and sources listed in the region panel
+DETAIL_REGIONS = 60  # views up to this size get a label per region and full-detail meshes
+COARSE_KEEP = 0.35  # share of faces a region mesh keeps in larger views
+EDGE_PX, SELECTED_EDGE_PX, CONTEXT_EDGE_PX = 2.0, 3.5, 1.0
+ARROW_LENGTH, ARROW_RADIUS = 0.16, 0.055  # mm
+PANEL_PX = 320  # width of viser's control panel; camera presets frame the brain left of it
 # The outline draws only its far (back) faces: a translucent mesh still writes depth in three.js,
 # so its near faces would hide the region meshes behind them.
 OUTLINE_COLOR, OUTLINE_OPACITY, REGION_OPACITY = (150, 150, 160), 0.12, 0.45
 
 
-@lru_cache(maxsize=512)
-def _world_mesh(acronym: str | None, hemisphere: str = "right") -> tuple[np.ndarray, np.ndarray]:
+def check_options(threshold: float, color_by: str, camera: str) -> None:
+    """Raise on a bad threshold, colouring or camera preset (before any server is started)."""
+    check_threshold(threshold)
+    check_choice("colouring", color_by, scene.COLOR_BY)
+    check_choice("camera preset", camera, scene.CAMERA_PRESETS)
+
+
+@lru_cache(maxsize=1024)
+def _world_mesh(acronym: str | None, hemisphere: str = "right", coarse: bool = False) -> tuple[np.ndarray, np.ndarray]:
     mesh = meshes.brain_outline() if acronym is None else meshes.region_mesh(acronym, hemisphere=hemisphere)
+    if coarse and len(mesh.faces) > 400:
+        mesh = mesh.simplify_quadric_decimation(percent=1.0 - COARSE_KEEP)
     return scene.ccf_to_world(mesh.vertices), np.asarray(mesh.faces, dtype=np.uint32)
 
 
@@ -42,6 +62,59 @@ def _world_mesh(acronym: str | None, hemisphere: str = "right") -> tuple[np.ndar
 def _sphere() -> tuple[np.ndarray, np.ndarray]:
     ico = trimesh.creation.icosphere(subdivisions=2, radius=SPHERE_RADIUS_MM)
     return ico.vertices.astype(np.float32), ico.faces.astype(np.uint32)
+
+
+@lru_cache(maxsize=1)
+def _cone() -> tuple[np.ndarray, np.ndarray]:
+    """An arrowhead along +z with its tip at the origin."""
+    cone = trimesh.creation.cone(radius=ARROW_RADIUS, height=ARROW_LENGTH, sections=8)
+    return (cone.vertices - (0, 0, ARROW_LENGTH)).astype(np.float32), cone.faces.astype(np.uint32)
+
+
+@dataclass(frozen=True)
+class RegionMeshes:
+    """The regions of a view as one mesh: ``vertices``, ``faces`` and ``face_region`` (the row of
+    the region table each face belongs to)."""
+
+    vertices: np.ndarray
+    faces: np.ndarray
+    face_region: np.ndarray
+
+    @classmethod
+    def of(cls, places, coarse: bool) -> "RegionMeshes":
+        parts = [_world_mesh(a, side, coarse) for a, side in zip(places.acronym, places.hemisphere)]
+        offsets = np.cumsum([0] + [len(v) for v, _ in parts])
+        return cls(np.concatenate([v for v, _ in parts]), np.concatenate([f + o for (_, f), o in zip(parts, offsets)]),
+                   np.repeat(np.arange(len(parts)), [len(f) for _, f in parts]))
+
+    def glb(self, colors, opacity: float = REGION_OPACITY) -> bytes:
+        """Binary glTF of the mesh, region ``k`` in ``colors[k]``, translucent (alpha blending)."""
+        per_vertex = np.zeros((len(self.vertices), 4), dtype=np.uint8)
+        per_vertex[self.faces.ravel()] = np.column_stack([np.repeat(colors[self.face_region], 3, axis=0),
+                                                          np.full(3 * len(self.faces), 255)])
+        mesh = trimesh.Trimesh(self.vertices, self.faces, vertex_colors=per_vertex, process=False)
+        return _with_material(mesh.export(file_type="glb"), opacity)
+
+    def pick(self, ray_origin, ray_direction) -> int | None:
+        """Row of the region whose face the ray hits first, or None."""
+        face = scene.pick_triangle(ray_origin, ray_direction, self.vertices[self.faces])
+        return None if face is None else int(self.face_region[face])
+
+
+def _with_material(glb: bytes, opacity: float) -> bytes:
+    """The GLB with one blended material (vertex colours times ``opacity``) on every primitive."""
+    length = struct.unpack_from("<I", glb, 12)[0]
+    doc = json.loads(glb[20:20 + length])
+    doc["materials"] = [{"pbrMetallicRoughness": {"baseColorFactor": [1, 1, 1, opacity], "metallicFactor": 0.0,
+                                                  "roughnessFactor": 0.8}, "alphaMode": "BLEND"}]
+    for mesh in doc["meshes"]:
+        for primitive in mesh["primitives"]:
+            primitive["material"] = 0
+    text = json.dumps(doc, separators=(",", ":")).encode()
+    text += b" " * (-len(text) % 4)
+    rest = glb[20 + length:]
+    header = struct.pack("<4sII", b"glTF", 2, 12 + 8 + len(text) + len(rest))
+    return header + struct.pack("<I4s", len(text), b"JSON") + text + rest
 
 
 @dataclass(frozen=True)
@@ -57,45 +130,63 @@ class RegionInfo:
     n_in: int
     n_out: int
     clusters: tuple[int, ...]
+    top_targets: tuple[tuple[str, float], ...] = ()
+    top_sources: tuple[tuple[str, float], ...] = ()
 
     def to_markdown(self) -> str:
         clusters = ", ".join(map(str, self.clusters[:MAX_LISTED])) or "none"
         if len(self.clusters) > MAX_LISTED:
             clusters += f", ... ({len(self.clusters)} in all)"
+
+        def listed(pairs):
+            return ", ".join(f"{n} {w:.3g}" for n, w in pairs) or "none"
+
         return (f"**{self.node}**: {self.name}  \n division {self.division}, role {self.role}  \n"
                 f"in-strength {self.in_strength:.3g} ({self.n_in} edges), "
-                f"out-strength {self.out_strength:.3g} ({self.n_out} edges)  \n link communities: {clusters}")
+                f"out-strength {self.out_strength:.3g} ({self.n_out} edges)  \n"
+                f"top targets: {listed(self.top_targets)}  \ntop sources: {listed(self.top_sources)}  \n"
+                f"link communities: {clusters}")
 
 
-def _check_color_by(by: str) -> None:
-    check_choice("colouring", by, scene.COLOR_BY)
+def _top(nodes, others, weights, k: int = TOP_LISTED) -> tuple[tuple[str, float], ...]:
+    order = np.argsort(-weights, kind="stable")[:k]
+    return tuple((nodes[int(others[j])], float(weights[j])) for j in order)
 
 
 class Viewer:
-    """A viser server showing one view at a time; every method is safe to call from GUI callbacks."""
+    """A view drawn on a viser ``server`` (every tab) or on one of its ``client`` tabs; every method
+    is safe to call from GUI callbacks."""
 
-    def __init__(self, host: str = LOOPBACK, port: int = 8080, *, threshold: float = scene.DEFAULT_THRESHOLD,
-                 color_by: str = "role", camera: str = "oblique", quiet: bool = False):
-        _check_color_by(color_by)
-        scene.camera_pose(camera)  # checks the preset before a server is started
-        self.server = start_server(host, port, quiet=quiet)
-        self.threshold, self.color_by, self.camera = threshold, color_by, camera
-        self.show_meshes = self.show_centroids = self.show_edges = True
+    def __init__(self, server, client=None, *, threshold: float = scene.DEFAULT_THRESHOLD, color_by: str = "role",
+                 camera: str = "oblique", meshes: bool = True, panel_px: int = PANEL_PX):
+        check_options(threshold, color_by, camera)
+        self.server, self.client = server, client
+        self.api = server if client is None else client  # where the scene and the GUI go
+        self.threshold, self.color_by, self.camera, self.panel_px = float(threshold), color_by, camera, panel_px
+        self.show_meshes, self.show_centroids, self.show_edges = bool(meshes), True, True
         self.view: View | None = None
         self.selected: RegionInfo | None = None
         self._places = None
         self._lock = threading.RLock()
-        self._on_select = []
+        self._on_change = []
         self._nodes: dict = {}  # scene-node name -> handle, for everything the viewer draws
         # node -> its link communities, for views that carry none (the GUI sets it when it can)
         self.memberships = None
-        self.server.scene.set_up_direction("+z")
-        self.server.scene.configure_default_lights(cast_shadow=False)
-        self._set_camera(self.server.initial_camera, camera)
+        self.api.scene.set_up_direction("+z")
+        self.api.scene.configure_default_lights(cast_shadow=False)
         vertices, faces = _world_mesh(None)
-        self._add(self.server.scene.add_mesh_simple(
+        self._brain_box = (vertices.min(axis=0) + vertices.max(axis=0)) / 2, np.ptp(vertices, axis=0)
+        self._add(self.api.scene.add_mesh_simple(
             "/brain", vertices, faces, color=OUTLINE_COLOR, opacity=OUTLINE_OPACITY, side="back",
             cast_shadow=False, receive_shadow=False))
+        self.set_camera(camera)
+
+    @classmethod
+    def start(cls, host: str = LOOPBACK, port: int = 8080, *, quiet: bool = False, **options) -> "Viewer":
+        """A viewer on a new server (options checked first); ``stop()`` ends the server."""
+        check_options(options.get("threshold", scene.DEFAULT_THRESHOLD), options.get("color_by", "role"),
+                      options.get("camera", "oblique"))
+        return cls(start_server(host, port, quiet=quiet), **options)
 
     @property
     def url(self) -> str:
@@ -115,79 +206,112 @@ class Viewer:
             self.view, self._places, self.selected = view, places, None
             self._remove("/regions/", "/edges/")
             self._positions = scene.ccf_to_world(places[["ap", "dv", "ml"]].to_numpy())
+            self._meshes = RegionMeshes.of(places, coarse=view.n_nodes > DETAIL_REGIONS)
             self._draw_regions()
+            self._draw_context()
             self._draw_edges()
-            self._draw_selection()
-            self.server.flush()
-        self._notify(None)  # the old view's selection is gone
+            self.api.flush()
+        self._notify()
         return time.perf_counter() - t0
 
     def _draw_regions(self) -> None:
         colors = scene.region_colors(self._places, self.color_by)
         vertices, faces = _sphere()
         n = len(self._positions)
-        spheres = self._add(self.server.scene.add_batched_meshes_simple(
+        spheres = self._add(self.api.scene.add_batched_meshes_simple(
             "/regions/centroids", vertices, faces, batched_wxyzs=np.tile([1.0, 0, 0, 0], (n, 1)),
             batched_positions=self._positions, batched_colors=colors, lod="off", cast_shadow=False,
             receive_shadow=False, visible=self.show_centroids))
         spheres.on_click(self._clicked_sphere)
-        for node, acronym, side, color in zip(self._places.node, self._places.acronym, self._places.hemisphere, colors):
-            vertices, faces = _world_mesh(acronym, side)
-            handle = self._add(self.server.scene.add_mesh_simple(
-                f"/regions/meshes/{node}", vertices, faces, color=tuple(int(c) for c in color),
-                opacity=REGION_OPACITY, cast_shadow=False, receive_shadow=False, visible=self.show_meshes))
-            handle.on_click(lambda event, node=node: self.select(node))
+        self._draw_meshes(colors)
+        if n <= DETAIL_REGIONS:
+            for node, p in zip(self._places.node, self._positions):
+                self._add(self.api.scene.add_label(f"/regions/labels/{node}", node, font_screen_scale=0.7,
+                                                   position=tuple(float(x) for x in p + SPHERE_RADIUS_MM)))
 
-    def _draw_edges(self) -> None:
-        v = self.view
-        geom = scene.edge_geometry(self._positions, v.sources, v.targets, v.weights, v.signs, self.threshold)
-        self.edges = geom
-        self._remove("/edges/all")
+    def _draw_meshes(self, colors) -> None:
+        handle = self._add(self.api.scene.add_glb(
+            "/regions/meshes", self._meshes.glb(colors), cast_shadow=False, receive_shadow=False,
+            visible=self.show_meshes))
+        handle.on_click(self._clicked_mesh)
+
+    def _draw_context(self) -> None:
+        """The context view's edges (the connectome under a community), thin and grey."""
+        context = self.view.context
+        if context is None:
+            return
+        table = placement(context.nodes)
+        geom = scene.edge_geometry(scene.ccf_to_world(table[["ap", "dv", "ml"]].to_numpy()), context.sources,
+                                   context.targets, context.weights, None, self.threshold)
         if geom.n_segments:
-            self._add(self.server.scene.add_line_segments(
-                "/edges/all", geom.points, scene.srgb_to_linear(geom.colors), thickness=EDGE_PX,
+            self._add(self.api.scene.add_line_segments(
+                "/edges/context", geom.points, scene.srgb_to_linear(scene.DIM_COLOR), thickness=CONTEXT_EDGE_PX,
                 thickness_units="screen", visible=self.show_edges))
 
-    def _draw_selection(self) -> None:
-        self._remove("/edges/selected", "/regions/label")
-        if self.selected is None:
+    def _segments(self, name: str, geom: scene.EdgeGeometry, px: float, arrows: bool = True) -> None:
+        if not geom.n_segments:
             return
-        v, i = self.view, self.view.nodes.index(self.selected.node)
-        geom = scene.edge_geometry(self._positions, v.sources, v.targets, v.weights, v.signs, self.threshold,
-                                   only=v.touches(i))
-        if geom.n_segments:
-            self._add(self.server.scene.add_line_segments("/edges/selected", geom.points,
-                                                          scene.srgb_to_linear(geom.colors),
-                                                          thickness=SELECTED_EDGE_PX, thickness_units="screen"))
-        self._add(self.server.scene.add_label("/regions/label", self.selected.node,
-                                              position=tuple(float(x) for x in self._positions[i] + SPHERE_RADIUS_MM)))
+        self._add(self.api.scene.add_line_segments(
+            name, geom.points, scene.srgb_to_linear(geom.segment_colors), thickness=px, thickness_units="screen",
+            visible=self.show_edges))
+        if arrows:
+            positions, wxyzs = scene.arrow_poses(geom.points)
+            vertices, faces = _cone()
+            self._add(self.api.scene.add_batched_meshes_simple(
+                f"{name}_arrows", vertices, faces, batched_wxyzs=wxyzs, batched_positions=positions,
+                batched_colors=geom.colors, lod="off", cast_shadow=False, receive_shadow=False,
+                visible=self.show_edges))
+
+    def _draw_edges(self) -> None:
+        """Every edge over the threshold; while a region is selected the others are dimmed and its
+        out- and in-edges drawn on top in two colours."""
+        v = self.view
+        self._remove("/edges/all", "/edges/selected", "/regions/selected_label")
+        self.edges = scene.edge_geometry(self._positions, v.sources, v.targets, v.weights, v.signs, self.threshold)
+        if self.selected is None:
+            self._segments("/edges/all", self.edges, EDGE_PX)
+            return
+        i = v.nodes.index(self.selected.node)
+        dim = scene.EdgeGeometry(self.edges.points, np.tile(np.uint8(scene.DIM_COLOR), (self.edges.n_segments, 1)),
+                                 self.edges.edge_index)
+        self._segments("/edges/all", dim, EDGE_PX, arrows=False)
+        focus = scene.edge_geometry(self._positions, v.sources, v.targets, v.weights, v.signs, self.threshold,
+                                    only=v.touches(i))
+        out = (v.sources[focus.edge_index] == i)[:, None]
+        colors = np.where(out, scene.FOCUS_COLORS["out"], scene.FOCUS_COLORS["in"]).astype(np.uint8)
+        self._segments("/edges/selected", scene.EdgeGeometry(focus.points, colors, focus.edge_index), SELECTED_EDGE_PX)
+        if v.n_nodes > DETAIL_REGIONS:
+            self._add(self.api.scene.add_label("/regions/selected_label", self.selected.node,
+                                               position=tuple(float(x) for x in self._positions[i] + SPHERE_RADIUS_MM)))
 
     # -- interaction ------------------------------------------------------------------------------
     def set_threshold(self, threshold: float) -> None:
+        threshold = check_threshold(threshold)
         with self._lock:
-            self.threshold = float(threshold)
+            self.threshold = threshold
             if self.view is not None:
+                self._remove("/edges/context")
+                self._draw_context()
                 self._draw_edges()
-                self._draw_selection()
+        self._notify()
 
     def set_color_by(self, by: str) -> None:
-        _check_color_by(by)
+        check_choice("colouring", by, scene.COLOR_BY)
         with self._lock:
             self.color_by = by
-            if self.view is None:
-                return
-            colors = scene.region_colors(self._places, by)
-            with self.server.atomic():  # recolour in place: re-sending 213 meshes costs ~25x more
+            if self.view is not None:
+                colors = scene.region_colors(self._places, by)
                 self._nodes["/regions/centroids"].batched_colors = colors
-                for node, color in zip(self._places.node, colors):
-                    self._nodes[f"/regions/meshes/{node}"].color = tuple(int(c) for c in color)
+                self._remove("/regions/meshes")
+                self._draw_meshes(colors)
+        self._notify()
 
     def set_visible(self, *, meshes: bool | None = None, centroids: bool | None = None,
                     edges: bool | None = None) -> None:
         with self._lock:
-            for attr, value, prefix in (("show_meshes", meshes, "/regions/meshes/"),
+            for attr, value, prefix in (("show_meshes", meshes, "/regions/meshes"),
                                         ("show_centroids", centroids, "/regions/centroids"),
-                                        ("show_edges", edges, "/edges/all")):
+                                        ("show_edges", edges, "/edges/")):
                 if value is None:
                     continue
                 setattr(self, attr, bool(value))
@@ -196,7 +320,7 @@ class Viewer:
                         handle.visible = bool(value)
 
     def select(self, node: str | None) -> RegionInfo | None:
-        """Select a region of the current view (None clears): panel facts, its edges highlighted."""
+        """Select a region of the current view (None clears): panel facts, its edges in focus."""
         with self._lock:
             if node is None or self.view is None:
                 self.selected = None
@@ -206,26 +330,29 @@ class Viewer:
                 v, i = self.view, self.view.nodes.index(node)
                 row = self._places.iloc[i]
                 s_in, s_out = v.strengths()
-                self.selected = RegionInfo(node, row["name"], row.division, row.role, float(s_in[i]),
-                                          float(s_out[i]), int((v.targets == i).sum()), int((v.sources == i).sum()),
-                                          self._clusters_of(node))
-            self._draw_selection()
+                out, into = v.sources == i, v.targets == i
+                self.selected = RegionInfo(node, row["name"], row.division, row.role, float(s_in[i]), float(s_out[i]),
+                                           int(into.sum()), int(out.sum()), self._clusters_of(node),
+                                           _top(v.nodes, v.targets[out], v.weights[out]),
+                                           _top(v.nodes, v.sources[into], v.weights[into]))
+            if self.view is not None:
+                self._draw_edges()
             selected = self.selected
-        self._notify(selected)
+        self._notify()
         return selected
 
-    def _notify(self, selected) -> None:
-        for callback in self._on_select:
-            callback(selected)
+    def _notify(self) -> None:
+        for callback in self._on_change:
+            callback(self)
 
     def _clusters_of(self, node: str) -> tuple[int, ...]:
         if node in self.view.clusters or self.memberships is None:
             return tuple(self.view.clusters.get(node, ()))
         return tuple(self.memberships(node))
 
-    def on_select(self, callback) -> None:
-        """Call ``callback(selection_or_None)`` after every selection change."""
-        self._on_select.append(callback)
+    def on_change(self, callback) -> None:
+        """Call ``callback(viewer)`` after every change of view, selection, threshold or colouring."""
+        self._on_change.append(callback)
 
     def _clicked_sphere(self, event) -> None:
         i = event.instance_index
@@ -234,24 +361,37 @@ class Viewer:
         if i is not None:
             self.select(self.view.nodes[i])
 
-    def set_camera(self, preset: str) -> None:
-        """Move every connected client's camera (and new clients') to a preset view."""
-        self.camera = preset
-        self._set_camera(self.server.initial_camera, preset)
-        for client in self.server.get_clients().values():
-            with client.atomic():
-                self._set_camera(client.camera, preset)
+    def _clicked_mesh(self, event) -> None:
+        i = self._meshes.pick(event.ray_origin, event.ray_direction)
+        if i is not None:
+            self.select(self.view.nodes[i])
 
-    @staticmethod
-    def _set_camera(camera, preset: str) -> None:
-        position, look_at, up = scene.camera_pose(preset)
-        camera.fov = FOV
-        camera.position = tuple(position)  # position first: setting it shifts look_at along
-        camera.look_at = tuple(look_at)
-        if hasattr(camera, "up_direction"):
-            camera.up_direction = tuple(up)
-        else:
-            camera.up = tuple(up)
+    def drawn_summary(self) -> dict:
+        """Edges drawn at the current threshold and the strongest edge (for the status line)."""
+        v = self.view
+        drawn = int(scene.drawable(v.sources, v.targets, v.weights, self.threshold).sum())
+        loops = v.sources != v.targets
+        return {"drawn": drawn, "strongest": float(v.weights[loops].max(initial=0.0))}
+
+    def set_camera(self, preset: str) -> None:
+        """Move this tab's camera (a server viewer: every tab's and new tabs') to a preset view."""
+        check_choice("camera preset", preset, scene.CAMERA_PRESETS)
+        self.camera = preset
+        cameras = [self.client.camera] if self.client is not None else [
+            self.server.initial_camera, *(c.camera for c in self.server.get_clients().values())]
+        for camera in cameras:
+            width = getattr(camera, "image_width", 0) or 0
+            height = getattr(camera, "image_height", 0) or 0
+            aspect = width / height if width and height else 1.6
+            panel = min(0.5, self.panel_px / width) if width else self.panel_px / 1280
+            position, look_at, up = scene.camera_pose(preset, *self._brain_box, fov=FOV, aspect=aspect, panel=panel)
+            camera.fov = FOV
+            camera.position = tuple(position)  # position first: setting it shifts look_at along
+            camera.look_at = tuple(look_at)
+            if hasattr(camera, "up_direction"):
+                camera.up_direction = tuple(up)
+            else:
+                camera.up = tuple(up)
 
     # -- bookkeeping ------------------------------------------------------------------------------
     def _add(self, handle):
@@ -267,13 +407,13 @@ class Viewer:
         return self._nodes.get(name)
 
     def scene_counts(self) -> dict:
-        """Scene nodes the viewer holds, region meshes among them, and what they draw."""
-        names = list(self._nodes)
-        return {"scene_nodes": len(names),
-                "region_meshes": sum(n.startswith("/regions/meshes/") for n in names),
+        """Scene nodes the viewer holds, mesh faces, and what they draw."""
+        return {"scene_nodes": len(self._nodes),
+                "mesh_faces": 0 if self.view is None else len(self._meshes.faces),
                 "regions": 0 if self.view is None else self.view.n_nodes,
                 "edges_in_view": 0 if self.view is None else self.view.n_edges,
                 "segments_drawn": 0 if self.view is None else self.edges.n_segments}
 
     def stop(self) -> None:
+        """Stop the server (all its tabs)."""
         self.server.stop()

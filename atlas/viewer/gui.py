@@ -1,12 +1,16 @@
-"""The browser's control panel: what to show, threshold, colours, toggles, search, camera.
+"""The browser's control panel: what to show, threshold, colours, toggles, search, camera, legend,
+saving a view and a PNG.
 
-Every control calls one :class:`~atlas.viewer.app.Viewer` method; the panel only holds widgets.
-Errors from a source (e.g. a community number past the last one) are shown in the status line
-instead of failing the callback.
+Every control calls one :class:`~atlas.viewer.app.Viewer` method; the panel only holds widgets and
+refreshes its status line, legend and region panel after every change. Errors from a source (e.g. a
+community number past the last one) are shown in the status line instead of failing the callback.
+:func:`serve_tabs` gives every browser tab its own viewer and panel.
 """
 
 from __future__ import annotations
 
+import json
+import math
 from pathlib import Path
 
 from atlas.viewer import scene, views
@@ -15,38 +19,122 @@ from topokit.errors import TopokitError, UnknownNameError
 LABELS = {"connectome": "Whole connectome (213)", "net31": "NET-31", "net46": "NET-46", "net49": "NET-49",
           "net46-authors": "NET-46 (authors' 720 edges)", "netrand": "NET-Rand",
           "community": "Link community", "candidate": "topokit.select candidate", "file": "Graph file"}
+SLIDER_DECADES = 6  # the threshold slider reaches down to 1e-6 of the strongest edge (the number box to 0)
+PROMPT = "Click a region, or search for one."
+STATE_KEYS = ("source", "height", "community", "rank", "seed", "threshold", "color_by", "meshes", "centroids", "edges")
+
+
+def _swatch(rgb, text: str) -> str:
+    return (f'<span style="display:inline-block;width:0.8em;height:0.8em;background:{scene.rgb_to_hex(rgb)};'
+            f'margin-right:0.3em;border-radius:2px"></span>{text}')
+
+
+def legend_html(viewer) -> str:
+    """The legend of what the viewer draws now: region colours, edge colours, direction."""
+    v = viewer.view
+    if v is None:
+        return ""
+    rows = [f"<b>Regions by {viewer.color_by}</b>"]
+    if viewer.color_by == "allen":
+        rows.append("each region in its Allen CCF colour")
+    else:
+        rows += [_swatch(rgb, name) for name, rgb in scene.region_legend(viewer.regions, viewer.color_by)]
+    rows.append("<b>Edges</b>")
+    lo, hi = max(viewer.threshold, scene.threshold_range(v.weights)[0]), viewer.drawn_summary()["strongest"]
+    if viewer.selected is not None:
+        node = viewer.selected.node
+        rows += [_swatch(scene.FOCUS_COLORS["out"], f"out of {node}"), _swatch(scene.FOCUS_COLORS["in"], f"into {node}"),
+                 _swatch(scene.DIM_COLOR, "other edges")]
+    elif v.signs is None:
+        stops = ", ".join(scene.rgb_to_hex(c) for c in scene.STRENGTH_MAP)
+        rows += ["strength (log scale; the data has no signs)",
+                 f'<div style="height:0.7em;background:linear-gradient(to right,{stops})"></div>'
+                 f'<div style="display:flex;justify-content:space-between"><span>{lo:.3g}</span>'
+                 f'<span>{hi:.3g}</span></div>']
+    else:
+        rows += [_swatch(scene.SIGN_COLORS[1], "excitatory"), _swatch(scene.SIGN_COLORS[-1], "inhibitory"),
+                 f"fainter = weaker ({lo:.3g} to {hi:.3g}); {v.signs_legend}"]
+    if v.context is not None:
+        rows.append(_swatch(scene.DIM_COLOR, f"{v.context.name} (context, unsigned)"))
+    rows.append("arrowhead at the target; A&rarr;B and B&rarr;A side by side")
+    return '<div style="font-size:0.8em;line-height:1.35">' + "<br>".join(rows) + "</div>"
+
+
+def status_text(viewer, seconds: float | None = None) -> str:
+    """``NET-46: 46 regions, 1771 edges, 1104 drawn at >= 0.05`` (and the time the view took)."""
+    v, summary = viewer.view, viewer.drawn_summary()
+    text = f"{v.name}: {v.n_nodes} regions, {v.n_edges} edges, {summary['drawn']} drawn at >= {viewer.threshold:.3g}"
+    if seconds is not None:
+        text += f"; {1000 * seconds:.0f} ms"
+    return text + (f"  \n{v.note}" if v.note else "")
 
 
 def build_gui(viewer, *, initial: str = "connectome", path=None, height: float = 0.8, community_k: int = 1,
               rank: int = 1, seed: int = 0) -> dict:
-    """Add the control panel to ``viewer``'s server and show the ``initial`` source (with these
-    parameters, see :func:`atlas.viewer.views.build`); returns the widget handles."""
-    gui = viewer.server.gui
+    """Add the control panel to ``viewer``'s tab (or server) and show the ``initial`` source (with
+    these parameters, see :func:`atlas.viewer.views.build`); returns the widget handles."""
+    gui = viewer.api.gui
     sources = [*views.SOURCES, *(["file"] if path is not None else [])]
     labels = {LABELS[s] if s != "file" else f"File: {Path(path).name}": s for s in sources}
     w: dict = {}
     with gui.add_folder("View"):
         w["source"] = gui.add_dropdown("Show", list(labels), initial_value=_label(labels, initial))
-        w["height"] = gui.add_slider("Cut height", 0.05, 1.0, 0.05, height,
+        w["height"] = gui.add_slider("Cut height", 0.0, 1.0, 0.01, views.check_height(height),
                                      hint="link-community cut (1 - similarity) for the community view and the "
                                      "region panel; the paper cuts at 0.8")
         w["community"] = gui.add_number("Community #", community_k, min=1, step=1, visible=False, hint="1 = largest")
         w["rank"] = gui.add_number("Candidate #", rank, min=1, step=1, visible=False, hint="1 = best ranked")
         w["seed"] = gui.add_number("NET-Rand seed", seed, min=0, step=1, visible=False)
         w["status"] = gui.add_markdown("")
+        w["reveal"] = gui.add_button("Show them", visible=False, hint="lower the threshold to the strongest edge")
     with gui.add_folder("Display"):
-        w["threshold"] = gui.add_slider("Min strength", 0.0, 2.0, 0.01, viewer.threshold,
-                                        hint="edges weaker than this are hidden (paper: 0.05)")
+        w["log_threshold"] = gui.add_slider("Min strength (log10)", -3.0, 1.0, 0.01, -1.3,
+                                            hint="edges weaker than 10^this are hidden (log scale)")
+        w["threshold"] = gui.add_number("Min strength", viewer.threshold, min=0.0, step=0.001,
+                                        hint="edges weaker than this are hidden (paper: 0.05; 0 shows all)")
         w["color_by"] = gui.add_dropdown("Colour by", list(scene.COLOR_BY), initial_value=viewer.color_by)
         w["meshes"] = gui.add_checkbox("Region meshes", viewer.show_meshes)
         w["centroids"] = gui.add_checkbox("Centroids", viewer.show_centroids)
         w["edges"] = gui.add_checkbox("Edges", viewer.show_edges)
+        w["legend"] = gui.add_html("")
     with gui.add_folder("Region"):
         w["search"] = gui.add_text("Search", "", hint="acronym or part of a name, e.g. MOp or thalamus")
         w["matches"] = gui.add_markdown("")
-        w["info"] = gui.add_markdown("Click a region, or search for one.")
+        w["info"] = gui.add_markdown(PROMPT)
         w["clear"] = gui.add_button("Clear selection")
     w["camera"] = gui.add_button_group("Camera", [p.capitalize() for p in scene.CAMERA_PRESETS])
+    if viewer.client is not None:
+        with gui.add_folder("Save", expand_by_default=False):
+            w["png"] = gui.add_button("PNG of the scene")
+            w["save"] = gui.add_button("Save view (JSON)")
+            w["restore"] = gui.add_upload_button("Restore view (JSON)", mime_type="application/json")
+    syncing = []  # non-empty while the panel itself moves the threshold widgets
+
+    def sync_threshold() -> None:
+        lo, hi = scene.threshold_range(viewer.view.weights)
+        slider = w["log_threshold"]
+        low, high = math.floor(math.log10(max(lo, hi * 10 ** -SLIDER_DECADES)) * 10) / 10, math.ceil(math.log10(hi) * 10) / 10
+        syncing.append(True)
+        try:
+            slider.min, slider.max = low, high
+            slider.value = min(max(math.log10(viewer.threshold) if viewer.threshold > 0 else low, low), high)
+            w["threshold"].value = viewer.threshold
+        finally:
+            syncing.pop()
+
+    def refresh(_viewer, seconds=None) -> None:
+        if viewer.view is None:
+            return
+        summary = viewer.drawn_summary()
+        w["status"].content = status_text(viewer, seconds)
+        hidden = summary["drawn"] == 0 and viewer.view.n_edges > 0
+        if hidden:
+            w["status"].content += (f"  \n**0 of {viewer.view.n_edges} edges pass the threshold {viewer.threshold:.3g}**; "
+                                    f"the strongest is {summary['strongest']:.3g}")
+            w["reveal"].label = f"Show them (threshold {_floor3(summary['strongest']):.3g})"
+        w["reveal"].visible = hidden
+        w["legend"].content = legend_html(viewer)
+        w["info"].content = viewer.selected.to_markdown() if viewer.selected else PROMPT
 
     def show(_=None) -> None:
         source = labels[w["source"].value]
@@ -59,10 +147,8 @@ def build_gui(viewer, *, initial: str = "connectome", path=None, height: float =
         except TopokitError as exc:
             w["status"].content = f"**{exc}**"
             return
-        counts = viewer.scene_counts()
-        w["status"].content = (f"{view.name}: {view.n_nodes} regions, {view.n_edges} edges, "
-                               f"{counts['segments_drawn']} drawn; {counts['scene_nodes']} scene nodes; "
-                               f"{1000 * seconds:.0f} ms" + (f"  \n{view.note}" if view.note else ""))
+        sync_threshold()
+        refresh(viewer, seconds)
 
     def search(_) -> None:
         found = scene.search_regions(w["search"].value, viewer.regions)
@@ -70,12 +156,9 @@ def build_gui(viewer, *, initial: str = "connectome", path=None, height: float =
         if found:
             viewer.select(viewer.view.nodes[list(viewer.regions.acronym).index(found[0])])
 
-    def threshold(_) -> None:
-        viewer.set_threshold(w["threshold"].value)
-        show_selected(viewer.selected)
-
-    def show_selected(selection) -> None:
-        w["info"].content = selection.to_markdown() if selection else "Click a region, or search for one."
+    def set_threshold(value: float) -> None:
+        viewer.set_threshold(value)
+        sync_threshold()
 
     def height(_) -> None:
         if labels[w["source"].value] == "community":
@@ -83,21 +166,86 @@ def build_gui(viewer, *, initial: str = "connectome", path=None, height: float =
         elif viewer.selected is not None:
             viewer.select(viewer.selected.node)  # its memberships at the new height
 
+    def state() -> dict:
+        values = {k: w[k].value for k in STATE_KEYS if k in w and k != "source"}
+        camera = viewer.client.camera
+        return {**values, "source": labels[w["source"].value], "threshold": viewer.threshold,
+                "selected": viewer.selected.node if viewer.selected else None,
+                "camera": {"position": list(map(float, camera.position)), "look_at": list(map(float, camera.look_at)),
+                           "up": list(map(float, camera.up_direction))}}
+
+    def restore(event) -> None:
+        saved = json.loads(w["restore"].value.content)
+        w["source"].value = _label(labels, saved["source"])  # shows the view
+        for key in STATE_KEYS[1:]:
+            if key in saved and key != "threshold":
+                w[key].value = saved[key]
+        set_threshold(saved["threshold"])
+        if saved.get("selected") in viewer.view.nodes:
+            viewer.select(saved["selected"])
+        camera = viewer.client.camera
+        camera.position, camera.look_at, camera.up_direction = (tuple(saved["camera"][k]) for k in ("position", "look_at", "up"))
+
     for key in ("source", "community", "rank", "seed"):
         w[key].on_update(show)
     w["height"].on_update(height)
-    w["threshold"].on_update(threshold)
+    w["log_threshold"].on_update(lambda _: syncing or set_threshold(_floor3(10 ** w["log_threshold"].value)))
+    w["threshold"].on_update(lambda _: syncing or set_threshold(max(0.0, float(w["threshold"].value))))
+    w["reveal"].on_click(lambda _: set_threshold(_floor3(viewer.drawn_summary()["strongest"])))
     w["color_by"].on_update(lambda _: viewer.set_color_by(w["color_by"].value))
     for key in ("meshes", "centroids", "edges"):
         w[key].on_update(lambda _, key=key: viewer.set_visible(**{key: w[key].value}))
     w["search"].on_update(search)
     w["clear"].on_click(lambda _: viewer.select(None))
     w["camera"].on_click(lambda _: viewer.set_camera(w["camera"].value.lower()))
-    viewer.on_select(show_selected)
+    if viewer.client is not None:
+        client = viewer.client
+        w["png"].on_click(lambda _: client.send_file_download(
+            "topokit-view.png", _png(client.get_render(client.camera.image_height or 800,
+                                                       client.camera.image_width or 1280, transport_format="png"))))
+        w["save"].on_click(lambda _: client.send_file_download("topokit-view.json", json.dumps(state(), indent=1).encode()))
+        w["restore"].on_upload(restore)
+    viewer.on_change(refresh)
     # the panel lists a region's link communities at the chosen height
     viewer.memberships = lambda node: views.memberships(views.community_cut(round(w["height"].value, 4)), [node])[node]
     show()
     return w
+
+
+def serve_tabs(server, options: dict, **gui_args) -> dict:
+    """Give every tab that connects to ``server`` its own :class:`~atlas.viewer.app.Viewer` (with
+    ``options``) and panel (``gui_args``, see :func:`build_gui`); returns the live ``client_id ->
+    viewer`` map."""
+    from atlas.viewer.app import Viewer
+
+    tabs: dict = {}
+
+    def connect(client) -> None:
+        viewer = Viewer(server, client, **options)
+        tabs[client.client_id] = viewer
+        build_gui(viewer, **gui_args)
+
+    server.on_client_connect(connect)
+    server.on_client_disconnect(lambda client: tabs.pop(client.client_id, None))
+    return tabs
+
+
+def _floor3(x: float) -> float:
+    """``x`` rounded down to 3 significant digits (a threshold that still shows an edge of weight x)."""
+    if x <= 0:
+        return 0.0
+    scale = 10 ** (math.floor(math.log10(x)) - 2)
+    return min(x, math.floor(x / scale) * scale)
+
+
+def _png(image) -> bytes:
+    import io
+
+    from PIL import Image
+
+    buffer = io.BytesIO()
+    Image.fromarray(image[..., :3]).save(buffer, format="PNG")
+    return buffer.getvalue()
 
 
 def _label(labels: dict, source: str) -> str:

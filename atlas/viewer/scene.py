@@ -6,13 +6,13 @@ millimetres with x = anterior, y = left, z = dorsal, centred on the CCF volume c
 ``x = (6600 - AP) / 1000, y = (5700 - ML) / 1000, z = (4000 - DV) / 1000``. This is a rotation
 of the CCF axes (determinant +1, no mirroring), so the right hemisphere (ML > 5700) has y < 0.
 
-Edges are line segments between region centroids. The excitatory / inhibitory sign picks the hue,
-the strength the opacity, which is drawn as a blend towards the background colour (viser line
-segments carry one opacity per object but a colour per point), on a log scale from the threshold
-(faint) to the view's strongest edge (full colour). Along a segment the colour fades from the
-source end to the target end (``TARGET_FADE`` of its opacity), so direction stays readable.
-Self-loops have no length and are not drawn. Edges weaker than the threshold (default 0.05, as in
-Wang et al. 2024, Section 3.3) are hidden.
+Edges are line segments between region centroids, each shifted sideways by ``EDGE_GAP`` to the
+right of its direction (seen from above), so A -> B and B -> A lie side by side; an arrowhead sits
+at the target end. Colour says what the data has: an unsigned graph (the Allen tracer data, a
+user's CSV) is coloured by strength on one colour map (:data:`STRENGTH_MAP`, log scale from the
+threshold to the strongest edge); a graph with real signs (a LayeredGraph) is teal / magenta,
+fainter when weaker. Self-loops have no length and are not drawn. Edges weaker than the threshold
+(default 0.05, as in Wang et al. 2024, Section 3.3) are hidden.
 """
 
 from __future__ import annotations
@@ -31,10 +31,20 @@ DEFAULT_THRESHOLD = 0.05
 ROLE_COLORS = {"sensory": (215, 48, 39), "memory": (49, 104, 196), "motor": (240, 190, 0),
                "other": (150, 150, 150)}
 SIGN_COLORS = {1: (0, 120, 130), -1: (200, 0, 120)}  # excitatory teal, inhibitory magenta
+# weak -> strong: viridis from 0.85 down to 0 (its yellow end would vanish on white)
+STRENGTH_MAP = ((122, 209, 81), (34, 168, 132), (42, 120, 142), (65, 68, 135), (68, 1, 84))
+FOCUS_COLORS = {"out": (230, 85, 13), "in": (33, 102, 172)}  # a selected region's out- / in-edges
+DIM_COLOR = (205, 205, 212)  # every other edge while a region is selected
+# Isocortex areas share near-identical Allen greens; the division colouring gives each its own.
+AREA_PALETTE = ((31, 119, 180), (255, 127, 14), (44, 160, 44), (214, 39, 40), (148, 103, 189),
+                (140, 86, 75), (227, 119, 194), (127, 127, 127), (188, 189, 34), (23, 190, 207),
+                (174, 199, 232), (255, 187, 120), (152, 223, 138), (255, 152, 150), (197, 176, 213),
+                (196, 156, 148), (247, 182, 210))
 COLOR_BY = ("role", "allen", "division")
 CAMERA_PRESETS = ("oblique", "dorsal", "lateral", "anterior")
-FADE_FLOOR = 0.6  # opacity of an edge exactly at the threshold
-TARGET_FADE = 0.6  # opacity at the target end, relative to the source end
+FADE_FLOOR = 0.6  # opacity of a signed edge exactly at the threshold
+EDGE_GAP = 0.03  # mm each segment is shifted to the right of its direction
+ARROW_BACK = 0.15  # mm from the target centroid to the arrowhead's tip (outside its sphere)
 
 
 def ccf_to_world(points_um) -> np.ndarray:
@@ -46,20 +56,54 @@ def ccf_to_world(points_um) -> np.ndarray:
 
 def hex_to_rgb(codes) -> np.ndarray:
     """``"40A666"`` (with or without ``#``) -> ``(64, 166, 102)``, one row per code, uint8."""
-    return np.array([[int(str(c).lstrip("#")[i:i + 2], 16) for i in (0, 2, 4)] for c in codes],
+    return np.array([[int(str(c).lstrip("#").zfill(6)[i:i + 2], 16) for i in (0, 2, 4)] for c in codes],
                     dtype=np.uint8).reshape(-1, 3)
+
+
+def rgb_to_hex(rgb) -> str:
+    return "#" + "".join(f"{int(c):02x}" for c in rgb)
+
+
+def division_groups(table: pd.DataFrame) -> list[str]:
+    """Per row, its major division, except Isocortex rows, which name their area: the common
+    acronym prefix of the regions sharing its Allen colour (``SS`` for SSp-bfd .. SSs, ``VIS``)."""
+    from os.path import commonprefix
+
+    areas = {}
+    for color, acronyms in table[table.division == "Isocortex"].groupby("color_hex").acronym:
+        prefix = commonprefix(sorted(acronyms)).rstrip("-")
+        areas[color] = prefix if len(acronyms) > 1 else acronyms.iloc[0]
+    return [f"Isocortex {areas[c]}" if d == "Isocortex" else d for d, c in zip(table.division, table.color_hex)]
 
 
 def region_colors(table: pd.DataFrame, by: str = "role") -> np.ndarray:
     """RGB per row of a region table: by ``role`` (Figure 3D-F), ``allen`` (the atlas's own
-    colour) or ``division`` (the Allen colour of the region's major division)."""
+    colour) or ``division`` (the Allen colour of the major division; each isocortex area its own)."""
+    return np.array([color for _, color in _legend_rows(table, by)], dtype=np.uint8).reshape(-1, 3)
+
+
+def _legend_rows(table: pd.DataFrame, by: str) -> list[tuple[str, tuple[int, ...]]]:
+    """(legend entry, RGB) per row of the table."""
     if by == "role":
-        return np.array([ROLE_COLORS[r] for r in table.role], dtype=np.uint8).reshape(-1, 3)
+        return [(r, ROLE_COLORS[r]) for r in table.role]
     if by == "allen":
-        return hex_to_rgb(table.color_hex)
+        return [(a, tuple(c)) for a, c in zip(table.acronym, hex_to_rgb(table.color_hex))]
     if by == "division":
-        return hex_to_rgb(table.division_color_hex)
+        from atlas.connectome import regions
+
+        all_groups = division_groups(regions())
+        areas = sorted({g for g in all_groups if g.startswith("Isocortex ")})
+        divisions = dict(zip(regions().division, hex_to_rgb(regions().division_color_hex).tolist()))
+        color = {**{d: tuple(c) for d, c in divisions.items()},
+                 **{a: AREA_PALETTE[k % len(AREA_PALETTE)] for k, a in enumerate(areas)}}
+        groups = dict(zip(regions().acronym, all_groups))
+        return [(groups[a], color[groups[a]]) for a in table.acronym]
     raise UnknownNameError("colouring", by, COLOR_BY)
+
+
+def region_legend(table: pd.DataFrame, by: str) -> list[tuple[str, tuple[int, ...]]]:
+    """The distinct (entry, RGB) pairs a colouring uses for these regions, sorted by entry."""
+    return sorted(set(_legend_rows(table, by)))
 
 
 def blend(color, alpha, background=BACKGROUND) -> np.ndarray:
@@ -78,21 +122,66 @@ def srgb_to_linear(rgb) -> np.ndarray:
     return np.rint(linear * 255.0).astype(np.uint8)
 
 
-def strength_opacity(weights, threshold: float, strongest: float) -> np.ndarray:
-    """Opacity in [FADE_FLOOR, 1], log-linear in strength from ``threshold`` to ``strongest``."""
+def log_position(weights, low: float, high: float) -> np.ndarray:
+    """Where each weight lies in [0, 1] on a log scale from ``low`` to ``high`` (clipped)."""
     w = np.asarray(weights, dtype=np.float64)
-    lo = max(threshold if threshold > 0 else w.min(initial=1.0), 1e-12)
-    hi = strongest
-    if hi <= lo:
+    lo = max(low, 1e-12)
+    if high <= lo:
         return np.ones_like(w)
-    t = np.log(np.clip(w, lo, hi) / lo) / np.log(hi / lo)
-    return FADE_FLOOR + (1.0 - FADE_FLOOR) * t
+    return np.log(np.clip(w, lo, high) / lo) / np.log(high / lo)
+
+
+def colormap(t, stops=STRENGTH_MAP) -> np.ndarray:
+    """RGB uint8 of positions ``t`` in [0, 1] on the piecewise-linear map through ``stops``."""
+    t = np.clip(np.asarray(t, dtype=np.float64), 0.0, 1.0)
+    stops = np.asarray(stops, dtype=np.float64)
+    x = np.linspace(0.0, 1.0, len(stops))
+    return np.rint(np.stack([np.interp(t, x, stops[:, c]) for c in range(3)], axis=-1)).astype(np.uint8)
+
+
+def edge_colors(weights, signs, low: float, high: float) -> np.ndarray:
+    """RGB per edge: by strength on :data:`STRENGTH_MAP` when ``signs`` is None, else the sign's hue
+    faded towards the background from full colour (``high``) to ``FADE_FLOOR`` (``low``)."""
+    t = log_position(weights, low, high)
+    if signs is None:
+        return colormap(t)
+    hue = np.where((np.asarray(signs) > 0)[:, None], SIGN_COLORS[1], SIGN_COLORS[-1])
+    return blend(hue, FADE_FLOOR + (1.0 - FADE_FLOOR) * t)
+
+
+def side_offset(points, gap: float = EDGE_GAP) -> np.ndarray:
+    """Segments ``(M, 2, 3)`` moved by ``gap`` to the right of their direction (about the world's
+    up axis z; about x for vertical segments), so a reciprocal pair lies side by side."""
+    p = np.asarray(points, dtype=np.float64)
+    d = p[:, 1] - p[:, 0]
+    side = np.cross(d, (0.0, 0.0, 1.0))
+    vertical = np.linalg.norm(side, axis=1) < 1e-9 * np.maximum(np.linalg.norm(d, axis=1), 1e-30)
+    side[vertical] = np.cross(d[vertical], (1.0, 0.0, 0.0))
+    norm = np.linalg.norm(side, axis=1, keepdims=True)
+    side = np.divide(side, norm, out=np.zeros_like(side), where=norm > 0)
+    return (p + gap * side[:, None, :]).astype(np.float32)
+
+
+def arrow_poses(points, back: float = ARROW_BACK) -> tuple[np.ndarray, np.ndarray]:
+    """Positions ``(M, 3)`` and orientations ``(M, 4)`` (wxyz taking +z to the segment's direction)
+    of arrowheads whose tip is ``back`` mm before each segment's end."""
+    p = np.asarray(points, dtype=np.float64)
+    d = p[:, 1] - p[:, 0]
+    length = np.linalg.norm(d, axis=1, keepdims=True)
+    u = np.divide(d, length, out=np.tile([0.0, 0.0, 1.0], (len(d), 1)), where=length > 0)
+    tip = p[:, 1] - np.minimum(back, 0.5 * length) * u
+    # the half-way quaternion between +z and u; u = -z turns about x
+    w, xyz = 1.0 + u[:, 2], np.stack([-u[:, 1], u[:, 0], np.zeros(len(u))], axis=1)
+    opposite = w < 1e-9
+    w[opposite], xyz[opposite] = 0.0, (1.0, 0.0, 0.0)
+    q = np.concatenate([w[:, None], xyz], axis=1)
+    return tip.astype(np.float32), (q / np.linalg.norm(q, axis=1, keepdims=True)).astype(np.float32)
 
 
 @dataclass(frozen=True)
 class EdgeGeometry:
-    """Line segments for ``add_line_segments``: ``points`` (M, 2, 3) float32, ``colors`` (M, 2, 3)
-    uint8, and ``edge_index`` (M,): which of the view's edges each segment draws."""
+    """Line segments for ``add_line_segments``: ``points`` (M, 2, 3) float32, ``colors`` (M, 3)
+    uint8 (one per segment), and ``edge_index`` (M,): which of the view's edges each segment draws."""
 
     points: np.ndarray
     colors: np.ndarray
@@ -102,24 +191,42 @@ class EdgeGeometry:
     def n_segments(self) -> int:
         return len(self.edge_index)
 
+    @property
+    def segment_colors(self) -> np.ndarray:
+        """``(M, 2, 3)``: both ends of a segment in its colour."""
+        return np.repeat(self.colors[:, None, :], 2, axis=1)
 
-def edge_geometry(positions, sources, targets, weights, signs, threshold: float = DEFAULT_THRESHOLD,
+
+def drawable(sources, targets, weights, threshold: float) -> np.ndarray:
+    """Mask of the edges drawn at ``threshold``: ``weight >= threshold`` and distinct endpoints."""
+    return (np.asarray(weights) >= threshold) & (np.asarray(sources) != np.asarray(targets))
+
+
+def edge_geometry(positions, sources, targets, weights, signs=None, threshold: float = DEFAULT_THRESHOLD,
                   *, only=None) -> EdgeGeometry:
-    """Segments of the edges with ``weight >= threshold`` and distinct endpoints, coloured by sign,
-    faded by strength (see the module docstring). ``only``: a boolean mask restricting the edges
-    further (e.g. those of one selected region)."""
+    """Segments of the edges with ``weight >= threshold`` and distinct endpoints, shifted side by
+    side and coloured by :func:`edge_colors` (see the module docstring); ``only``: a boolean mask
+    restricting the edges further (e.g. those of one selected region)."""
     positions = np.asarray(positions, dtype=np.float32)
     src, dst = np.asarray(sources, dtype=np.int64), np.asarray(targets, dtype=np.int64)
-    w, sg = np.asarray(weights, dtype=np.float64), np.asarray(signs)
-    keep = (w >= threshold) & (src != dst)
+    w = np.asarray(weights, dtype=np.float64)
+    keep = drawable(src, dst, w, threshold)
     if only is not None:
         keep &= np.asarray(only, dtype=bool)
     idx = np.flatnonzero(keep)
-    points = np.stack([positions[src[idx]], positions[dst[idx]]], axis=1).reshape(-1, 2, 3)
-    alpha = strength_opacity(w[idx], threshold, w[src != dst].max(initial=0.0))
-    hue = np.where((sg[idx] > 0)[:, None], SIGN_COLORS[1], SIGN_COLORS[-1])
-    colors = np.stack([blend(hue, alpha), blend(hue, alpha * TARGET_FADE)], axis=1).reshape(-1, 2, 3)
-    return EdgeGeometry(points.astype(np.float32), colors.astype(np.uint8), idx)
+    points = side_offset(np.stack([positions[src[idx]], positions[dst[idx]]], axis=1).reshape(-1, 2, 3))
+    low = threshold if threshold > 0 else w.min(initial=1.0)
+    colors = edge_colors(w[idx], None if signs is None else np.asarray(signs)[idx], low,
+                         w[src != dst].max(initial=0.0))
+    return EdgeGeometry(points, colors.reshape(-1, 3), idx)
+
+
+def threshold_range(weights) -> tuple[float, float]:
+    """``(weakest, strongest)`` of the positive weights, the threshold slider's span (log scale:
+    the connectome's strengths span six decades), ``(1e-3, 1)`` when there are none."""
+    w = np.asarray(weights, dtype=np.float64)
+    w = w[w > 0]
+    return (float(w.min()), float(w.max())) if len(w) else (1e-3, 1.0)
 
 
 def pick_region(ray_origin, ray_direction, centers, radius: float) -> int | None:
@@ -134,17 +241,48 @@ def pick_region(ray_origin, ray_direction, centers, radius: float) -> int | None
     return None if not np.isfinite(t).any() else int(np.argmin(t))
 
 
-def camera_pose(preset: str, distance: float = 17.0):
+def pick_triangle(ray_origin, ray_direction, triangles) -> int | None:
+    """Index of the first triangle ``(T, 3, 3)`` the ray hits (Moller-Trumbore), or None."""
+    tri = np.asarray(triangles, dtype=np.float64)
+    o, d = np.asarray(ray_origin, dtype=np.float64), np.asarray(ray_direction, dtype=np.float64)
+    e1, e2 = tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0]
+    p = np.cross(d, e2)
+    det = np.einsum("ij,ij->i", e1, p)
+    ok = np.abs(det) > 1e-12
+    inv = np.divide(1.0, det, out=np.zeros_like(det), where=ok)
+    s = o - tri[:, 0]
+    u = np.einsum("ij,ij->i", s, p) * inv
+    q = np.cross(s, e1)
+    v = (q @ d) * inv
+    t = np.einsum("ij,ij->i", e2, q) * inv
+    hit = ok & (u >= 0) & (v >= 0) & (u + v <= 1) & (t > 0)
+    return int(np.argmin(np.where(hit, t, np.inf))) if hit.any() else None
+
+
+def camera_pose(preset: str, center=(0.0, 0.0, 0.0), extent=(13.2, 11.4, 8.0), *, fov: float = np.deg2rad(45.0),
+                aspect: float = 1.6, panel: float = 0.0):
     """``(position, look_at, up)`` of a camera preset in world coordinates (see module docstring):
-    ``dorsal`` looks down with anterior at the top, ``lateral`` looks at the right hemisphere,
-    ``anterior`` looks back from in front of the olfactory bulbs, ``oblique`` from front-right-above."""
+    ``dorsal`` looks down with anterior at the top, ``lateral`` at the right hemisphere, ``anterior``
+    back from in front of the olfactory bulbs, ``oblique`` from front-right-above. The camera stands
+    back far enough that a box of ``extent`` mm (world x, y, z) around ``center`` fits the screen at
+    vertical ``fov`` and width/height ``aspect``, left of a control panel covering the right
+    ``panel`` share of the width."""
     directions = {"dorsal": ((0, 0, 1), (1, 0, 0)), "lateral": ((0, -1, 0), (0, 0, 1)),
                   "anterior": ((1, 0, 0), (0, 0, 1)), "oblique": ((0.45, -0.75, 0.5), (0, 0, 1))}
     if preset not in directions:
         raise UnknownNameError("camera preset", preset, CAMERA_PRESETS)
     direction, up = (np.asarray(v, dtype=np.float64) for v in directions[preset])
-    position = distance * direction / np.linalg.norm(direction)
-    return position, np.zeros(3), up
+    direction /= np.linalg.norm(direction)
+    right = np.cross(-direction, up)  # screen right for a camera looking along -direction
+    right /= np.linalg.norm(right)
+    up = np.cross(right, -direction)
+    half = np.asarray(extent, dtype=np.float64) / 2
+    tan_v = np.tan(fov / 2)
+    tan_h = tan_v * aspect * (1.0 - panel)
+    distance = np.abs(direction) @ half + 1.05 * max((np.abs(up) @ half) / tan_v, (np.abs(right) @ half) / tan_h)
+    # look right of the centre, so the box sits in the middle of the area left of the panel
+    look_at = np.asarray(center, dtype=np.float64) + right * panel * distance * tan_v * aspect
+    return look_at + distance * direction, look_at, up
 
 
 def search_regions(query: str, table: pd.DataFrame, limit: int = 10) -> list[str]:

@@ -104,7 +104,7 @@ def render(viewer, width: int = 1280, height: int = 800, *, timeout: float = 60.
     """The viewer's scene from its current camera preset, rendered in headless Chromium, RGB uint8."""
     with headless_page(viewer.url, width, height):
         client = wait_for_client(viewer.server, timeout)
-        viewer.set_camera(viewer.camera)
+        viewer.set_camera(viewer.camera)  # framed for this tab's size
         return settled_render(client, width, height, timeout=timeout)
 
 
@@ -134,10 +134,9 @@ def snapshot(obj, path, *, width: int = 1280, height: int = 800, camera: str = "
     from atlas.viewer.views import View, view_of
 
     view = obj if isinstance(obj, View) else view_of(obj)
-    viewer = Viewer(LOOPBACK, 0, threshold=DEFAULT_THRESHOLD if threshold is None else threshold,
-                    color_by=color_by, camera=camera, quiet=True)
+    viewer = Viewer.start(LOOPBACK, 0, threshold=DEFAULT_THRESHOLD if threshold is None else threshold,
+                          color_by=color_by, camera=camera, meshes=meshes, quiet=True, panel_px=0)
     try:
-        viewer.show_meshes = meshes
         viewer.show(view)
         return screenshot(viewer, path, width, height, timeout=timeout)
     finally:

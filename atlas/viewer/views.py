@@ -1,4 +1,5 @@
-"""What the browser can show: a :class:`View` is a set of regions with signed, weighted edges.
+"""What the browser can show: a :class:`View` is a set of regions with weighted edges, signed
+only where the source carries signs (a :class:`~topokit.LayeredGraph`).
 
 Sources: the whole shipped connectome, the paper's presets NET-31/46/49 (``atlas.presets``; also
 the authors' own 720-edge NET-46 with their signs), NET-Rand (``topokit.netrand``), one link
@@ -19,12 +20,13 @@ import numpy as np
 import pandas as pd
 
 from topokit import netrand
-from topokit.errors import ConstraintError, UnknownNameError
+from topokit.errors import ConstraintError, InvalidGraphError, UnknownNameError, closest_names
 from topokit.graph import Graph
 from topokit.io import read_graph
-from topokit.layered import LayeredGraph, draw_signs
+from topokit.layered import LayeredGraph
 from topokit.linkcomm import link_communities
 from topokit.select import select
+from topokit.validation import check_number
 
 from atlas import presets
 from atlas.connectome import load_connectome, regions
@@ -37,16 +39,18 @@ LEFT_SUFFIX = "_L"  # atlas.load_connectome(hemisphere="both") names left-hemisp
 
 @dataclass(frozen=True, eq=False)
 class View:
-    """What one view draws: ``graph``, a :class:`topokit.LayeredGraph` (its own signs and layers) or a
-    :class:`topokit.Graph` (self-loops not drawn, signs drawn 70% excitatory per edge from ``seed``,
-    as in the paper), whose nodes are Allen acronyms (``X_L`` = left hemisphere). ``clusters`` maps a
-    region to the link communities it belongs to, where known. The edge arrays are the graph's own."""
+    """What one view draws: ``graph``, a :class:`topokit.LayeredGraph` (its own signs and layers;
+    ``signs_from`` says where they come from) or a :class:`topokit.Graph` (unsigned; self-loops not
+    drawn), whose nodes are Allen acronyms (``X_L`` = left hemisphere). ``clusters`` maps a region
+    to the link communities it belongs to, where known; ``context`` is a view drawn greyed beneath
+    (the whole connectome under one of its link communities)."""
 
     name: str
     graph: Graph | LayeredGraph
-    seed: int = 0
     clusters: dict = field(default_factory=dict)
     note: str = ""
+    signs_from: str = "the LayeredGraph's own signs"
+    context: "View | None" = None
 
     @property
     def layered(self) -> bool:
@@ -68,13 +72,19 @@ class View:
             return g.sources, g.targets, g.weights, g.signs
         src, dst, w = g.edges()
         keep = src != dst
-        src, dst, w = np.asarray(src[keep], np.int64), np.asarray(dst[keep], np.int64), np.asarray(w[keep], np.float64)
-        return src, dst, w, draw_signs(src, g.n_nodes, "edge", 0.7, self.seed)
+        return np.asarray(src[keep], np.int64), np.asarray(dst[keep], np.int64), np.asarray(w[keep], np.float64), None
 
     sources = property(lambda self: self._edges[0], doc="edge sources (node indices)")
     targets = property(lambda self: self._edges[1], doc="edge targets (node indices)")
     weights = property(lambda self: self._edges[2], doc="edge strengths, > 0")
-    signs = property(lambda self: self._edges[3], doc="edge signs, +1 excitatory / -1 inhibitory")
+    signs = property(lambda self: self._edges[3], doc="edge signs, +1 excitatory / -1 inhibitory; None if unsigned")
+
+    @property
+    def signs_legend(self) -> str:
+        """``"signs: 70% excitatory, <where from>"``, or ``""`` for an unsigned view."""
+        if self.signs is None:
+            return ""
+        return f"signs: {100 * float(np.mean(self.signs > 0)) if self.n_edges else 0:.0f}% excitatory, {self.signs_from}"
 
     @property
     def n_nodes(self) -> int:
@@ -95,25 +105,37 @@ class View:
         return (self.sources == node) | (self.targets == node)
 
 
-def view_of(obj, name: str | None = None, *, seed=0, clusters=None, note: str = "") -> View:
+def view_of(obj, name: str | None = None, *, clusters=None, note: str = "", signs_from: str | None = None,
+            context: View | None = None) -> View:
     """A :class:`View` of a :class:`topokit.LayeredGraph` or a :class:`topokit.Graph` (see View)."""
     if not isinstance(obj, (Graph, LayeredGraph)):
         raise ConstraintError(f"a view shows a topokit.Graph or LayeredGraph, got {type(obj).__name__}")
-    return View(name or obj.name, obj, seed, dict(clusters or {}), note)
+    return View(name or obj.name, obj, dict(clusters or {}), note,
+                signs_from or View.signs_from, context)
+
+
+def check_height(height) -> float:
+    """A link-community cut height (1 - similarity) in [0, 1]."""
+    return float(check_number("cut height", height, low=0, high=1))
+
+
+def check_threshold(threshold) -> float:
+    """An edge-strength threshold, >= 0 (0 draws every edge)."""
+    return float(check_number("threshold", threshold, low=0))
 
 
 def placement(nodes, roles=None) -> pd.DataFrame:
     """Region table rows for these nodes with ``ap``, ``dv``, ``ml`` centroid columns (um): right
     hemisphere, or left for ``X_L``; ``roles`` replaces the atlas roles. A node that is not one of
-    the 213 regions raises."""
+    the 213 regions raises, naming every such node."""
     table = regions().set_index("acronym")
+    acronyms = [node[: -len(LEFT_SUFFIX)] if node.endswith(LEFT_SUFFIX) else node for node in nodes]
+    unknown = [node for node, acronym in zip(nodes, acronyms) if acronym not in table.index]
+    if unknown:
+        raise InvalidGraphError(_unknown_regions(unknown, list(table.index)))
     rows = []
-    for k, node in enumerate(nodes):
-        left = node.endswith(LEFT_SUFFIX) and node[: -len(LEFT_SUFFIX)] in table.index
-        acronym = node[: -len(LEFT_SUFFIX)] if left else node
-        if acronym not in table.index:
-            raise UnknownNameError("region acronym (the viewer places each node at an Allen region centroid)",
-                                   node, list(table.index))
+    for k, (node, acronym) in enumerate(zip(nodes, acronyms)):
+        left = acronym != node
         row = table.loc[acronym]
         side = "left" if left else "right"
         rows.append({"node": node, "acronym": acronym, "hemisphere": side, "name": row["name"],
@@ -121,6 +143,18 @@ def placement(nodes, roles=None) -> pd.DataFrame:
                      "color_hex": row.color_hex, "division_color_hex": row.division_color_hex,
                      "ap": row[f"ap_um_{side}"], "dv": row[f"dv_um_{side}"], "ml": row[f"ml_um_{side}"]})
     return pd.DataFrame(rows)
+
+
+def _unknown_regions(unknown: list[str], known: list[str]) -> str:
+    """One sentence naming every unknown node, with the closest acronyms where there are any."""
+    def named(node):
+        close = closest_names(node.removesuffix(LEFT_SUFFIX), known, n=2)
+        return repr(node) + (f" (did you mean {' or '.join(map(repr, close))}?)" if close else "")
+
+    shown = ", ".join(named(n) for n in unknown[:10]) + (f" and {len(unknown) - 10} more" if len(unknown) > 10 else "")
+    return (f"{len(unknown)} node{'s are' if len(unknown) > 1 else ' is'} not an Allen region acronym: {shown}; "
+            f"the viewer places each node at one of the {len(known)} region centroids (X_L for the left "
+            "hemisphere, e.g. MOp_L); see atlas.regions() for the acronyms")
 
 
 # -- sources ----------------------------------------------------------------------------------------
@@ -138,19 +172,23 @@ def connectome() -> View:
 
 @lru_cache(maxsize=None)
 def preset(name: str) -> View:
-    """``net31``, ``net46``, ``net49`` (every connectome edge among the paper's regions, seeded
-    70% excitatory) or ``net46-authors`` (the authors' 720 edges and signs), from ``atlas.presets``."""
+    """``net31``, ``net46``, ``net49`` (every connectome edge among the paper's regions, signs
+    drawn 70% excitatory, seed 0) or ``net46-authors`` (the authors' 720 edges and signs), from ``atlas.presets``."""
     if name not in PRESETS:
         raise UnknownNameError("preset", name, list(PRESETS))
     edges = "authors" if name.endswith("-authors") else "connectome"
     layered = presets.preset(PRESETS[name], connectome_graph(), edges=edges)
-    return view_of(layered, layered.name)
+    signs_from = ("the authors' NET-46 file" if edges == "authors"
+                  else "assigned at random per edge by the NET rule (seed 0); the tracer data has no signs")
+    return view_of(layered, layered.name, signs_from=signs_from)
 
 
 @lru_cache(maxsize=8)
 def net_rand(seed: int = 0) -> View:
     """NET-Rand: NET-46's nodes per layer and edge count, wired uniformly at random (``seed``)."""
-    return view_of(netrand.net_rand(presets.net46(connectome_graph()), seed=seed), f"NET-Rand (seed {seed})")
+    check_number("NET-Rand seed", seed, low=0, integer=True)
+    return view_of(netrand.net_rand(presets.net46(connectome_graph()), seed=seed), f"NET-Rand (seed {seed})",
+                   signs_from=f"drawn at random per edge with the wiring (seed {seed})")
 
 
 @lru_cache(maxsize=1)
@@ -182,7 +220,7 @@ def community(height: float = 0.8, k: int = 1) -> View:
         raise ConstraintError(f"link community number must be in 1..{part.n_clusters} at height {height:g}, got {k}")
     graph = part.cluster_graph(k - 1)
     return view_of(graph, f"community {k}/{part.n_clusters} at h={height:g}",
-                   clusters=memberships(part, graph.nodes))
+                   clusters=memberships(part, graph.nodes), context=connectome())
 
 
 @lru_cache(maxsize=1)
@@ -196,7 +234,8 @@ def candidate(rank: int = 1) -> View:
     if not 1 <= rank <= len(found):
         raise ConstraintError(f"candidate rank must be in 1..{len(found)}, got {rank}")
     cand = found[rank - 1]
-    return view_of(cand.layered, f"candidate {rank}/{len(found)} (cluster {cand.cluster} at h={cand.height:g})")
+    return view_of(cand.layered, f"candidate {rank}/{len(found)} (cluster {cand.cluster} at h={cand.height:g})",
+                   signs_from="drawn at random per edge by topokit.select (seed 0); the tracer data has no signs")
 
 
 def from_file(path) -> View:
@@ -208,7 +247,9 @@ def from_file(path) -> View:
 
 def build(source: str, *, height: float = 0.8, community_k: int = 1, rank: int = 1, seed: int = 0,
           path=None) -> View:
-    """The view of one source by name (see :data:`SOURCES`; ``file`` needs ``path``)."""
+    """The view of one source by name (see :data:`SOURCES`; ``file`` needs ``path``); ``height`` is
+    checked whatever the source (the panel's cut-height slider starts there)."""
+    check_height(height)
     if source == "connectome":
         return connectome()
     if source in PRESETS:

@@ -20,10 +20,11 @@ def register(subparsers) -> None:
         description="Start the 3D connectome browser and print its URL (Ctrl-C stops it). With "
         "--screenshot, render the first view in headless Chromium, write the PNG and exit.")
     p.add_argument("graph_file", nargs="?", help="graph file (CSV matrix, edge list, GraphML) whose nodes "
-                   "are Allen region acronyms; default: the whole shipped connectome")
+                   "are Allen region acronyms, X_L for the left hemisphere (e.g. MOp_L); drawn unsigned, "
+                   "coloured by strength; default: the whole shipped connectome (not with --preset)")
     p.add_argument("--preset", choices=["connectome", *PRESETS, "netrand", "community", "candidate"],
                    help="start with this view (community: --height/--community; candidate: --rank; netrand: --seed)")
-    p.add_argument("--height", type=float, default=0.8, help="link-community cut height (default 0.8, as the paper)")
+    p.add_argument("--height", type=float, default=0.8, help="link-community cut height, 0..1 (default 0.8, as the paper)")
     p.add_argument("--community", type=int, default=1, help="link community number, 1 = largest (default 1)")
     p.add_argument("--rank", type=int, default=1, help="topokit.select candidate rank, 1 = best (default 1)")
     p.add_argument("--seed", type=int, default=0, help="NET-Rand seed (default 0)")
@@ -31,7 +32,7 @@ def register(subparsers) -> None:
     p.add_argument("--port", type=int, default=8080, help="port (default 8080; the next free one if taken; "
                    "0 = any free port)")
     p.add_argument("--threshold", type=float, default=DEFAULT_THRESHOLD,
-                   help=f"hide edges weaker than this (default {DEFAULT_THRESHOLD}, as in the paper)")
+                   help=f"hide edges weaker than this, >= 0 (default {DEFAULT_THRESHOLD}, as in the paper; 0 shows all)")
     p.add_argument("--color-by", choices=COLOR_BY, default="role", help="region colours (default role)")
     p.add_argument("--camera", choices=CAMERA_PRESETS, default="oblique", help="initial camera")
     p.add_argument("--no-meshes", action="store_true", help="centroid spheres only")
@@ -53,26 +54,29 @@ def _size(text: str) -> tuple[int, int]:
 
 def run(args) -> int:
     from atlas.viewer import screenshot, views
-    from atlas.viewer.app import Viewer
-    from atlas.viewer.gui import build_gui
-    from atlas.viewer.server import serve_until_interrupted
+    from atlas.viewer.app import check_options
+    from atlas.viewer.gui import serve_tabs
+    from atlas.viewer.server import serve_until_interrupted, start_server, url_of
+    from topokit.errors import ConstraintError
 
+    if args.graph_file and args.preset:
+        raise ConstraintError(f"give a graph file or --preset, not both (got {args.graph_file!r} and "
+                              f"--preset {args.preset}); the panel switches between them once the viewer runs")
+    check_options(args.threshold, args.color_by, args.camera)
     source = args.preset or ("file" if args.graph_file else "connectome")
     first = views.build(source, height=args.height, community_k=args.community, rank=args.rank, seed=args.seed,
-                        path=args.graph_file)  # fails on bad input before a server starts
+                        path=args.graph_file)  # every check happens before a server starts
     if args.screenshot:
         path = screenshot.snapshot(first, args.screenshot, width=args.size[0], height=args.size[1], camera=args.camera,
                                    color_by=args.color_by, threshold=args.threshold, meshes=not args.no_meshes)
         print(f"wrote {path} ({first.name}: {first.n_nodes} regions, {first.n_edges} edges)")
         return 0
-    viewer = Viewer(args.host, args.port, threshold=args.threshold, color_by=args.color_by, camera=args.camera)
-    viewer.show_meshes = not args.no_meshes
-    try:
-        build_gui(viewer, initial=source, path=args.graph_file, height=args.height, community_k=args.community,
-                  rank=args.rank, seed=args.seed)
-    except BaseException:
-        viewer.stop()
-        raise
-    serve_until_interrupted(viewer.stop, announce=f"topokit view: {first.name} at {viewer.url}  (Ctrl-C to stop)")
+    server = start_server(args.host, args.port)
+    serve_tabs(server, {"threshold": args.threshold, "color_by": args.color_by, "camera": args.camera,
+                        "meshes": not args.no_meshes},
+               initial=source, path=args.graph_file, height=args.height, community_k=args.community,
+               rank=args.rank, seed=args.seed)
+    serve_until_interrupted(server.stop, announce=f"topokit view: {first.name} at {url_of(server)}  "
+                            "(each browser tab has its own view; Ctrl-C to stop)")
     print("topokit view: stopped")
     return 0
