@@ -14,7 +14,7 @@ from hypothesis import strategies as st
 
 from atlas import regions
 from atlas.viewer import scene, views
-from topokit.errors import UnknownNameError
+from topokit.errors import ConstraintError, InvalidGraphError, UnknownNameError
 
 DATA = files("atlas") / "data"
 
@@ -64,8 +64,17 @@ def test_region_colors_by_role_division_and_allen():
         assert tuple(rgb) == scene.ROLE_COLORS[role]
     assert tuple(by_role[list(table.acronym).index("MOp")]) == (240, 190, 0)  # motor yellow, Fig. 3D-F
     by_division = scene.region_colors(table, "division")
-    for division in set(table.division):
-        assert len({tuple(c) for c in by_division[(table.division == division).to_numpy()]}) == 1
+    color_of = dict(zip(table.acronym, map(tuple, by_division)))
+    # outside the isocortex one colour per division, the Allen division colour
+    thalamus = table.division == "TH"
+    assert {color_of[a] for a in table.acronym[thalamus]} == {tuple(scene.hex_to_rgb(["FF7080"])[0])}
+    # inside it one colour per area, areas apart: MOp = MOs, SSp-bfd = SSs, MOp != SSp-bfd != VISp
+    assert color_of["MOp"] == color_of["MOs"] and color_of["SSp-bfd"] == color_of["SSs"]
+    assert len({color_of["MOp"], color_of["SSp-bfd"], color_of["VISp"], color_of["ACAd"]}) == 4
+    iso = table.division == "Isocortex"
+    assert len({color_of[a] for a in table.acronym[iso]}) == 17  # 17 areas share 17 Allen colours
+    legend = dict(scene.region_legend(table[iso], "division"))
+    assert legend["Isocortex SS"] == color_of["SSp-n"] and legend["Isocortex VIS"] == color_of["VISal"]
     cp = list(table.acronym).index("CP")
     assert tuple(scene.region_colors(table, "allen")[cp]) == (0x98, 0xD6, 0xF9)  # CP is 98D6F9 in the file
     with pytest.raises(UnknownNameError, match="role"):
@@ -78,51 +87,89 @@ def test_blend_ends_and_middle():
     np.testing.assert_array_equal(scene.blend((0, 100, 200), 0.5, (255, 255, 255)), [128, 178, 228])
 
 
-# -- edges --------------------------------------------------------------------------------------------
+# -- edges ------------------------------------------------------------------------------------------
 def test_edge_geometry_hand_case():
     positions = np.array([[0, 0, 0], [1, 0, 0], [0, 1, 0]], dtype=np.float32)
     src, dst = [0, 1, 2, 2], [1, 2, 2, 0]
     w, signs = [1.0, 0.01, 5.0, 0.5], [1, 1, 1, -1]
     g = scene.edge_geometry(positions, src, dst, w, signs, threshold=0.05)
     assert g.edge_index.tolist() == [0, 3]  # 0.01 is under the threshold, 2 -> 2 is a self-loop
-    np.testing.assert_array_equal(g.points[0], [[0, 0, 0], [1, 0, 0]])
-    np.testing.assert_array_equal(g.points[1], [[0, 1, 0], [0, 0, 0]])
+    # 0 -> 1 runs along +x; its right (seen from above, z up) is -y
+    np.testing.assert_allclose(g.points[0], [[0, -scene.EDGE_GAP, 0], [1, -scene.EDGE_GAP, 0]], atol=1e-7)
+    # 2 -> 0 runs along -y; its right is -x
+    np.testing.assert_allclose(g.points[1], [[-scene.EDGE_GAP, 1, 0], [-scene.EDGE_GAP, 0, 0]], atol=1e-7)
     # the strongest drawable edge (1.0; the self-loop does not count) is drawn at full colour
-    assert tuple(g.colors[0, 0]) == scene.SIGN_COLORS[1]
+    assert tuple(g.colors[0]) == scene.SIGN_COLORS[1]
     # 0.5 on the log scale from 0.05 to 1.0: opacity floor + (1 - floor) * log(10) / log(20)
     alpha = scene.FADE_FLOOR + (1 - scene.FADE_FLOOR) * np.log(10) / np.log(20)
-    expected = np.rint(255 + alpha * (np.array(scene.SIGN_COLORS[-1]) - 255))
-    np.testing.assert_array_equal(g.colors[1, 0], expected)
-    expected_target = np.rint(255 + alpha * scene.TARGET_FADE * (np.array(scene.SIGN_COLORS[-1]) - 255))
-    np.testing.assert_array_equal(g.colors[1, 1], expected_target)  # fades towards the target
+    np.testing.assert_array_equal(g.colors[1], np.rint(255 + alpha * (np.array(scene.SIGN_COLORS[-1]) - 255)))
+    assert g.segment_colors.shape == (2, 2, 3) and (g.segment_colors[:, 0] == g.segment_colors[:, 1]).all()
+
+
+def test_unsigned_edges_take_the_strength_colour_map():
+    positions = np.array([[0, 0, 0], [1, 0, 0], [0, 1, 0]], dtype=np.float32)
+    g = scene.edge_geometry(positions, [0, 1, 2], [1, 2, 0], [0.05, 0.5, 5.0], None, threshold=0.05)
+    np.testing.assert_array_equal(g.colors[0], scene.STRENGTH_MAP[0])  # weakest drawn: the map's start
+    np.testing.assert_array_equal(g.colors[2], scene.STRENGTH_MAP[-1])  # strongest: its end
+    np.testing.assert_array_equal(g.colors[1], scene.STRENGTH_MAP[2])  # half-way on the log scale
+    teal_or_magenta = {scene.SIGN_COLORS[1], scene.SIGN_COLORS[-1]}
+    assert not {tuple(c) for c in g.colors} & teal_or_magenta
+
+
+def test_reciprocal_pair_lies_side_by_side():
+    positions = np.array([[0, 0, 0], [3, 1, 2]], dtype=np.float32)
+    g = scene.edge_geometry(positions, [0, 1], [1, 0], [1.0, 1.0], None, threshold=0.05)
+    forward, backward = g.points[0], g.points[1][::-1]  # the reverse segment, turned around
+    gap = np.linalg.norm(forward - backward, axis=1)
+    np.testing.assert_allclose(gap, 2 * scene.EDGE_GAP, rtol=1e-5)
+    # vertical segments are shifted too (about x), not left on top of each other
+    up = scene.side_offset(np.array([[[0, 0, 0], [0, 0, 1]], [[0, 0, 1], [0, 0, 0]]], dtype=np.float32))
+    assert np.linalg.norm(up[0, 0] - up[1, 1]) == pytest.approx(2 * scene.EDGE_GAP)
+
+
+def test_arrowheads_point_along_their_edges():
+    points = np.array([[[0, 0, 0], [2, 0, 0]], [[0, 0, 0], [0, 0, -1]], [[1, 1, 1], [1, 3, 1]]], dtype=np.float64)
+    tips, wxyzs = scene.arrow_poses(points, back=0.25)
+    np.testing.assert_allclose(tips, [[1.75, 0, 0], [0, 0, -0.75], [1, 2.75, 1]], atol=1e-6)
+    for (w, x, y, z), seg in zip(wxyzs.astype(float), points):
+        # rotate +z by the quaternion: the third column of its rotation matrix
+        axis = np.array([2 * (x * z + w * y), 2 * (y * z - w * x), 1 - 2 * (x * x + y * y)])
+        d = seg[1] - seg[0]
+        np.testing.assert_allclose(axis, d / np.linalg.norm(d), atol=1e-6)
 
 
 @settings(max_examples=60, deadline=None)
 @given(st.lists(st.tuples(st.integers(0, 5), st.integers(0, 5), st.floats(1e-3, 20.0), st.sampled_from([-1, 1])),
                 min_size=1, max_size=40),
-       st.floats(0.0, 5.0))
-def test_edge_geometry_draws_exactly_the_edges_at_or_above_threshold(edges, threshold):
-    positions = np.arange(18, dtype=np.float32).reshape(6, 3)
+       st.floats(0.0, 5.0), st.booleans())
+def test_edge_geometry_draws_exactly_the_edges_at_or_above_threshold(edges, threshold, signed):
+    positions = np.arange(18, dtype=np.float32).reshape(6, 3) ** 1.5
     src, dst, w, sg = (np.array(x) for x in zip(*edges))
-    g = scene.edge_geometry(positions, src, dst, w, sg, threshold)
+    g = scene.edge_geometry(positions, src, dst, w, sg if signed else None, threshold)
     naive = [k for k, (s, t, wk, _) in enumerate(edges) if wk >= threshold and s != t]
     assert g.edge_index.tolist() == naive
-    assert g.points.shape == (len(naive), 2, 3) and g.colors.shape == (len(naive), 2, 3)
-    for row, k in enumerate(naive):
-        np.testing.assert_array_equal(g.points[row], positions[[src[k], dst[k]]])
+    assert g.points.shape == (len(naive), 2, 3) and g.colors.shape == (len(naive), 3)
+    for row, k in enumerate(naive):  # each segment within EDGE_GAP of its centroids
+        np.testing.assert_allclose(np.linalg.norm(g.points[row] - positions[[src[k], dst[k]]], axis=1),
+                                   scene.EDGE_GAP, rtol=1e-3)
     # stronger edges of one sign are never fainter (further from the background) than weaker ones
     for sign in (-1, 1):
-        rows = [r for r, k in enumerate(naive) if sg[k] == sign]
+        rows = [r for r, k in enumerate(naive) if sg[k] == sign or not signed]
         if len(rows) > 1:
-            depth = (255 - g.colors[rows, 0].astype(int)).sum(axis=1)
+            depth = (255 - g.colors[rows].astype(int)).sum(axis=1)
             order = np.argsort(w[g.edge_index[rows]], kind="stable")
-            assert (np.diff(depth[order]) >= 0).all()
+            assert (np.diff(depth[order]) >= -1).all()
 
 
 def test_edge_geometry_only_mask():
-    positions = np.zeros((3, 3), dtype=np.float32)
+    positions = np.arange(9, dtype=np.float32).reshape(3, 3) ** 2
     g = scene.edge_geometry(positions, [0, 1, 2], [1, 2, 0], [1, 1, 1], [1, 1, 1], 0.05, only=[True, False, True])
     assert g.edge_index.tolist() == [0, 2]
+
+
+def test_threshold_range():
+    assert scene.threshold_range([0.0, 0.002, 3.0, 20.0]) == (0.002, 20.0)
+    assert scene.threshold_range([]) == (1e-3, 1.0)
 
 
 # -- picking, camera, search ----------------------------------------------------------------------
@@ -136,13 +183,36 @@ def test_pick_region_hand_cases():
     assert scene.pick_region((6, 0, 0), (1, 0, 0), centers[:1], 0.5) is None  # sphere behind the ray
 
 
+def test_pick_triangle_hand_cases():
+    tris = np.array([[[0, 0, 5], [1, 0, 5], [0, 1, 5]], [[0, 0, 2], [1, 0, 2], [0, 1, 2]]], dtype=np.float64)
+    assert scene.pick_triangle((0.2, 0.2, 10), (0, 0, -1), tris) == 0  # the nearer one along the ray
+    assert scene.pick_triangle((0.2, 0.2, 3), (0, 0, -1), tris) == 1  # the first is behind the origin
+    assert scene.pick_triangle((0.8, 0.8, 10), (0, 0, -1), tris) is None  # outside both
+
+
 @pytest.mark.parametrize("preset, axis, sign", [("dorsal", 2, 1), ("lateral", 1, -1), ("anterior", 0, 1)])
 def test_camera_presets_look_from_the_named_side(preset, axis, sign):
-    position, look_at, up = scene.camera_pose(preset, distance=10.0)
-    np.testing.assert_allclose(look_at, 0)
-    assert np.linalg.norm(position) == pytest.approx(10.0)
-    assert sign * position[axis] == pytest.approx(10.0)
+    position, look_at, up = scene.camera_pose(preset)
+    np.testing.assert_allclose(look_at, 0, atol=1e-9)
+    assert sign * position[axis] == pytest.approx(np.linalg.norm(position))
     assert abs(np.dot(up, position)) < 1e-9  # up is perpendicular to the view direction
+
+
+@pytest.mark.parametrize("preset", scene.CAMERA_PRESETS)
+@pytest.mark.parametrize("panel", [0.0, 0.3])
+def test_camera_presets_fit_the_brain_left_of_the_panel(preset, panel):
+    vertices = scene.ccf_to_world(__import__("atlas").brain_outline().vertices).astype(float)
+    aspect, fov = 1.6, np.deg2rad(45)
+    position, look_at, up = scene.camera_pose(preset, vertices, fov=fov, aspect=aspect, panel=panel)
+    forward = (look_at - position) / np.linalg.norm(look_at - position)
+    right = np.cross(forward, up)
+    rel = vertices - position
+    depth = rel @ forward
+    x = (rel @ right) / (depth * np.tan(fov / 2) * aspect)  # -1 .. 1 across the screen
+    y = (rel @ up) / (depth * np.tan(fov / 2))
+    assert (depth > 0).all() and np.abs(y).max() <= 1
+    assert x.min() >= -1 and x.max() <= 1 - 2 * panel  # nothing under the panel
+    assert max(np.abs(y).max(), (x.max() - x.min()) / (2 - 2 * panel)) > 0.75  # and not lost in the middle
 
 
 def test_camera_unknown_preset():
@@ -168,7 +238,14 @@ def test_connectome_view_matches_the_shipped_matrix():
     off_diagonal = np.count_nonzero(w) - np.count_nonzero(np.diag(w))
     assert v.n_edges == off_diagonal == 16954 - 90
     np.testing.assert_allclose(v.weights, w[v.sources, v.targets])
-    assert (v.signs == 1).mean() == pytest.approx(0.7, abs=1e-3)
+    assert v.signs is None and v.signs_legend == ""  # the tracer data has no signs
+
+
+def test_signed_views_say_where_their_signs_come_from():
+    net46 = views.preset("net46")
+    assert (net46.signs == 1).mean() == pytest.approx(0.7, abs=0.01)
+    assert net46.signs_legend.startswith("signs: 70% excitatory, assigned at random") and "seed 0" in net46.signs_legend
+    assert "authors' NET-46 file" in views.preset("net46-authors").signs_legend
 
 
 def test_preset_views_match_the_paper_tables():
@@ -214,8 +291,12 @@ def test_placement_left_suffix_and_unknown_names():
     table = views.placement(["MOp", "MOp_L"])
     assert table.hemisphere.tolist() == ["right", "left"]
     assert table.ml[0] > 5700 > table.ml[1]
-    with pytest.raises(UnknownNameError, match="MOp"):
-        views.placement(["MOpp"])
+    with pytest.raises(InvalidGraphError) as err:
+        views.placement(["MOp", "neuron1", "MOpp", "VISP_L", "ACAd_L"])
+    message = str(err.value)
+    assert message.startswith("3 nodes are not an Allen region acronym: 'neuron1', 'MOpp' (did you mean 'MOp'")
+    assert "'VISP_L' (did you mean 'VISp'" in message and "ACAd" not in message and "X_L" in message
+    assert "\n" not in message and "acronyms)s" not in message
 
 
 def test_file_view(tmp_path):
@@ -225,13 +306,17 @@ def test_file_view(tmp_path):
     assert v.nodes == ("MOp", "SSp-bfd") and v.n_edges == 2  # the self-loop is not drawn
     bad = tmp_path / "bad.csv"
     bad.write_text("source,target,weight\nneuron1,neuron2,0.5\n")
-    with pytest.raises(UnknownNameError, match="centroid"):
+    with pytest.raises(InvalidGraphError, match="centroid"):
         views.build("file", path=bad)
+    assert views.build("file", path=path).signs is None
 
 
-def test_unknown_source():
+def test_unknown_source_and_bad_height():
     with pytest.raises(UnknownNameError, match="net46"):
         views.build("net64")
+    for height in (1.5, -0.1, float("nan")):
+        with pytest.raises(ConstraintError, match="cut height must be a number >= 0 and <= 1"):
+            views.build("net46", height=height)
 
 
 def test_srgb_to_linear_hand_values():

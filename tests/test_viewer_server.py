@@ -37,7 +37,7 @@ def _drawable(nodes, threshold=scene.DEFAULT_THRESHOLD):
 
 @pytest.fixture(scope="module")
 def viewer():
-    v = Viewer(server.LOOPBACK, 0, quiet=True)
+    v = Viewer.start(server.LOOPBACK, 0, quiet=True)
     yield v
     v.stop()
 
@@ -48,19 +48,32 @@ def test_net46_scene(viewer):
     _, expected = _drawable(view.nodes)
     assert viewer.handle("/regions/centroids").batched_positions.shape == (46, 3)
     assert viewer.handle("/edges/all").points.shape == (expected, 2, 3)
+    assert viewer.handle("/edges/all_arrows").batched_positions.shape == (expected, 3)
     counts = viewer.scene_counts()
     assert counts["regions"] == 46 and counts["segments_drawn"] == expected
-    assert counts["region_meshes"] == 46
-    assert counts["scene_nodes"] == 1 + 1 + 46 + 1  # outline, centroids, one mesh per region, edges
+    labels = sorted(viewer.handle(f"/regions/labels/{n}").text for n in view.nodes)
+    assert labels == sorted(view.nodes)  # every region of a small view is named
+    # outline, centroids, one merged mesh, a label per region, edges, arrowheads
+    assert counts["scene_nodes"] == 1 + 1 + 1 + 46 + 1 + 1
 
 
-def test_whole_connectome_is_one_line_segments_object(viewer):
+def test_whole_connectome_is_a_handful_of_scene_nodes(viewer):
     viewer.show(views.connectome())
     _, expected = _drawable(views.connectome().nodes)
-    edge_nodes = [n for n in viewer._nodes if n.startswith("/edges/")]
-    assert edge_nodes == ["/edges/all"]
+    assert sorted(viewer._nodes) == ["/brain", "/edges/all", "/edges/all_arrows", "/regions/centroids", "/regions/meshes"]
     assert viewer.handle("/edges/all").points.shape[0] == expected
-    assert viewer.scene_counts()["scene_nodes"] == 1 + 1 + 213 + 1
+    # the merged mesh holds every region, at a lower level of detail than a small view's
+    assert set(viewer._meshes.face_region) == set(range(213))
+    assert viewer.scene_counts()["mesh_faces"] < 0.5 * sum(len(m.faces) for m in map(_mesh, views.connectome().nodes))
+    # no invented signs: every edge colour is on the strength map, none teal or magenta
+    colors = {tuple(c) for c in viewer.edges.colors}
+    assert not colors & {scene.SIGN_COLORS[1], scene.SIGN_COLORS[-1]}
+    assert tuple(scene.STRENGTH_MAP[-1]) in colors
+
+
+def _mesh(acronym):
+    from atlas import region_mesh
+    return region_mesh(acronym)
 
 
 def test_threshold_select_colour_and_visibility(viewer):
@@ -77,26 +90,46 @@ def test_threshold_select_colour_and_visibility(viewer):
     assert picked.in_strength == pytest.approx(sub[:, i].sum())
     assert picked.out_strength == pytest.approx(sub[i].sum())
     assert picked.n_in == np.count_nonzero(sub[:, i]) and picked.n_out == np.count_nonzero(sub[i])
-    touching = int((sub[i] >= 0.05).sum() + (sub[:, i] >= 0.05).sum())
-    assert viewer.handle("/edges/selected").points.shape[0] == touching
-    assert viewer.handle("/regions/label").text == "MOp"
+    top = np.argsort(-sub[i])[:5]
+    assert picked.top_targets == tuple((view.nodes[j], pytest.approx(sub[i, j])) for j in top)
+    assert picked.top_sources[0] == (view.nodes[int(np.argmax(sub[:, i]))], pytest.approx(sub[:, i].max()))
+    # focus: the other edges dimmed, MOp's out- and in-edges drawn on top in two colours
+    assert (viewer.handle("/edges/all").colors == scene.srgb_to_linear(scene.DIM_COLOR)).all()
+    focus = viewer.handle("/edges/selected")
+    out, into = int((sub[i] >= 0.05).sum()), int((sub[:, i] >= 0.05).sum())
+    assert focus.points.shape[0] == out + into
+    seen = [tuple(c) for c in focus.colors[:, 0]]
+    assert seen.count(tuple(scene.srgb_to_linear(scene.FOCUS_COLORS["out"]))) == out
+    assert seen.count(tuple(scene.srgb_to_linear(scene.FOCUS_COLORS["in"]))) == into
     viewer.select(None)
-    assert viewer.handle("/edges/selected") is None and viewer.handle("/regions/label") is None
+    assert viewer.handle("/edges/selected") is None
+    assert len(set(map(tuple, viewer.handle("/edges/all").colors[:, 0]))) > 3  # back to the strength colours
 
     viewer.set_color_by("allen")
     np.testing.assert_array_equal(viewer.handle("/regions/centroids").batched_colors,
                                   scene.hex_to_rgb(viewer.regions.color_hex))
-    assert tuple(viewer.handle("/regions/meshes/MOp").color) == tuple(
-        scene.hex_to_rgb(viewer.regions.color_hex[viewer.regions.node == "MOp"])[0])
     viewer.set_color_by("role")
     viewer.set_visible(edges=False, meshes=False)
-    assert not viewer.handle("/edges/all").visible
-    assert not viewer.handle("/regions/meshes/MOp").visible
+    assert not viewer.handle("/edges/all").visible and not viewer.handle("/edges/all_arrows").visible
+    assert not viewer.handle("/regions/meshes").visible
     viewer.set_visible(edges=True, meshes=True)
     assert viewer.handle("/edges/all").visible
 
 
-def test_click_on_a_centroid_selects_its_region(viewer):
+def test_region_mesh_glb_is_translucent_with_region_colours(viewer):
+    import json
+    import struct
+
+    viewer.show(views.preset("net31"))
+    colors = scene.region_colors(viewer.regions, "role")
+    glb = viewer._meshes.glb(colors)
+    doc = json.loads(glb[20:20 + struct.unpack_from("<I", glb, 12)[0]])
+    assert doc["materials"][0]["alphaMode"] == "BLEND"
+    assert doc["materials"][0]["pbrMetallicRoughness"]["baseColorFactor"][3] == pytest.approx(0.45)
+    assert struct.unpack_from("<I", glb, 8)[0] == len(glb)  # the header's length is the file's
+
+
+def test_click_on_a_centroid_or_a_mesh_selects_its_region(viewer):
     viewer.show(views.preset("net46"))
     positions = scene.ccf_to_world(viewer.regions[["ap", "dv", "ml"]].to_numpy()).astype(float)
     gaps = np.linalg.norm(positions[:, None] - positions[None], axis=-1) + np.eye(len(positions)) * 1e9
@@ -108,7 +141,11 @@ def test_click_on_a_centroid_selects_its_region(viewer):
     assert viewer.selected.node == viewer.view.nodes[i]
     viewer._clicked_sphere(SimpleNamespace(instance_index=3, ray_origin=None, ray_direction=None))
     assert viewer.selected.node == viewer.view.nodes[3]
-    with pytest.raises(UnknownNameError, match="MOp"):
+    # a ray from above MOp (on the dorsal surface) straight down meets MOp's mesh first
+    mop = positions[viewer.view.nodes.index("MOp")]
+    viewer._clicked_mesh(SimpleNamespace(ray_origin=tuple(mop + (0, 0, 10)), ray_direction=(0.0, 0.0, -1.0)))
+    assert viewer.selected.node == "MOp"
+    with pytest.raises(UnknownNameError, match="MOpp"):
         viewer.select("MOpp")
 
 
@@ -122,9 +159,11 @@ def test_community_and_candidate_ranges():
 def test_bad_viewer_options_fail_before_a_server_starts():
     threads = threading.active_count()
     with pytest.raises(UnknownNameError, match="'dorsl'; did you mean 'dorsal'"):
-        Viewer(server.LOOPBACK, 0, camera="dorsl", quiet=True)
+        Viewer.start(server.LOOPBACK, 0, camera="dorsl", quiet=True)
     with pytest.raises(UnknownNameError, match="colouring"):
-        Viewer(server.LOOPBACK, 0, color_by="colour", quiet=True)
+        Viewer.start(server.LOOPBACK, 0, color_by="colour", quiet=True)
+    with pytest.raises(ConstraintError, match="threshold must be a number >= 0, got -1"):
+        Viewer.start(server.LOOPBACK, 0, threshold=-1, quiet=True)
     assert threading.active_count() == threads
 
 
@@ -136,12 +175,14 @@ def test_a_host_that_is_not_ours_is_named():
 def test_gui_switches_views_and_searches(viewer):
     w = gui.build_gui(viewer, initial="net46")
     assert viewer.view.name == "NET-46" and "46 regions" in w["status"].content
+    assert "signs: 70% excitatory, assigned at random" in w["legend"].content
     w["source"].value = "NET-31"
     assert viewer.view.n_nodes == 31
     w["search"].value = "primary motor"
     assert viewer.selected.node == "MOp" and "Primary motor area" in w["info"].content
+    assert "top targets: " in w["info"].content and "out of MOp" in w["legend"].content
     w["source"].value = "NET-49"   # a new view clears the region panel with the selection
-    assert viewer.selected is None and w["info"].content == "Click a region, or search for one."
+    assert viewer.selected is None and w["info"].content == gui.PROMPT
     w["source"].value = "NET-Rand"
     assert w["seed"].visible and viewer.view.name.startswith("NET-Rand")
     part = views.community_cut(0.8)  # memberships at the slider's height, for any view
@@ -150,12 +191,45 @@ def test_gui_switches_views_and_searches(viewer):
     assert viewer.select("MOp").clusters == expected and expected
 
 
+def test_gui_threshold_status_and_legend_follow_the_data(viewer):
+    w = gui.build_gui(viewer, initial="connectome")
+    sub, _ = _drawable(views.connectome().nodes)
+    # the slider spans the data on a log scale, up to the strongest edge (20.4), not a fixed 2.0
+    assert w["log_threshold"].max >= np.log10(sub.max()) > w["log_threshold"].max - 0.1
+    assert "strength (log scale; the data has no signs)" in w["legend"].content
+    assert f"{sub.max():.3g}" in w["legend"].content
+    for value in (0.5, 0.0, 0.05):
+        w["threshold"].value = value
+        assert viewer.threshold == value
+        assert f"16864 edges, {int((sub >= value).sum() - (value == 0) * (sub == 0).sum())} drawn" in w["status"].content
+    w["log_threshold"].value = 0.0  # 10^0 = 1
+    assert viewer.threshold == 1.0 and f"{int((sub >= 1).sum())} drawn at >= 1" in w["status"].content
+    assert w["threshold"].value == 1.0
+
+
+def test_gui_offers_the_threshold_that_shows_a_community(viewer):
+    w = gui.build_gui(viewer, initial="connectome")
+    w["threshold"].value = 0.05
+    w["source"].value = gui.LABELS["community"]
+    w["community"].value = 2
+    weights = viewer.view.weights
+    assert viewer.view.n_edges == 112 and (weights < 0.05).all()  # the community: 0 drawn at 0.05
+    assert "**0 of 112 edges pass the threshold 0.05**" in w["status"].content and w["reveal"].visible
+    offered = float(re.search(r"threshold ([\d.e-]+)\)", w["reveal"].label).group(1))
+    assert 0 < offered <= weights.max() and offered > 0.9 * weights.max()
+    # drawn over the greyed connectome
+    _, context = _drawable(views.connectome().nodes)
+    assert viewer.handle("/edges/context").points.shape[0] == context
+    w["threshold"].value = offered
+    assert not w["reveal"].visible and viewer.edges.n_segments >= 1
+
+
 def test_busy_port_moves_to_the_next_free_one():
     with socket.socket() as busy:
         busy.bind((server.LOOPBACK, 0))
         busy.listen()
         taken = busy.getsockname()[1]
-        v = Viewer(server.LOOPBACK, taken, quiet=True)
+        v = Viewer.start(server.LOOPBACK, taken, quiet=True)
         try:
             assert v.server.get_port() != taken
             assert v.url.startswith("http://127.0.0.1:")
@@ -166,7 +240,7 @@ def test_busy_port_moves_to_the_next_free_one():
 
 
 def test_stopped_server_refuses_connections():
-    v = Viewer(server.LOOPBACK, 0, quiet=True)
+    v = Viewer.start(server.LOOPBACK, 0, quiet=True)
     port = v.server.get_port()
     with socket.create_connection((server.LOOPBACK, port), timeout=5):
         pass
@@ -182,13 +256,35 @@ def test_loopback_detection():
         server.free_port(port=70000)
 
 
-def test_cli_rejects_bad_input_before_serving(tmp_path, capsys):
-    bad = tmp_path / "bad.csv"
-    bad.write_text("source,target,weight\nneuron1,neuron2,0.5\n")
-    assert main(["view", str(bad), "--port", "0"]) == 2
-    assert "neuron1" in capsys.readouterr().err
+@pytest.mark.parametrize("args, message", [
+    (["--height", "1.5"], "cut height must be a number >= 0 and <= 1, got 1.5"),
+    (["--height", "-0.02"], "cut height must be a number >= 0 and <= 1"),
+    (["--threshold", "-1", "--screenshot", "x.png"], "threshold must be a number >= 0, got -1.0"),
+    (["FILE", "--preset", "net46"], "give a graph file or --preset, not both"),
+    (["BAD"], "3 nodes are not an Allen region acronym: 'neuron1', 'MOpp' (did you mean 'MOp'"),
+])
+def test_cli_rejects_bad_input_before_serving(tmp_path, capsys, args, message):
+    good, bad = tmp_path / "good.csv", tmp_path / "bad.csv"
+    good.write_text("source,target,weight\nMOp,SSp-bfd,0.5\n")
+    bad.write_text("source,target,weight\nneuron1,MOp,0.5\nMOpp,VISP,0.2\nMOp,VISp,0.1\n")
+    args = [{"FILE": str(good), "BAD": str(bad), "x.png": str(tmp_path / "x.png")}.get(a, a) for a in args]
+    threads = threading.active_count()
+    assert main(["view", *args, "--port", "0"]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("topokit view: error: ") and message in err and err.count("\n") == 1
+    assert threading.active_count() == threads  # no server was started
+    assert not (tmp_path / "x.png").exists()
+
+
+def test_cli_help_documents_left_hemisphere_acronyms(capsys):
     with pytest.raises(SystemExit):
-        main(["view", "--size", "big", "--screenshot", str(tmp_path / "x.png")])
+        main(["view", "--help"])
+    assert "X_L for the left hemisphere (e.g. MOp_L)" in " ".join(capsys.readouterr().out.split())
+
+
+def test_cli_bad_size():
+    with pytest.raises(SystemExit):
+        main(["view", "--size", "big", "--screenshot", "x.png"])
 
 
 def test_topokit_view_serves_until_ctrl_c():

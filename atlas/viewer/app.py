@@ -175,7 +175,7 @@ class Viewer:
         self.api.scene.set_up_direction("+z")
         self.api.scene.configure_default_lights(cast_shadow=False)
         vertices, faces = _world_mesh(None)
-        self._brain_box = (vertices.min(axis=0) + vertices.max(axis=0)) / 2, np.ptp(vertices, axis=0)
+        self._outline = vertices[:: max(1, len(vertices) // 4000)]  # enough points to frame the brain
         self._add(self.api.scene.add_mesh_simple(
             "/brain", vertices, faces, color=OUTLINE_COLOR, opacity=OUTLINE_OPACITY, side="back",
             cast_shadow=False, receive_shadow=False))
@@ -384,7 +384,7 @@ class Viewer:
             height = getattr(camera, "image_height", 0) or 0
             aspect = width / height if width and height else 1.6
             panel = min(0.5, self.panel_px / width) if width else self.panel_px / 1280
-            position, look_at, up = scene.camera_pose(preset, *self._brain_box, fov=FOV, aspect=aspect, panel=panel)
+            position, look_at, up = scene.camera_pose(preset, self._outline, fov=FOV, aspect=aspect, panel=panel)
             camera.fov = FOV
             camera.position = tuple(position)  # position first: setting it shifts look_at along
             camera.look_at = tuple(look_at)

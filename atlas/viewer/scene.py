@@ -259,14 +259,14 @@ def pick_triangle(ray_origin, ray_direction, triangles) -> int | None:
     return int(np.argmin(np.where(hit, t, np.inf))) if hit.any() else None
 
 
-def camera_pose(preset: str, center=(0.0, 0.0, 0.0), extent=(13.2, 11.4, 8.0), *, fov: float = np.deg2rad(45.0),
-                aspect: float = 1.6, panel: float = 0.0):
+def camera_pose(preset: str, points=None, *, fov: float = np.deg2rad(45.0), aspect: float = 1.6,
+                panel: float = 0.0):
     """``(position, look_at, up)`` of a camera preset in world coordinates (see module docstring):
     ``dorsal`` looks down with anterior at the top, ``lateral`` at the right hemisphere, ``anterior``
     back from in front of the olfactory bulbs, ``oblique`` from front-right-above. The camera stands
-    back far enough that a box of ``extent`` mm (world x, y, z) around ``center`` fits the screen at
-    vertical ``fov`` and width/height ``aspect``, left of a control panel covering the right
-    ``panel`` share of the width."""
+    back far enough that ``points`` (default: the corners of a 13.2 x 11.4 x 8 mm box, a mouse brain,
+    at the origin) fit the screen at vertical ``fov`` and width/height ``aspect``, centred in the
+    area left of a control panel covering the right ``panel`` share of the width."""
     directions = {"dorsal": ((0, 0, 1), (1, 0, 0)), "lateral": ((0, -1, 0), (0, 0, 1)),
                   "anterior": ((1, 0, 0), (0, 0, 1)), "oblique": ((0.45, -0.75, 0.5), (0, 0, 1))}
     if preset not in directions:
@@ -276,12 +276,20 @@ def camera_pose(preset: str, center=(0.0, 0.0, 0.0), extent=(13.2, 11.4, 8.0), *
     right = np.cross(-direction, up)  # screen right for a camera looking along -direction
     right /= np.linalg.norm(right)
     up = np.cross(right, -direction)
-    half = np.asarray(extent, dtype=np.float64) / 2
+    if points is None:
+        points = np.array(np.meshgrid(*[(-h, h) for h in (6.6, 5.7, 4.0)])).reshape(3, -1).T
+    p = np.asarray(points, dtype=np.float64)
+    center = (p.min(axis=0) + p.max(axis=0)) / 2
+    p = p - center
     tan_v = np.tan(fov / 2)
     tan_h = tan_v * aspect * (1.0 - panel)
-    distance = np.abs(direction) @ half + 1.05 * max((np.abs(up) @ half) / tan_v, (np.abs(right) @ half) / tan_h)
-    # look right of the centre, so the box sits in the middle of the area left of the panel
-    look_at = np.asarray(center, dtype=np.float64) + right * panel * distance * tan_v * aspect
+    # each point needs distance >= its depth towards the camera + its offset / tan(half angle); across,
+    # the offset from the free area's centre, which the look-at shift below moves with depth
+    depth = p @ direction
+    across = np.abs(p @ right - panel * tan_v * aspect * depth)
+    distance = 1.04 * (depth + np.maximum(np.abs(p @ up) / tan_v, across / tan_h)).max()
+    # look right of the centre, so the points sit in the middle of the area left of the panel
+    look_at = center + right * panel * distance * tan_v * aspect
     return look_at + distance * direction, look_at, up
 
 
