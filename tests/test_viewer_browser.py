@@ -1,78 +1,120 @@
-"""The viewer in a real browser: headless Debian Chromium (software WebGL) opens the NET-46 view
-served on a free loopback port; the client connects, the page and the scene hold the expected
-objects, the page asks for nothing outside the loopback server, and the rendered PNG is not blank.
+"""The viewer in a real browser: headless Debian Chromium (software WebGL) opens ``topokit view``'s
+per-tab server on a free loopback port. The rendered scene shows edge-coloured pixels exactly while
+edges are on, a click at the screen position of a known region's centroid selects that region, the
+legend and status line are on the page, two tabs keep separate selections and views, and the page
+asks for nothing outside the loopback server.
 
-Expected counts come from the shipped matrix and the paper's region list, read here directly."""
+Expected counts come from the shipped matrix, read here directly."""
 
-import csv
 import time
 from importlib.resources import files
 
 import numpy as np
 import pytest
 
-from atlas.viewer import gui, screenshot, server, views
-from atlas.viewer.app import Viewer
+from atlas.viewer import gui, scene, screenshot, server
+from atlas.viewer.app import PANEL_PX
 
-pytestmark = [pytest.mark.browser, pytest.mark.timeout(300)]
+pytestmark = [pytest.mark.browser, pytest.mark.timeout(420)]
 CHROMIUM = screenshot.find_chromium()
-WIDTH, HEIGHT = 640, 400
+WIDTH, HEIGHT = 960, 600
 
 
-def _net46_expected():
-    with (files("atlas") / "data" / "bt_snn" / "Circuit-46_regions.csv").open("r", newline="") as fh:
-        regions = [r["acronym"] for r in csv.DictReader(fh)]
+def _connectome_drawn(threshold=scene.DEFAULT_THRESHOLD) -> int:
     with (files("atlas") / "data" / "oh2014_connectome.npz").open("rb") as fh, np.load(fh) as npz:
-        acronyms = list(npz["acronyms"])
-        idx = [acronyms.index(a) for a in regions]
-        sub = npz["W_ipsi"][np.ix_(idx, idx)]
-    np.fill_diagonal(sub, 0)
-    return regions, int(np.count_nonzero(sub)), int((sub >= 0.05).sum())
+        w = npz["W_ipsi"].copy()
+    np.fill_diagonal(w, 0)
+    return int((w >= threshold).sum())
+
+
+def _wait(condition, timeout=60.0, what="condition"):
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        value = condition()
+        if value:
+            return value
+        time.sleep(0.1)
+    raise AssertionError(f"timed out waiting for {what}")
+
+
+def _screen(camera, point):
+    """Pixel (x, y) of a world point in the client's camera (pinhole, vertical fov)."""
+    position, look_at, up = (np.asarray(v, dtype=float) for v in (camera.position, camera.look_at, camera.up_direction))
+    forward = (look_at - position) / np.linalg.norm(look_at - position)
+    right = np.cross(forward, up)
+    right /= np.linalg.norm(right)
+    true_up = np.cross(right, forward)
+    d = np.asarray(point, dtype=float) - position
+    tan = np.tan(camera.fov / 2)
+    x = (d @ right) / ((d @ forward) * tan * camera.aspect)
+    y = (d @ true_up) / ((d @ forward) * tan)
+    return (x + 1) / 2 * camera.image_width, (1 - y) / 2 * camera.image_height
+
+
+def _edge_pixels(image) -> float:
+    """Share of saturated pixels: with meshes and centroids hidden only edges are coloured (the
+    outline is grey)."""
+    saturation = image.max(axis=-1).astype(int) - image.min(axis=-1)
+    return float((saturation > 40).mean())
+
+
+def _hues(image) -> tuple[float, float]:
+    """Shares of teal-ish and of magenta-ish pixels."""
+    r, g, b = np.moveaxis(image.astype(int), -1, 0)
+    return float(((g > r + 40) & (b > r + 40)).mean()), float(((r > g + 60) & (b > g + 30)).mean())
 
 
 @pytest.mark.skipif(CHROMIUM is None, reason="needs a system Chromium (Debian: apt-get install chromium)")
-def test_net46_renders_in_headless_chromium(tmp_path):
-    regions, n_edges, n_drawn = _net46_expected()
-    viewer = Viewer(server.LOOPBACK, 0, quiet=True)
-    port = viewer.server.get_port()
+def test_connectome_in_two_tabs(tmp_path):
+    viser_server = server.start_server(server.LOOPBACK, 0, quiet=True)
+    port = viser_server.get_port()
+    tabs = gui.serve_tabs(viser_server, {"camera": "dorsal", "meshes": False}, initial="connectome")
     requests = []
     try:
-        gui.build_gui(viewer, initial="net46")
-        with screenshot.headless_page(viewer.url, WIDTH, HEIGHT, on_request=requests.append) as page:
-            client = screenshot.wait_for_client(viewer.server, timeout=60)
-            # in the page: a WebGL canvas, and the panel's status line with the view's counts
-            page.locator("canvas").first.wait_for(timeout=60_000)
-            page.get_by_text(f"NET-46: {len(regions)} regions, {n_edges} edges, {n_drawn} drawn").wait_for(timeout=60_000)
-            # on the server: the connected client's scene holds 46 regions and every drawn edge
-            assert sorted(viewer.regions.acronym) == sorted(regions)
-            assert viewer.handle("/regions/centroids").batched_positions.shape == (46, 3)
-            assert viewer.handle("/edges/all").points.shape == (n_drawn, 2, 3)
-            image = screenshot.settled_render(client, WIDTH, HEIGHT, timeout=120)
-            # a click on the brain (left of the control panel) selects a region and fills the panel
-            for x, y in ((200, 220), (150, 250), (250, 200), (120, 200)):
-                page.mouse.click(x, y)
-                for _ in range(40):
-                    if viewer.selected is not None:
-                        break
-                    time.sleep(0.1)
-                if viewer.selected is not None:
-                    break
-            assert viewer.selected is not None, "no click on the brain reached the server"
-            page.get_by_text(viewer.selected.name).first.wait_for(timeout=30_000)
-            page.get_by_text("in-strength").first.wait_for(timeout=30_000)
-            page.screenshot(path=str(tmp_path / "page.png"))
+        with screenshot.headless_page(f"http://127.0.0.1:{port}/", WIDTH, HEIGHT, on_request=requests.append) as page:
+            first = _wait(lambda: next(iter(tabs.values()), None), what="the first tab's viewer")
+            client = first.client
+            page.get_by_text(f"connectome: 213 regions, 16864 edges, {_connectome_drawn()} drawn").wait_for(timeout=90_000)
+            page.get_by_text("strength (log scale; the data has no signs)").wait_for(timeout=30_000)  # the legend
+            first.set_visible(centroids=False)
+            with_edges = screenshot.settled_render(client, 480, 300, timeout=180)
+            first.set_visible(edges=False)
+            without_edges = screenshot.settled_render(client, 480, 300, timeout=180)
+            assert _edge_pixels(with_edges) > 0.005 > 0.0005 > _edge_pixels(without_edges)
+            assert _hues(with_edges)[1] < 0.0002  # no magenta: the tracer data has no inhibitory edges
+            first.set_visible(centroids=True, edges=True)
+
+            # click the centroid farthest (on screen) from every other, left of the panel
+            _wait(lambda: client.camera.image_width, what="the tab's camera size")
+            first.set_camera("dorsal")
+            time.sleep(1.0)
+            pixels = np.array([_screen(client.camera, p) for p in first._positions])
+            gaps = np.linalg.norm(pixels[:, None] - pixels[None], axis=-1) + np.eye(len(pixels)) * 1e9
+            usable = (pixels[:, 0] > 20) & (pixels[:, 0] < WIDTH - PANEL_PX) & (pixels[:, 1] > 20) \
+                & (pixels[:, 1] < HEIGHT - 20)
+            target = int(np.argmax(np.where(usable, gaps.min(axis=1), -1)))
+            assert gaps[target].min() > 8, "no centroid stands clear of the others on screen"
+            page.mouse.click(*pixels[target])
+            node = first.view.nodes[target]
+            _wait(lambda: first.selected is not None, 60, "the click to reach the server")
+            assert first.selected.node == node
+            page.get_by_text(first.selected.name).first.wait_for(timeout=30_000)
+            page.get_by_text(f"out of {node}").wait_for(timeout=30_000)  # the legend follows the focus
+            page.screenshot(path=str(tmp_path / "tab1.png"))
+
+            # a second tab has its own viewer: nothing selected, and its view switch stays there
+            second_page = page.context.browser.new_page(viewport={"width": WIDTH, "height": HEIGHT})
+            second_page.goto(f"http://127.0.0.1:{port}/")
+            second = _wait(lambda: next((v for v in tabs.values() if v is not first and v.view), None), 120,
+                           "the second tab's viewer")
+            second_page.get_by_text("connectome: 213 regions").wait_for(timeout=90_000)
+            assert second.selected is None and first.selected.node == node
+            second.select("MOp")
+            assert first.selected.node == node
+            second_page.get_by_text("Primary motor area").first.wait_for(timeout=30_000)
+            assert page.get_by_text("Primary motor area").count() == 0 or node == "MOp"
     finally:
-        viewer.stop()
-
-    from PIL import Image
-
-    Image.fromarray(image).save(tmp_path / "net46.png")
-    assert image.shape == (HEIGHT, WIDTH, 3)
-    # not blank: the brain covers a good part of the frame ...
-    assert screenshot.content_fraction(image) > 0.05
-    # ... and the coloured regions and edges are drawn, not only the grey outline
-    saturation = image.max(axis=-1).astype(int) - image.min(axis=-1)
-    assert (saturation > 60).mean() > 0.01
+        viser_server.stop()
     # the page talked to the loopback server only
     assert requests and any(u.startswith(f"ws://127.0.0.1:{port}") for u in requests)
     outside = {u for u in requests if not u.startswith((f"http://127.0.0.1:{port}/", f"ws://127.0.0.1:{port}",
@@ -93,3 +135,6 @@ def test_topokit_view_screenshot_writes_a_png(tmp_path, capsys):
     image = np.asarray(Image.open(out).convert("RGB"))
     assert image.shape == (300, 480, 3)
     assert screenshot.content_fraction(image) > 0.05
+    # teal and magenta edges (the authors' signs) are on the picture, blended lighter by the outline
+    teal, magenta = _hues(image)
+    assert teal > 0.002 and magenta > 0.001

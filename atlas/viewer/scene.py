@@ -287,7 +287,7 @@ def camera_pose(preset: str, points=None, *, fov: float = np.deg2rad(45.0), aspe
     # the offset from the free area's centre, which the look-at shift below moves with depth
     depth = p @ direction
     across = np.abs(p @ right - panel * tan_v * aspect * depth)
-    distance = 1.04 * (depth + np.maximum(np.abs(p @ up) / tan_v, across / tan_h)).max()
+    distance = 1.1 * (depth + np.maximum(np.abs(p @ up) / tan_v, across / tan_h)).max()
     # look right of the centre, so the points sit in the middle of the area left of the panel
     look_at = center + right * panel * distance * tan_v * aspect
     return look_at + distance * direction, look_at, up
