@@ -224,6 +224,24 @@ def test_gui_offers_the_threshold_that_shows_a_community(viewer):
     assert not w["reveal"].visible and viewer.edges.n_segments >= 1
 
 
+def test_gui_saves_and_restores_a_view(viewer):
+    import json
+
+    w = gui.build_gui(viewer, initial="net46")
+    w["source"].value = gui.LABELS["community"]
+    w["community"].value = 3
+    w["color_by"].value = "division"
+    w["threshold"].value = 0.01
+    w["edges"].value = False
+    viewer.select(viewer.view.nodes[0])
+    saved = json.loads(json.dumps(gui.view_state(viewer, w)))  # it survives a JSON file
+    name, node = viewer.view.name, viewer.selected.node
+    w["source"].value, w["threshold"].value, w["color_by"].value, w["edges"].value = "NET-31", 0.2, "role", True
+    gui.restore_view(viewer, w, saved)
+    assert (viewer.view.name, viewer.selected.node, viewer.threshold, viewer.color_by) == (name, node, 0.01, "division")
+    assert not viewer.show_edges and not viewer.handle("/edges/all").visible
+
+
 def test_busy_port_moves_to_the_next_free_one():
     with socket.socket() as busy:
         busy.bind((server.LOOPBACK, 0))

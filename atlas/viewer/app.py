@@ -34,7 +34,7 @@ FOV = np.deg2rad(45.0)
 MAX_LISTED = 20  # link communities listed in the region panel
 TOP_LISTED = 5  # strongest targets and sources listed in the region panel
 DETAIL_REGIONS = 60  # views up to this size get a label per region and full-detail meshes
-COARSE_KEEP = 0.35  # share of faces a region mesh keeps in larger views
+COARSE_KEEP = 0.25  # share of faces a region mesh keeps in larger views
 EDGE_PX, SELECTED_EDGE_PX, CONTEXT_EDGE_PX = 2.0, 3.5, 1.0
 ARROW_LENGTH, ARROW_RADIUS = 0.16, 0.055  # mm
 PANEL_PX = 320  # width of viser's control panel; camera presets frame the brain left of it
@@ -60,14 +60,14 @@ def _world_mesh(acronym: str | None, hemisphere: str = "right", coarse: bool = F
 
 @lru_cache(maxsize=1)
 def _sphere() -> tuple[np.ndarray, np.ndarray]:
-    ico = trimesh.creation.icosphere(subdivisions=2, radius=SPHERE_RADIUS_MM)
+    ico = trimesh.creation.icosphere(subdivisions=1, radius=SPHERE_RADIUS_MM)  # 80 faces
     return ico.vertices.astype(np.float32), ico.faces.astype(np.uint32)
 
 
 @lru_cache(maxsize=1)
 def _cone() -> tuple[np.ndarray, np.ndarray]:
     """An arrowhead along +z with its tip at the origin."""
-    cone = trimesh.creation.cone(radius=ARROW_RADIUS, height=ARROW_LENGTH, sections=8)
+    cone = trimesh.creation.cone(radius=ARROW_RADIUS, height=ARROW_LENGTH, sections=6)  # 12 faces
     return (cone.vertices - (0, 0, ARROW_LENGTH)).astype(np.float32), cone.faces.astype(np.uint32)
 
 

@@ -21,7 +21,7 @@ LABELS = {"connectome": "Whole connectome (213)", "net31": "NET-31", "net46": "N
           "community": "Link community", "candidate": "topokit.select candidate", "file": "Graph file"}
 SLIDER_DECADES = 6  # the threshold slider reaches down to 1e-6 of the strongest edge (the number box to 0)
 PROMPT = "Click a region, or search for one."
-STATE_KEYS = ("source", "height", "community", "rank", "seed", "threshold", "color_by", "meshes", "centroids", "edges")
+STATE_KEYS = ("source", "height", "community", "rank", "seed", "color_by", "meshes", "centroids", "edges", "threshold")
 
 
 def _swatch(rgb, text: str) -> str:
@@ -72,7 +72,8 @@ def status_text(viewer, seconds: float | None = None) -> str:
 def build_gui(viewer, *, initial: str = "connectome", path=None, height: float = 0.8, community_k: int = 1,
               rank: int = 1, seed: int = 0) -> dict:
     """Add the control panel to ``viewer``'s tab (or server) and show the ``initial`` source (with
-    these parameters, see :func:`atlas.viewer.views.build`); returns the widget handles."""
+    these parameters, see :func:`atlas.viewer.views.build`); returns the widget handles (and under
+    ``labels`` the dropdown label -> source map)."""
     gui = viewer.api.gui
     sources = [*views.SOURCES, *(["file"] if path is not None else [])]
     labels = {LABELS[s] if s != "file" else f"File: {Path(path).name}": s for s in sources}
@@ -166,29 +167,10 @@ def build_gui(viewer, *, initial: str = "connectome", path=None, height: float =
         elif viewer.selected is not None:
             viewer.select(viewer.selected.node)  # its memberships at the new height
 
-    def state() -> dict:
-        values = {k: w[k].value for k in STATE_KEYS if k in w and k != "source"}
-        camera = viewer.client.camera
-        return {**values, "source": labels[w["source"].value], "threshold": viewer.threshold,
-                "selected": viewer.selected.node if viewer.selected else None,
-                "camera": {"position": list(map(float, camera.position)), "look_at": list(map(float, camera.look_at)),
-                           "up": list(map(float, camera.up_direction))}}
-
-    def restore(event) -> None:
-        saved = json.loads(w["restore"].value.content)
-        w["source"].value = _label(labels, saved["source"])  # shows the view
-        for key in STATE_KEYS[1:]:
-            if key in saved and key != "threshold":
-                w[key].value = saved[key]
-        set_threshold(saved["threshold"])
-        if saved.get("selected") in viewer.view.nodes:
-            viewer.select(saved["selected"])
-        camera = viewer.client.camera
-        camera.position, camera.look_at, camera.up_direction = (tuple(saved["camera"][k]) for k in ("position", "look_at", "up"))
-
     for key in ("source", "community", "rank", "seed"):
         w[key].on_update(show)
     w["height"].on_update(height)
+    w["labels"] = labels
     w["log_threshold"].on_update(lambda _: syncing or set_threshold(_floor3(10 ** w["log_threshold"].value)))
     w["threshold"].on_update(lambda _: syncing or set_threshold(max(0.0, float(w["threshold"].value))))
     w["reveal"].on_click(lambda _: set_threshold(_floor3(viewer.drawn_summary()["strongest"])))
@@ -203,13 +185,39 @@ def build_gui(viewer, *, initial: str = "connectome", path=None, height: float =
         w["png"].on_click(lambda _: client.send_file_download(
             "topokit-view.png", _png(client.get_render(client.camera.image_height or 800,
                                                        client.camera.image_width or 1280, transport_format="png"))))
-        w["save"].on_click(lambda _: client.send_file_download("topokit-view.json", json.dumps(state(), indent=1).encode()))
-        w["restore"].on_upload(restore)
+        w["save"].on_click(lambda _: client.send_file_download(
+            "topokit-view.json", json.dumps(view_state(viewer, w), indent=1).encode()))
+        w["restore"].on_upload(lambda _: restore_view(viewer, w, json.loads(w["restore"].value.content)))
     viewer.on_change(refresh)
     # the panel lists a region's link communities at the chosen height
     viewer.memberships = lambda node: views.memberships(views.community_cut(round(w["height"].value, 4)), [node])[node]
     show()
     return w
+
+
+def view_state(viewer, w: dict) -> dict:
+    """What a saved view holds: the panel's choices, the threshold, the selection, the tab's camera."""
+    state = {k: w[k].value for k in STATE_KEYS[1:]}
+    state.update(source=w["labels"][w["source"].value], threshold=viewer.threshold,
+                 selected=viewer.selected.node if viewer.selected else None)
+    if viewer.client is not None:
+        camera = viewer.client.camera
+        state["camera"] = {k: [float(x) for x in getattr(camera, attr)]
+                           for k, attr in (("position", "position"), ("look_at", "look_at"), ("up", "up_direction"))}
+    return state
+
+
+def restore_view(viewer, w: dict, state: dict) -> None:
+    """Apply a :func:`view_state` dict through the panel (so the panel shows what is drawn)."""
+    w["source"].value = _label(w["labels"], state["source"])
+    for key in STATE_KEYS[1:]:
+        if key in state:
+            w[key].value = state[key]
+    if state.get("selected") in viewer.view.nodes:
+        viewer.select(state["selected"])
+    if "camera" in state and viewer.client is not None:
+        camera = viewer.client.camera
+        camera.position, camera.look_at, camera.up_direction = (tuple(state["camera"][k]) for k in ("position", "look_at", "up"))
 
 
 def serve_tabs(server, options: dict, **gui_args) -> dict:
