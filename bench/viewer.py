@@ -6,7 +6,8 @@ and one batched mesh of arrowheads). The legacy scene is what the viewer built b
 outline, spheres of 320 faces, one translucent mesh per region at full detail (213 of them) and one
 line-segments object. Both are timed on a loopback server (scene nodes, faces, seconds to build
 and send) and, with ``--browser``, in headless Chromium (software WebGL): seconds from a view
-switch, and from a threshold change, to a stable picture (two consecutive renders agree).
+switch, and from a threshold change, to a stable picture (two consecutive renders agree), next to
+the time to a stable picture when nothing changed (the cost of rendering the scene itself).
 
     python -m bench.viewer [--repeats 3] [--browser]
 """
@@ -76,14 +77,17 @@ def _stable_seconds(client, action) -> float:
 
 
 def _browser(label: str, server, show, threshold, repeats: int) -> dict:
-    """Median seconds to a stable picture after showing the connectome and after a threshold change."""
+    """Median seconds to a stable picture after showing the connectome, after a threshold change, and
+    with no change at all (the floor: two renders of the scene as it stands)."""
     with screenshot.headless_page(f"http://127.0.0.1:{server.get_port()}/", SIZE[1], SIZE[0]):
         client = screenshot.wait_for_client(server, timeout=120)
         client.get_render(*SIZE, transport_format="png", timeout=600)  # the page is up
         first = [_stable_seconds(client, show) for _ in range(repeats)]
         steps = [0.5 if k % 2 == 0 else 0.05 for k in range(repeats)]
         change = [_stable_seconds(client, lambda t=t: threshold(t)) for t in steps]
-    return {f"{label}_connectome_s": statistics.median(first), f"{label}_threshold_s": statistics.median(change)}
+        idle = [_stable_seconds(client, lambda: None) for _ in range(repeats)]
+    return {f"{label}_connectome_s": statistics.median(first), f"{label}_threshold_s": statistics.median(change),
+            f"{label}_unchanged_s": statistics.median(idle)}
 
 
 def main(argv=None) -> dict:

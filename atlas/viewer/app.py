@@ -88,9 +88,11 @@ class RegionMeshes:
                    np.repeat(np.arange(len(parts)), [len(f) for _, f in parts]))
 
     def glb(self, colors, opacity: float = REGION_OPACITY) -> bytes:
-        """Binary glTF of the mesh, region ``k`` in ``colors[k]``, translucent (alpha blending)."""
+        """Binary glTF of the mesh, region ``k`` in ``colors[k]`` (sRGB; glTF vertex colours are
+        linear, so they are sent converted), translucent (alpha blending)."""
         per_vertex = np.zeros((len(self.vertices), 4), dtype=np.uint8)
-        per_vertex[self.faces.ravel()] = np.column_stack([np.repeat(colors[self.face_region], 3, axis=0),
+        linear = scene.srgb_to_linear(colors)
+        per_vertex[self.faces.ravel()] = np.column_stack([np.repeat(linear[self.face_region], 3, axis=0),
                                                           np.full(3 * len(self.faces), 255)])
         mesh = trimesh.Trimesh(self.vertices, self.faces, vertex_colors=per_vertex, process=False)
         return _with_material(mesh.export(file_type="glb"), opacity)
