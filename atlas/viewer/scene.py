@@ -18,10 +18,13 @@ fainter when weaker. Self-loops have no length and are not drawn. Edges weaker t
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import lru_cache
+from os.path import commonprefix
 
 import numpy as np
 import pandas as pd
 
+from atlas.connectome import regions
 from topokit.errors import UnknownNameError
 
 CENTER_UM = np.array([6600.0, 4000.0, 5700.0])  # AP, DV, ML of the CCF 2017 volume centre
@@ -67,8 +70,6 @@ def rgb_to_hex(rgb) -> str:
 def division_groups(table: pd.DataFrame) -> list[str]:
     """Per row, its major division, except Isocortex rows, which name their area: the common
     acronym prefix of the regions sharing its Allen colour (``SS`` for SSp-bfd .. SSs, ``VIS``)."""
-    from os.path import commonprefix
-
     areas = {}
     for color, acronyms in table[table.division == "Isocortex"].groupby("color_hex").acronym:
         prefix = commonprefix(sorted(acronyms)).rstrip("-")
@@ -89,16 +90,20 @@ def _legend_rows(table: pd.DataFrame, by: str) -> list[tuple[str, tuple[int, ...
     if by == "allen":
         return [(a, tuple(c)) for a, c in zip(table.acronym, hex_to_rgb(table.color_hex))]
     if by == "division":
-        from atlas.connectome import regions
-
-        all_groups = division_groups(regions())
-        areas = sorted({g for g in all_groups if g.startswith("Isocortex ")})
-        divisions = dict(zip(regions().division, hex_to_rgb(regions().division_color_hex).tolist()))
-        color = {**{d: tuple(c) for d, c in divisions.items()},
-                 **{a: AREA_PALETTE[k % len(AREA_PALETTE)] for k, a in enumerate(areas)}}
-        groups = dict(zip(regions().acronym, all_groups))
-        return [(groups[a], color[groups[a]]) for a in table.acronym]
+        group_of = _division_colors()
+        return [group_of[a] for a in table.acronym]
     raise UnknownNameError("colouring", by, COLOR_BY)
+
+
+@lru_cache(maxsize=1)
+def _division_colors() -> dict[str, tuple[str, tuple[int, ...]]]:
+    """acronym -> (division or isocortex area, RGB) for the 213 regions."""
+    table = regions()
+    groups = division_groups(table)
+    areas = sorted({g for g in groups if g.startswith("Isocortex ")})
+    color = {d: tuple(c) for d, c in zip(table.division, hex_to_rgb(table.division_color_hex).tolist())}
+    color.update({a: AREA_PALETTE[k % len(AREA_PALETTE)] for k, a in enumerate(areas)})
+    return {a: (g, color[g]) for a, g in zip(table.acronym, groups)}
 
 
 def region_legend(table: pd.DataFrame, by: str) -> list[tuple[str, tuple[int, ...]]]:
