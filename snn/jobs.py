@@ -7,8 +7,8 @@ rollouts or steps. Backends (:data:`JOB_BACKENDS`):
 - ``local``: ``jobs=1`` runs them one after another in this process, ``jobs>1`` in that many worker
   processes (forkserver);
 - ``ray``: every job is a Ray task asking for ``cpus_per_job`` CPUs, on the cluster of
-  ``RAY_ADDRESS`` when that is set, else on a Ray already running on this machine (``ray start
-  --head``), else on a new local Ray bound to 127.0.0.1 (:func:`snn.parallel.connect_ray`).
+  ``RAY_ADDRESS`` when that is set (``auto``: the ``ray start --head`` of this machine), else on a
+  new local Ray of its own bound to 127.0.0.1 (:func:`snn.parallel.connect_ray`).
 
 :func:`run_jobs` yields ``(index, result, error)`` in completion order; ``error`` is None or a
 :class:`JobError` (the job raised, or its worker died). Ctrl-C / SIGTERM stop every worker; jobs that

@@ -28,10 +28,12 @@ def process_context():
 
 
 def connect_ray(num_cpus: int | None = None):
-    """``ray``, initialised if it is not yet: the cluster of ``RAY_ADDRESS`` when that is set, else a
-    Ray already running on this machine (``ray start --head``), else a new local Ray with
-    ``num_cpus`` CPUs (None: all) bound to 127.0.0.1 only. A cluster is joined as it is (it refuses
-    ``num_cpus``); an address that answers nothing raises :class:`ConstraintError`."""
+    """``ray``, initialised if it is not yet: the cluster of ``RAY_ADDRESS`` when that is set
+    (``RAY_ADDRESS=auto``: the Ray that ``ray start --head`` runs on this machine), else a new local
+    Ray of its own with ``num_cpus`` CPUs (None: all), bound to 127.0.0.1 only. A new one is never
+    shared by accident: another process's Ray on this machine stops when that process ends, so it is
+    joined only when asked for. A cluster is joined as it is (it refuses ``num_cpus``); an address
+    that answers nothing raises :class:`ConstraintError` at once."""
     try:
         import ray
     except ImportError as exc:  # pragma: no cover - depends on the environment
@@ -40,15 +42,16 @@ def connect_ray(num_cpus: int | None = None):
         return ray
     quiet = {"include_dashboard": False, "log_to_driver": False}
     address = os.environ.get("RAY_ADDRESS")
-    if address and address != "auto":
+    if not address:
+        ray.init(address="local", num_cpus=num_cpus, _node_ip_address="127.0.0.1", **quiet)
+        return ray
+    if address != "auto":
         _check_reachable(address)
     try:
-        ray.init(address=address or "auto", **quiet)
+        ray.init(address=address, **quiet)
     except ConnectionError as exc:
-        if address:
-            raise ConstraintError(f"no Ray cluster answers at RAY_ADDRESS={address!r} ({exc}); start one with "
-                                  "`ray start --head` or unset RAY_ADDRESS for a local Ray") from exc
-        ray.init(num_cpus=num_cpus, _node_ip_address="127.0.0.1", **quiet)
+        raise ConstraintError(f"no Ray cluster answers at RAY_ADDRESS={address!r} ({exc}); start one with "
+                              "`ray start --head` or unset RAY_ADDRESS for a local Ray") from exc
     return ray
 
 

@@ -212,30 +212,27 @@ def test_every_task_builds_with_flat_box_spaces():
     assert get_task("halfcheetah-v5") is TASKS["HalfCheetah-v5"]
 
 
-def test_connect_ray_joins_a_cluster_as_it_is_and_starts_a_loopback_one_otherwise(monkeypatch):
-    """A cluster (RAY_ADDRESS, or one already running here) refuses num_cpus, so it is joined without;
-    only a new local Ray gets num_cpus, bound to 127.0.0.1. ray.init is recorded, not run."""
+def test_connect_ray_joins_a_cluster_as_it_is_and_starts_its_own_loopback_one_otherwise(monkeypatch):
+    """A cluster (RAY_ADDRESS; ``auto`` for one running here) refuses num_cpus, so it is joined without;
+    without RAY_ADDRESS a new local Ray of our own (address="local") gets num_cpus, bound to 127.0.0.1,
+    so two processes on one machine never share (and kill) each other's Ray. ray.init is recorded."""
     import socket
 
     ray = pytest.importorskip("ray")
     from snn.parallel import connect_ray
 
     calls = []
-
-    def init(**kw):
-        calls.append(kw)
-        if kw.get("address") == "auto":
-            raise ConnectionError("Could not find any running Ray instance")
-
     monkeypatch.setattr(ray, "is_initialized", lambda: False)
-    monkeypatch.setattr(ray, "init", init)
+    monkeypatch.setattr(ray, "init", lambda **kw: calls.append(kw))
     with socket.socket() as listener:  # a loopback "cluster" that accepts connections
         listener.bind(("127.0.0.1", 0))
         listener.listen()
         monkeypatch.setenv("RAY_ADDRESS", f"127.0.0.1:{listener.getsockname()[1]}")
         connect_ray(2)
+    monkeypatch.setenv("RAY_ADDRESS", "auto")
+    connect_ray(2)
     monkeypatch.delenv("RAY_ADDRESS")
     connect_ray(2)
     assert calls[0]["address"].startswith("127.0.0.1:") and "num_cpus" not in calls[0]
     assert calls[1]["address"] == "auto" and "num_cpus" not in calls[1]
-    assert calls[2]["num_cpus"] == 2 and calls[2]["_node_ip_address"] == "127.0.0.1"
+    assert calls[2]["address"] == "local" and calls[2]["num_cpus"] == 2 and calls[2]["_node_ip_address"] == "127.0.0.1"

@@ -53,5 +53,5 @@ def add_execution_arguments(p: argparse.ArgumentParser) -> None:
     g.add_argument("--jobs", type=int, default=1, help="training jobs in parallel processes (default 1; local backend)")
     g.add_argument("--workers", type=int, default=1, help="rollout processes per job (default 1)")
     g.add_argument("--backend", default="local", choices=JOB_BACKENDS,
-                   help="local processes (default) or Ray tasks, whole jobs each (RAY_ADDRESS, a running "
-                   "`ray start --head`, or a new local Ray on 127.0.0.1)")
+                   help="local processes (default) or Ray tasks, whole jobs each (the cluster of RAY_ADDRESS, "
+                   "RAY_ADDRESS=auto for `ray start --head` here, else a new local Ray on 127.0.0.1)")
