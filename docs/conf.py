@@ -1,0 +1,105 @@
+"""Sphinx configuration of the brain-topokit documentation (``make docs`` -> docs/_build/html).
+
+The build runs offline: no intersphinx (its inventories would have to be downloaded). Tutorials are the
+notebooks of ``notebooks/`` (committed without outputs; ``docs/tutorials/*.ipynb`` are symlinks to
+them), executed by myst-nb at build time with a jupyter-cache under ``docs/_build/.jupyter_cache``
+(override with ``TOPOKIT_DOCS_NB_CACHE``; ``TOPOKIT_DOCS_NB_EXECUTION=off`` builds without running
+them). The API reference pages are written from each package's ``__all__`` at build time.
+"""
+
+import os
+import sys
+from pathlib import Path
+
+DOCS = Path(__file__).resolve().parent
+ROOT = DOCS.parent
+sys.path.insert(0, str(ROOT))
+
+project = "brain-topokit"
+author = "the brain-topokit authors"
+copyright = "2024-2026, the brain-topokit authors"
+release = version = "0.1.0"
+
+extensions = [
+    "myst_nb",
+    "sphinx.ext.autodoc",
+    "sphinx.ext.autosummary",
+    "sphinx.ext.napoleon",
+    "sphinx.ext.mathjax",
+    "sphinx.ext.viewcode",
+]
+
+exclude_patterns = ["_build", "**/.ipynb_checkpoints", "**/cache"]
+suppress_warnings = ["myst.header"]  # the study reports start sections at ##, written for GitHub
+
+# --- myst-nb: Markdown pages and the executed notebooks ---
+myst_enable_extensions = ["dollarmath", "colon_fence"]
+myst_heading_anchors = 3
+nb_execution_mode = os.environ.get("TOPOKIT_DOCS_NB_EXECUTION", "cache")
+nb_execution_cache_path = os.environ.get("TOPOKIT_DOCS_NB_CACHE", str(DOCS / "_build" / ".jupyter_cache"))
+nb_execution_timeout = 600
+nb_execution_raise_on_error = True  # a cell that raises fails the build, naming the notebook and cell
+nb_execution_in_temp = True  # notebooks may write files; keep them out of the source tree
+nb_execution_show_tb = True
+nb_merge_streams = True
+
+# --- autodoc / autosummary / napoleon ---
+autosummary_generate = True
+autosummary_imported_members = True
+autodoc_default_options = {"members": True, "show-inheritance": True}
+autodoc_typehints = "description"
+autodoc_member_order = "bysource"
+napoleon_google_docstring = False
+napoleon_numpy_docstring = True
+
+# --- HTML ---
+html_theme = "pydata_sphinx_theme"
+html_title = "brain-topokit"
+html_theme_options = {
+    "navigation_with_keys": False,
+    "show_toc_level": 2,
+    "secondary_sidebar_items": ["page-toc"],
+}
+html_static_path = []
+html_last_updated_fmt = None
+
+# --- API pages, one per package, from its __all__ ---
+API_PACKAGES = {
+    "topokit": "Graphs, link communities, motifs, null models, ``select``, ``LayeredGraph`` and NET-Rand.",
+    "atlas": "The shipped Allen mouse connectome, its regions and meshes, and the NET-31/46/49 presets.",
+    "snn": "The spiking network, its policies and baselines, ARS, training, scoring and the race.",
+}
+
+
+def _write_api_pages():
+    import importlib
+
+    api = DOCS / "api"
+    api.mkdir(exist_ok=True)
+    for name, blurb in API_PACKAGES.items():
+        module = importlib.import_module(name)
+        objects = {n: getattr(module, n) for n in module.__all__}
+        public = sorted(n for n, o in objects.items() if callable(o))
+        constants = sorted(n for n, o in objects.items() if not callable(o) and not isinstance(o, type(module)))
+        lines = [f"``{name}``", "=" * (len(name) + 4), "", f".. automodule:: {name}", "   :no-members:", "",
+                 blurb, "", f".. currentmodule:: {name}", "", ".. autosummary::", "   :toctree: generated", ""]
+        lines += [f"   {n}" for n in public]
+        if constants:  # plain values: their type's docstring says nothing, so show the value
+            lines += ["", "Constants", "---------", ""]
+            for n in constants:
+                value = objects[n]
+                shown = sorted(value) if isinstance(value, dict) else value
+                text = repr(shown if not isinstance(shown, list) else tuple(shown))
+                text = text if len(text) <= 200 else text[:197] + "..."
+                what = "keys of a dict" if isinstance(value, dict) else type(value).__name__
+                lines += [f".. py:data:: {n}", f"   :type: {what}", "", f"   ``{text}``", ""]
+        if name == "atlas":
+            lines += ["", "NET-31/46/49 presets (``atlas.presets``)", "-----------------------------------------", "",
+                      ".. automodule:: atlas.presets", "   :members:", "   :no-index:"]
+        text = "\n".join(lines) + "\n"
+        path = api / f"{name}.rst"
+        if not path.exists() or path.read_text() != text:
+            path.write_text(text)
+
+
+_write_api_pages()
