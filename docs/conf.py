@@ -95,7 +95,7 @@ def _write_api_pages():
                 lines += [f".. py:data:: {n}", f"   :type: {what}", "", f"   ``{text}``", ""]
         if name == "atlas":
             lines += ["", "NET-31/46/49 presets (``atlas.presets``)", "-----------------------------------------", "",
-                      ".. automodule:: atlas.presets", "   :members:", "   :no-index:"]
+                      ".. automodule:: atlas.presets", "   :members:"]
         text = "\n".join(lines) + "\n"
         path = api / f"{name}.rst"
         if not path.exists() or path.read_text() != text:

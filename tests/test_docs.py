@@ -1,0 +1,166 @@
+"""The documentation site: ``sphinx -W --keep-going`` builds every page of docs/ (user guide, the
+notebooks of notebooks/ as executed tutorials, the study reports, the API reference) into a temporary
+folder without a warning; every relative link and image of every built page resolves to a file and
+every in-page anchor exists; every tutorial page carries a figure; in headless Chromium the index and a
+tutorial page load their images with a non-zero size. A notebook cell that raises fails the build with
+the notebook and the cell named.
+
+The tutorials run through myst-nb's jupyter-cache in docs/_build/.jupyter_cache, the one ``make docs``
+uses: the first build executes them (about a minute on 2 cores), later builds of unchanged notebooks
+take them from the cache (the whole build then takes about 15 s)."""
+
+import os
+import subprocess
+import sys
+import textwrap
+from html.parser import HTMLParser
+from pathlib import Path
+from urllib.parse import unquote, urlsplit
+
+import nbformat
+import pytest
+
+pytestmark = [pytest.mark.slow, pytest.mark.timeout(900)]
+pytest.importorskip("sphinx", reason="needs the docs extra: pip install -e '.[docs]'")
+pytest.importorskip("myst_nb", reason="needs the docs extra: pip install -e '.[docs]'")
+pytest.importorskip("pydata_sphinx_theme", reason="needs the docs extra: pip install -e '.[docs]'")
+
+ROOT = Path(__file__).parents[1]
+DOCS = ROOT / "docs"
+TUTORIALS = sorted(p.stem for p in (ROOT / "notebooks").glob("*.ipynb"))
+
+
+def _sphinx(src: Path, out: Path, env=None) -> subprocess.CompletedProcess:
+    environ = {**os.environ, "PYTHONPATH": os.pathsep.join([str(ROOT), os.environ.get("PYTHONPATH", "")]), **(env or {})}
+    return subprocess.run([sys.executable, "-m", "sphinx", "-b", "html", "-W", "--keep-going", "-E", "-q", str(src), str(out)],
+                          capture_output=True, text=True, env=environ, cwd=ROOT, timeout=840)
+
+
+@pytest.fixture(scope="module")
+def site(tmp_path_factory) -> Path:
+    out = tmp_path_factory.mktemp("docs") / "html"
+    result = _sphinx(DOCS, out)
+    assert result.returncode == 0, f"sphinx failed:\n{result.stdout[-3000:]}\n{result.stderr[-6000:]}"
+    warnings = [line for line in result.stderr.splitlines() if ": WARNING:" in line or ": ERROR:" in line]
+    if warnings:  # -W already makes them fail the build; the kernels' own log lines are not Sphinx's
+        pytest.fail("sphinx wrote warnings:\n" + "\n".join(warnings[:40]))
+    return out
+
+
+class _Page(HTMLParser):
+    def __init__(self):
+        super().__init__()
+        self.links, self.images, self.ids = [], [], set()
+
+    def handle_starttag(self, tag, attrs):
+        attrs = dict(attrs)
+        if attrs.get("id"):
+            self.ids.add(attrs["id"])
+        if tag == "a" and attrs.get("name"):
+            self.ids.add(attrs["name"])
+        for key in ("href", "src"):
+            if attrs.get(key) and tag in ("a", "link", "img", "script"):
+                (self.images if tag == "img" else self.links).append(attrs[key])
+
+
+def _parse(path: Path) -> _Page:
+    page = _Page()
+    page.feed(path.read_text(encoding="utf-8"))
+    return page
+
+
+def _local(url: str):
+    """(path, fragment) of a relative URL, None for an external or special one."""
+    parts = urlsplit(url)
+    if parts.scheme or parts.netloc or url.startswith(("mailto:", "javascript:", "data:")):
+        return None
+    return unquote(parts.path), parts.fragment
+
+
+def test_pages_built(site):
+    for page in ["index", "getting-started", "reproduction", "study/report", "study/humanoid/report", "guide/index",
+                 "guide/linkcomm", "guide/motifs", "guide/scoring", "api/topokit", "api/atlas", "api/snn",
+                 "api/generated/topokit.link_communities", "api/generated/snn.score", "api/generated/atlas.load_connectome",
+                 *(f"tutorials/{t}" for t in TUTORIALS)]:
+        assert (site / f"{page}.html").is_file(), f"{page}.html was not built"
+    # the README sections are included, not left as directives
+    assert "partition density" in (site / "guide" / "linkcomm.html").read_text().lower()
+    assert "{include}" not in (site / "guide" / "scoring.html").read_text()
+
+
+def test_no_broken_internal_links(site):
+    pages = sorted(p for p in site.rglob("*.html") if "_static" not in p.relative_to(site).parts)  # theme templates
+    assert len(pages) > 50
+    parsed = {p: _parse(p) for p in pages}
+    broken = []
+    for path, page in parsed.items():
+        for url in page.links + page.images:
+            local = _local(url)
+            if local is None:
+                continue
+            target_path, fragment = local
+            target = (path.parent / target_path).resolve() if target_path else path
+            if target.is_dir():
+                target = target / "index.html"
+            if not target.is_file():
+                broken.append(f"{path.relative_to(site)}: {url}")
+            elif fragment and target.suffix == ".html" and target in parsed and fragment not in parsed[target].ids:
+                broken.append(f"{path.relative_to(site)}: {url} (no anchor #{fragment})")
+    assert not broken, "broken internal links:\n" + "\n".join(broken[:40])
+
+
+@pytest.mark.parametrize("name", TUTORIALS)
+def test_tutorial_has_figures(site, name):
+    path = site / "tutorials" / f"{name}.html"
+    images = [_local(src) for src in _parse(path).images]
+    files = [(path.parent / p).resolve() for p, _ in filter(None, images)]
+    pngs = [f for f in files if f.suffix in (".png", ".svg", ".jpg") and f.is_file() and f.stat().st_size > 1000]
+    assert pngs, f"{name}: no figure on the tutorial page"
+    assert "Traceback" not in path.read_text(), f"{name}: an error output on the page"
+
+
+CHROMIUM = None
+try:
+    from atlas.viewer.screenshot import find_chromium
+
+    CHROMIUM = find_chromium()
+except ImportError:  # pragma: no cover
+    pass
+
+
+@pytest.mark.browser
+@pytest.mark.skipif(CHROMIUM is None, reason="needs a system Chromium (Debian: apt-get install chromium)")
+def test_images_load_in_chromium(site):
+    pytest.importorskip("playwright", reason="needs playwright")
+    from atlas.viewer.screenshot import headless_page
+
+    script = "Array.from(document.images).map(i => [i.currentSrc || i.src, i.complete, i.naturalWidth, i.naturalHeight])"
+    for page, least in [("index.html", 0), ("guide/motifs.html", 1), ("tutorials/pipeline.html", 1)]:
+        requests = []
+        with headless_page((site / page).as_uri(), on_request=requests.append) as tab:
+            tab.wait_for_load_state("load")
+            images = tab.evaluate(script)
+            title = tab.title()
+        assert "brain-topokit" in title, f"{page}: title {title!r}"
+        assert len(images) >= least, f"{page}: {len(images)} images"
+        bad = [src for src, complete, w, h in images if not (complete and w > 0 and h > 0)]
+        assert not bad, f"{page}: images that did not load: {bad}"
+        outside = [u for u in requests if not u.startswith(("file:", "data:", "blob:"))]
+        assert not outside, f"{page}: requests outside the built site: {outside[:5]}"
+
+
+def test_raising_cell_fails_the_build_naming_it(tmp_path):
+    """A docs build with a notebook whose second cell raises stops with the notebook and cell named."""
+    src = tmp_path / "src"
+    src.mkdir()
+    conf = (DOCS / "conf.py").read_text().split("# --- autodoc")[0]  # the myst-nb settings, no API pages
+    (src / "conf.py").write_text(conf.replace('DOCS / "_build" / ".jupyter_cache"', 'DOCS / "_cache"'))
+    (src / "index.md").write_text("# Test\n\n```{toctree}\nbad\n```\n")
+    nb = nbformat.v4.new_notebook(cells=[nbformat.v4.new_code_cell("x = 1"),
+                                         nbformat.v4.new_code_cell("raise ValueError('cell two is broken')")])
+    nb.metadata["kernelspec"] = {"name": "python3", "display_name": "Python 3", "language": "python"}
+    nbformat.write(nb, src / "bad.ipynb")
+    result = _sphinx(src, tmp_path / "html", env={"TOPOKIT_DOCS_NB_CACHE": str(tmp_path / "cache")})
+    assert result.returncode != 0
+    output = result.stdout + result.stderr
+    assert "bad.ipynb" in output and "cell two is broken" in output, textwrap.shorten(output, 3000)
