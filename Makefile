@@ -5,7 +5,7 @@ VENV ?= .venv
 BIN := $(VENV)/bin
 OUT ?= results/pipeline
 
-.PHONY: pipeline test bench data clean
+.PHONY: pipeline test bench docs data clean
 
 $(BIN)/.installed: pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -22,9 +22,18 @@ test: $(BIN)/.installed
 bench: $(BIN)/.installed
 	$(BIN)/python -m bench
 
+# The documentation site (docs/_build/html); warnings are errors. Tutorials (notebooks/) run once and
+# are then taken from myst-nb's cache in docs/_build/.jupyter_cache until a notebook changes.
+$(BIN)/.docs-installed: $(BIN)/.installed pyproject.toml
+	$(BIN)/python -m pip install --quiet -e ".[docs]"
+	touch $@
+
+docs: $(BIN)/.docs-installed
+	$(BIN)/python -m sphinx -b html -W --keep-going docs docs/_build/html
+
 # Maintainer target: rebuild atlas/data from ../shared/data (needs the build-data extra).
 data: $(BIN)/.installed
 	$(BIN)/python tools/build_atlas_data.py --shared ../shared/data --out atlas/data
 
 clean:
-	rm -rf $(VENV) .pytest_cache
+	rm -rf $(VENV) .pytest_cache docs/_build docs/api/generated
