@@ -79,13 +79,14 @@ def _local(url: str):
 
 def test_pages_built(site):
     for page in ["index", "getting-started", "reproduction", "study/report", "study/humanoid/report", "guide/index",
-                 "guide/linkcomm", "guide/motifs", "guide/scoring", "api/topokit", "api/atlas", "api/snn",
+                 "guide/linkcomm", "guide/motifs", "guide/viewer", "guide/scoring", "api/topokit", "api/atlas", "api/snn",
                  "api/generated/topokit.link_communities", "api/generated/snn.score", "api/generated/atlas.load_connectome",
                  *(f"tutorials/{t}" for t in TUTORIALS)]:
         assert (site / f"{page}.html").is_file(), f"{page}.html was not built"
     # the README sections are included, not left as directives
     assert "partition density" in (site / "guide" / "linkcomm.html").read_text().lower()
     assert "{include}" not in (site / "guide" / "scoring.html").read_text()
+    assert "1243.45" in (site / "reproduction.html").read_text()  # Table 1 from the study report
 
 
 def test_no_broken_internal_links(site):
