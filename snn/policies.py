@@ -37,7 +37,8 @@ from snn.neurons import NeuronConstants
 
 F32 = np.float32
 BASELINES = ("linear", "mlp", "lstm")
-SNN_OPTIONAL = ("leak", "sigma", "mu")
+SNN_OPTIONAL = ("leak", "sigma", "mu", "bias")
+READOUTS = ("motor", "all")
 
 
 @dataclass(frozen=True)
@@ -124,8 +125,10 @@ class SNNPolicy(Policy):
 
     def __init__(self, network: Network, obs_dim: int, act_dim: int, *, train: tuple[str, ...] = (),
                  input_scale: float = 1.0, output_gain: float = 1.0, tonic: float = 1.0,
-                 calibrate: bool = True):
+                 calibrate: bool = True, readout: str = "motor"):
         _check_sizes(obs_dim, act_dim)
+        if readout not in READOUTS:
+            raise UnknownNameError("SNN readout", readout, READOUTS)
         unknown = sorted(set(train) - set(SNN_OPTIONAL))
         if unknown:
             raise UnknownNameError("trainable SNN parameter", unknown[0], SNN_OPTIONAL)
@@ -133,10 +136,12 @@ class SNNPolicy(Policy):
         self.train, self.input_scale = tuple(t for t in SNN_OPTIONAL if t in train), float(input_scale)
         self.output_gain, self.tonic = float(output_gain), float(tonic)
         n, m = network.n_neurons, network.n_synapses
-        n_in, n_motor = len(network.input_neurons), len(network.motor_neurons)
-        blocks = [("log_weight", (m,)), ("input", (n_in, obs_dim)), ("output", (act_dim, n_motor)), ("bias", (act_dim,))]
-        blocks += [b for b in (("log_gleak", (n,)), ("log_sigma", (m,)), ("mu", (m,)))
-                   if {"log_gleak": "leak", "log_sigma": "sigma", "mu": "mu"}[b[0]] in self.train]
+        self.readout = readout
+        self.readout_neurons = network.motor_neurons if readout == "motor" else np.arange(n)
+        n_in, n_read = len(network.input_neurons), len(self.readout_neurons)
+        blocks = [("log_weight", (m,)), ("input", (n_in, obs_dim)), ("output", (act_dim, n_read)), ("bias", (act_dim,))]
+        blocks += [b for b in (("log_gleak", (n,)), ("log_sigma", (m,)), ("mu", (m,)), ("neuron_bias", (n,)))
+                   if {"log_gleak": "leak", "log_sigma": "sigma", "mu": "mu", "neuron_bias": "bias"}[b[0]] in self.train]
         self.layout = Layout(tuple(blocks))
         self.readout_mean, self.readout_std = 0.0, 1.0
         if calibrate:
@@ -147,10 +152,10 @@ class SNNPolicy(Policy):
     def from_graph(cls, graph: LayeredGraph, obs_dim: int, act_dim: int, *, models=None, unfolds: int = 6,
                    weight_norm: str = "mean", train=(), input_scale: float = 1.0,
                    output_gain: float = 1.0, tonic: float = 1.0, calibrate: bool = True,
-                   constants: NeuronConstants = NeuronConstants()) -> SNNPolicy:
+                   constants: NeuronConstants = NeuronConstants(), readout: str = "motor") -> SNNPolicy:
         net = Network.from_layered(graph, models=models, unfolds=unfolds, weight_norm=weight_norm, constants=constants)
         return cls(net, obs_dim, act_dim, train=train, input_scale=input_scale, output_gain=output_gain, tonic=tonic,
-                   calibrate=calibrate)
+                   calibrate=calibrate, readout=readout)
 
     def init_params(self, seed=None) -> np.ndarray:
         """Graph weights, zero output projection, random input projection ``N(0, scale^2 / obs_dim)``."""
@@ -175,6 +180,7 @@ class SNNPolicy(Policy):
         digest.update(repr((g.nodes, g.layers, net.models)).encode())
         return {"kind": "snn", "graph": g.name, "graph_sha256": digest.hexdigest(), "unfolds": net.unfolds,
                 "train": list(self.train), "input_scale": self.input_scale, "output_gain": self.output_gain, "tonic": self.tonic,
+                **({"readout_neurons": self.readout} if self.readout != "motor" else {}),
                 "readout": np.round(np.r_[self.readout_mean, self.readout_std], 6).tolist(), "obs_dim": self.obs_dim,
                 "act_dim": self.act_dim}
 
@@ -190,6 +196,8 @@ class SNNController(Controller):
         self.sigma = col(net.sigma * np.exp(p["log_sigma"])) if "log_sigma" in p else None
         self.mu = col(net.mu + p["mu"]) if "mu" in p else None
         self.tonic = policy.tonic
+        self.neuron_bias = col(p["neuron_bias"]) if "neuron_bias" in p else None
+        self.readout_neurons = policy.readout_neurons
         self.v = net.rest(params.shape[0])
         self.fired = np.zeros_like(self.v, bool)
         mean, std = (policy.readout_mean, policy.readout_std) if calibrated else (0.0, 1.0)
@@ -200,15 +208,17 @@ class SNNController(Controller):
         """Calibrated motor activity ``(z - z_mean) / z_std`` of the copies, ``(n_motor, B)``."""
         net = self.net
         current = input_current(self.p_in, x, net.n_neurons, net.input_neurons, self.tonic)
+        if self.neuron_bias is not None:
+            current += self.neuron_bias
         self.v, spikes, v_mean, self.fired = net.simulate(self.v, current, self.w, fired=self.fired, sigma=self.sigma,
                                                           mu=self.mu, gleak=self.gleak)
-        return (motor_activity(spikes, v_mean, net.unfolds, net.motor_neurons) - self.z_mean) * self.z_scale
+        return (motor_activity(spikes, v_mean, net.unfolds, self.readout_neurons) - self.z_mean) * self.z_scale
 
     def act(self, x):
         return decode_actions(self.p_out, self.bias, self.motor(x))
 
     def keep(self, rows):
-        for name in ("w", "p_in", "p_out", "bias", "gleak", "sigma", "mu", "v", "fired"):  # batch-last arrays
+        for name in ("w", "p_in", "p_out", "bias", "gleak", "sigma", "mu", "neuron_bias", "v", "fired"):  # batch-last arrays
             arr = getattr(self, name)
             if arr is not None:
                 setattr(self, name, np.ascontiguousarray(arr[..., rows]))

@@ -116,12 +116,14 @@ def config_hash(config: dict) -> str:
 def train(policy, task, *, seed: int = 0, protocol: Protocol = Protocol(), ars: ARSConfig | None = None,
           optimizer: str = "ars", workers: int = 1, backend: str = "local", checkpoint=None,
           progress: bool = True, evaluator: Evaluator | None = None, env_factory=None,
-          stop_after: int | None = None) -> TrainResult:
+          stop_after: int | None = None, on_eval=None) -> TrainResult:
     """Train ``policy`` on ``task``; see the module docstring for the protocol.
 
     ``ars`` defaults to the task's :class:`~snn.tasks.ARSConfig`. ``checkpoint`` (a path) is written
     after every iteration and, if it exists, resumed from. ``stop_after`` stops after that many
     iterations of this call (for tests of resumption; the result then covers a partial run).
+    ``on_eval(steps, mean, std)`` is called after every evaluation (e.g. to report a learning curve to
+    a tuner, which may stop the run by raising); it does not change the numbers.
     """
     task = get_task(task)
     ars = ars or task.ars
@@ -157,6 +159,8 @@ def train(policy, task, *, seed: int = 0, protocol: Protocol = Protocol(), ars: 
                            max_steps=max_steps)
             nan += int(batch.nan.sum())
             curve.append((steps, float(batch.returns.mean()), float(batch.returns.std())))
+            if on_eval is not None:
+                on_eval(*curve[-1])
 
         start = time.perf_counter()
         if not curve:

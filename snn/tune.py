@@ -1,0 +1,245 @@
+"""Hyperparameter tuning of one policy family on one task with optuna (TPE sampler, median pruning on
+the learning curve), resumable from optuna's SQLite storage.
+
+Every trial trains the policy on each of ``seeds`` (use seeds 1000+ for tuning and report on other seeds)
+with the same budget ``steps``; the trial's value is the mean over seeds of the final evaluation
+(``metric="final"``) or of the curve's area (``metric="auc"``). After every evaluation of seed k
+the trial reports the current evaluation reward at step ``k * steps + trained steps``, so the
+pruner compares trials on the same seed at the same point of training.
+
+A search-space entry maps a parameter name to a range:
+
+- ``(low, high)`` -- uniform float (ints if both are ints), ``(low, high, "log")`` -- log-uniform;
+- a list -- categorical choices;
+- an ``optuna.distributions.BaseDistribution``.
+
+Names: the ARS parameters :data:`ARS_PARAMS` (``top_fraction`` picks b = max(1, round(fraction N)))
+and any keyword argument of the policy factory (for a graph: of :meth:`snn.SNNPolicy.from_graph`;
+for ``"mlp"``/``"lstm"``/``"linear"``: ``hidden`` where it applies; for a callable
+``factory(obs_dim, act_dim, **params)``: its keyword parameters). Fixed settings go in
+``ars``/``policy_kwargs``. Comparisons between families are fair when they get the same
+``n_trials``, ``steps``, ``seeds`` and ARS search space.
+"""
+
+from __future__ import annotations
+
+import inspect
+import math
+import sqlite3
+from dataclasses import replace
+from pathlib import Path
+
+from topokit.errors import ConstraintError, UnknownNameError
+from topokit.layered import LayeredGraph
+
+from snn.tasks import ARSConfig, Protocol, get_task
+
+ARS_PARAMS = ("n_directions", "top_directions", "top_fraction", "step_size", "noise")
+#: the ARS search space used for every family in the learner study (docs/learner/findings.md)
+DEFAULT_SPACE = {"step_size": (0.005, 0.1, "log"), "noise": (0.01, 0.3, "log"), "n_directions": [4, 8, 16],
+                 "top_fraction": [0.25, 0.5, 1.0]}
+_FAMILY_PARAMS = {"linear": (), "mlp": ("hidden",), "lstm": ("hidden",)}
+
+
+def _distribution(name, spec):
+    import optuna.distributions as od
+
+    if isinstance(spec, od.BaseDistribution):
+        return spec
+    if isinstance(spec, list):
+        if not spec:
+            raise ConstraintError(f"tuning parameter {name!r} has an empty list of choices")
+        return od.CategoricalDistribution(spec)
+    if isinstance(spec, tuple) and len(spec) in (2, 3):
+        low, high, *rest = spec
+        log = bool(rest) and rest[0] == "log"
+        if rest and not log:
+            raise ConstraintError(f"tuning parameter {name!r}: the third entry of a range may only be 'log', got {rest[0]!r}")
+        if not (isinstance(low, (int, float)) and isinstance(high, (int, float))) or not low < high:
+            raise ConstraintError(f"tuning parameter {name!r} needs a range (low, high) with low < high, got {spec!r}")
+        if log and low <= 0:
+            raise ConstraintError(f"tuning parameter {name!r}: a log range needs low > 0, got {low}")
+        if isinstance(low, int) and isinstance(high, int) and not isinstance(low, bool):
+            return od.IntDistribution(low, high, log=log)
+        return od.FloatDistribution(float(low), float(high), log=log)
+    raise ConstraintError(f"tuning parameter {name!r}: give (low, high), (low, high, 'log'), a list of choices "
+                          f"or an optuna distribution, not {spec!r}")
+
+
+def _factory(policy, task):
+    """``(build(**params) -> Policy, allowed parameter names, label)`` for a graph, a family name or a callable."""
+    from snn.policies import BASELINES, SNNPolicy, make_baseline
+
+    obs_dim, act_dim = task.spaces()
+    if isinstance(policy, LayeredGraph):
+        names = [p for p in inspect.signature(SNNPolicy.from_graph).parameters if p not in ("graph", "obs_dim", "act_dim")]
+        return (lambda **kw: SNNPolicy.from_graph(policy, obs_dim, act_dim, **kw)), names, policy.name
+    if isinstance(policy, str):
+        if policy not in BASELINES:
+            raise UnknownNameError("policy family", policy, BASELINES)
+        return ((lambda **kw: make_baseline(policy, obs_dim, act_dim, **kw)),
+                list(_FAMILY_PARAMS[policy]) + (["n_params"] if policy != "linear" else []), policy)
+    if callable(policy):
+        params = inspect.signature(policy).parameters
+        names = [p for p in params if p not in ("obs_dim", "act_dim")]
+        if any(v.kind is inspect.Parameter.VAR_KEYWORD for v in params.values()):
+            names = None                 # **kwargs: anything goes
+        return (lambda **kw: policy(obs_dim, act_dim, **kw)), names, getattr(policy, "__name__", "policy")
+    raise ConstraintError(f"tune needs a LayeredGraph, a baseline name {BASELINES} or a factory "
+                          f"f(obs_dim, act_dim, **params), not {type(policy).__name__}")
+
+
+def check_storage(storage: str | None) -> None:
+    """Refuse a ``sqlite:///`` file that exists but is not an optuna database (it is never modified)."""
+    if storage is None or not storage.startswith("sqlite:///"):
+        return
+    path = Path(storage[len("sqlite:///"):])
+    if not path.exists() or path.stat().st_size == 0:
+        return
+    with open(path, "rb") as f:
+        head = f.read(16)
+    if head != b"SQLite format 3\x00":
+        raise ConstraintError(f"the storage file {str(path)!r} is not an SQLite database, so not an optuna study "
+                              "store; give a new file name or an optuna database (the file was not touched)")
+    try:
+        con = sqlite3.connect(f"file:{path}?mode=ro", uri=True)
+        try:
+            tables = {r[0] for r in con.execute("select name from sqlite_master where type='table'")}
+        finally:
+            con.close()
+    except sqlite3.DatabaseError as exc:
+        raise ConstraintError(f"the storage file {str(path)!r} cannot be read as SQLite ({exc}); it was not touched") from exc
+    if "studies" not in tables:
+        raise ConstraintError(f"the storage file {str(path)!r} is an SQLite database without optuna's tables "
+                              f"(has {sorted(tables)[:5]}); give a new file or an optuna database (it was not touched)")
+
+
+def suggest(trial, space: dict, base: ARSConfig) -> tuple[ARSConfig, dict]:
+    """The trial's ARS configuration and policy keyword arguments."""
+    values = {name: _suggest_one(trial, name, dist) for name, dist in space.items()}
+    ars_kw = {k: values[k] for k in ("n_directions", "top_directions", "step_size", "noise") if k in values}
+    ars = replace(base, **ars_kw)
+    if "top_fraction" in values:
+        ars = replace(ars, top_directions=max(1, round(values["top_fraction"] * ars.n_directions)))
+    ars = replace(ars, top_directions=min(ars.top_directions, ars.n_directions))
+    return ars, {k: v for k, v in values.items() if k not in ARS_PARAMS}
+
+
+def _suggest_one(trial, name, dist):
+    import optuna.distributions as od
+
+    if isinstance(dist, od.CategoricalDistribution):
+        return trial.suggest_categorical(name, dist.choices)
+    if isinstance(dist, od.IntDistribution):
+        return trial.suggest_int(name, dist.low, dist.high, step=dist.step, log=dist.log)
+    if isinstance(dist, od.FloatDistribution):
+        return trial.suggest_float(name, dist.low, dist.high, step=dist.step, log=dist.log)
+    raise ConstraintError(f"tuning parameter {name!r}: unsupported distribution {dist!r}")
+
+
+def tune(policy, task, *, n_trials: int, steps: int, seeds=(1000,), space: dict | None = None,
+         storage: str | None = None, study_name: str | None = None, ars: ARSConfig | None = None,
+         policy_kwargs: dict | None = None, protocol: Protocol | None = None, metric: str = "final",
+         prune: bool = True, sampler_seed: int = 0, progress: bool = True, callback=None):
+    """Tune ``policy`` (a LayeredGraph, ``"linear"``/``"mlp"``/``"lstm"`` or a factory) on ``task``.
+
+    ``n_trials`` is the total number of finished trials the study should have: a study resumed from
+    ``storage`` (``"sqlite:///file.db"``) runs only the missing ones. ``protocol`` sets the
+    evaluation schedule (default: 2 episodes every ``steps // 10``); its ``steps`` is replaced by ``steps``.
+    ``callback(study, trial)`` is called after each trial. Returns the ``optuna.Study``; its
+    ``best_params`` are the winning values, ``best_trial.user_attrs["ars"]`` the full ARS setting.
+    """
+    import optuna
+
+    from snn.train import train
+
+    task = get_task(task)
+    space = dict(DEFAULT_SPACE if space is None else space)
+    if not space:
+        raise ConstraintError("the search space is empty: give at least one parameter to tune "
+                              f"(e.g. snn.tune.DEFAULT_SPACE = {DEFAULT_SPACE})")
+    if metric not in ("final", "auc"):
+        raise UnknownNameError("tuning metric", metric, ("final", "auc"))
+    if n_trials < 1:
+        raise ConstraintError(f"n_trials must be >= 1, got {n_trials}")
+    seeds = [int(s) for s in seeds]
+    if not seeds:
+        raise ConstraintError("tune needs at least one training seed per trial")
+    build, allowed, label = _factory(policy, task)
+    known = list(ARS_PARAMS) + (allowed or [])
+    for name in space:
+        if name not in ARS_PARAMS and allowed is not None and name not in allowed:
+            raise UnknownNameError("tuning parameter", name, known)
+    dists = {name: _distribution(name, spec) for name, spec in space.items()}
+    base = ars or task.ars
+    protocol = protocol or Protocol(steps=steps, eval_every=max(1, steps // 10), eval_episodes=2)
+    protocol = replace(protocol, steps=int(steps))
+    n_min = _smallest(dists.get("n_directions"), base.n_directions)
+    per_update = 2 * n_min * min(protocol.max_episode_steps, task.max_episode_steps)
+    if steps < per_update:
+        raise ConstraintError(f"a trial budget of {steps} steps is smaller than one ARS update of {task.name} "
+                              f"(2 N x episode length = 2 x {n_min} x "
+                              f"{min(protocol.max_episode_steps, task.max_episode_steps)} = {per_update} steps); "
+                              "give more steps, a smaller n_directions or a shorter max_episode_steps")
+    check_storage(storage)
+    policy_kwargs = dict(policy_kwargs or {})
+    setting = {"task": task.name, "policy": label, "steps": int(steps), "seeds": seeds, "metric": metric,
+               "space": {k: repr(v) for k, v in sorted(dists.items())},
+               "fixed_policy": repr(sorted(policy_kwargs.items())), "ars_base": repr(base)}
+    optuna.logging.set_verbosity(optuna.logging.WARNING)
+    pruner = (optuna.pruners.MedianPruner(n_startup_trials=3, n_warmup_steps=max(1, steps // 3))
+              if prune else optuna.pruners.NopPruner())
+    name = study_name or f"{label}-{task.name}"
+    study = optuna.create_study(storage=storage, study_name=name, direction="maximize", load_if_exists=True,
+                                sampler=optuna.samplers.TPESampler(seed=sampler_seed), pruner=pruner)
+    stored = study.user_attrs.get("setting")
+    if stored is None:
+        study.set_user_attr("setting", setting)
+    elif stored != setting:
+        diff = sorted(k for k in setting if stored.get(k) != setting[k])
+        raise ConstraintError(f"the stored study {name!r} was run with another setting (differs in {diff}); "
+                              "resume it with the same arguments or give another study_name (nothing was changed)")
+
+    def objective(trial):
+        trial_ars, kw = suggest(trial, dists, base)
+        trial.set_user_attr("ars", {k: getattr(trial_ars, k) for k in trial_ars.__dataclass_fields__})
+        pol = build(**{**policy_kwargs, **kw})
+        values = []
+        for k, seed in enumerate(seeds):
+            def report(step, mean, std, k=k):
+                trial.report(mean, k * steps + int(step))
+                if step > 0 and trial.should_prune():
+                    raise optuna.TrialPruned()
+            res = train(pol, task, seed=seed, ars=trial_ars, protocol=protocol, progress=False, on_eval=report)
+            values.append(res.final_mean if metric == "final" else res.auc)
+            trial.set_user_attr(f"seed{seed}", values[-1])
+        return float(sum(values) / len(values))
+
+    done = sum(t.state in (optuna.trial.TrialState.COMPLETE, optuna.trial.TrialState.PRUNED) for t in study.trials)
+    todo = max(0, n_trials - done)
+    if todo:
+        callbacks = [callback] if callback else []
+        if progress:
+            callbacks.append(_printer(done, n_trials))
+        study.optimize(objective, n_trials=todo, callbacks=callbacks, gc_after_trial=False)
+    return study
+
+
+def _smallest(dist, default: int) -> int:
+    if dist is None:
+        return int(default)
+    if hasattr(dist, "choices"):
+        return int(min(dist.choices))
+    return int(math.floor(dist.low))
+
+
+def _printer(done: int, total: int):
+    count = [done]
+
+    def cb(study, trial):
+        count[0] += 1
+        best = study.best_value if any(t.value is not None for t in study.trials if t.state.name == "COMPLETE") else float("nan")
+        print(f"[tune {study.study_name}] trial {count[0]}/{total} {trial.state.name.lower()} "
+              f"value={trial.value if trial.value is not None else float('nan'):.2f} best={best:.2f} "
+              f"params={trial.params}", flush=True)
+    return cb

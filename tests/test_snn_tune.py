@@ -1,0 +1,81 @@
+"""snn.tune: a short optuna study on MountainCarContinuous, resumption from SQLite storage, bad input."""
+
+import sqlite3
+
+import pytest
+
+optuna = pytest.importorskip("optuna")
+
+from topokit.errors import ConstraintError, UnknownNameError
+
+from snn.tasks import ARSConfig, Protocol
+from snn.tune import check_storage, tune
+
+SHORT = Protocol(steps=2000, eval_every=1000, eval_episodes=1, max_episode_steps=200)
+SPACE = {"step_size": (0.01, 0.1, "log"), "noise": [0.1, 0.3]}
+
+
+def test_two_trials_then_resume_from_storage(tmp_path):
+    storage = f"sqlite:///{tmp_path / 'study.db'}"
+    kw = dict(n_trials=2, steps=2000, seeds=(1000,), space=SPACE, storage=storage, study_name="mc",
+              ars=ARSConfig(4, 2, 0.02, 0.3), protocol=SHORT, progress=False)
+    study = tune("linear", "MountainCarContinuous-v0", **kw)
+    assert len(study.trials) == 2 and all(t.state.name == "COMPLETE" for t in study.trials)
+    first = [t.params for t in study.trials]
+    assert all(0.01 <= p["step_size"] <= 0.1 and p["noise"] in (0.1, 0.3) for p in first)
+    assert study.best_trial.user_attrs["ars"]["n_directions"] == 4
+    # resuming with n_trials=3 runs exactly one more trial and keeps the stored ones
+    again = tune("linear", "MountainCarContinuous-v0", **{**kw, "n_trials": 3})
+    assert len(again.trials) == 3 and [t.params for t in again.trials[:2]] == first
+    # n_trials already reached: nothing runs
+    assert len(tune("linear", "MountainCarContinuous-v0", **{**kw, "n_trials": 3}).trials) == 3
+    # a different setting under the same study name is refused, the study is untouched
+    with pytest.raises(ConstraintError, match="another setting"):
+        tune("linear", "MountainCarContinuous-v0", **{**kw, "n_trials": 4, "steps": 4000})
+    assert len(optuna.load_study(study_name="mc", storage=storage).trials) == 3
+
+
+def test_snn_graph_tunes_a_policy_parameter(tmp_path):
+    from topokit.presets import net46
+
+    study = tune(net46(), "MountainCarContinuous-v0", n_trials=1, steps=2000, space={"input_scale": (0.5, 2.0)},
+                 ars=ARSConfig(4, 2, 0.02, 0.3), protocol=SHORT, progress=False)
+    assert 0.5 <= study.best_params["input_scale"] <= 2.0
+
+
+def test_bad_input_is_refused(tmp_path):
+    base = dict(n_trials=1, steps=2000, ars=ARSConfig(4, 2, 0.02, 0.3), protocol=SHORT, progress=False)
+    with pytest.raises(UnknownNameError, match="tuning parameter 'step_sise'.*step_size"):
+        tune("linear", "MountainCarContinuous-v0", space={"step_sise": (0.01, 0.1)}, **base)
+    with pytest.raises(UnknownNameError, match="tuning parameter 'hidden'"):
+        tune("linear", "MountainCarContinuous-v0", space={"hidden": [8, 16]}, **base)
+    with pytest.raises(ConstraintError, match="search space is empty"):
+        tune("linear", "MountainCarContinuous-v0", space={}, **base)
+    with pytest.raises(ConstraintError, match="low < high"):
+        tune("linear", "MountainCarContinuous-v0", space={"noise": (0.3, 0.1)}, **base)
+    with pytest.raises(ConstraintError, match="smaller than one ARS update"):
+        tune("linear", "MountainCarContinuous-v0", space=SPACE, **{**base, "steps": 1000})
+    with pytest.raises(ConstraintError, match="smaller than one ARS update"):   # N up to the smallest choice
+        tune("linear", "MountainCarContinuous-v0", space={"n_directions": [6, 8]}, **base)
+
+
+def test_a_storage_file_that_is_not_an_optuna_database_is_refused_and_kept(tmp_path):
+    text = tmp_path / "notes.db"
+    text.write_text("not a database")
+    with pytest.raises(ConstraintError, match="not an SQLite database"):
+        tune("linear", "MountainCarContinuous-v0", n_trials=1, steps=2000, space=SPACE,
+             storage=f"sqlite:///{text}", ars=ARSConfig(4, 2, 0.02, 0.3), protocol=SHORT, progress=False)
+    assert text.read_text() == "not a database"
+    other = tmp_path / "other.db"
+    con = sqlite3.connect(other)
+    con.execute("create table results (x real)")
+    con.execute("insert into results values (1.5)")
+    con.commit()
+    con.close()
+    with pytest.raises(ConstraintError, match="without optuna's tables"):
+        check_storage(f"sqlite:///{other}")
+    con = sqlite3.connect(other)
+    assert con.execute("select name from sqlite_master").fetchall() == [("results",)]
+    assert con.execute("select x from results").fetchall() == [(1.5,)]
+    con.close()
+    check_storage(f"sqlite:///{tmp_path / 'new.db'}")          # a new file is fine
