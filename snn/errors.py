@@ -11,3 +11,7 @@ class SpecMismatchError(TopokitError, ValueError):
 
 class CheckpointError(TopokitError, ValueError):
     """A checkpoint that cannot be read, fails its checksum or belongs to another configuration."""
+
+
+class FewUpdatesWarning(UserWarning):
+    """A training budget that allows only a few ARS updates (2N episodes each): it will barely learn."""

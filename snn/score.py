@@ -203,7 +203,6 @@ def score(graphs, task: str = "MountainCarContinuous-v0", seeds=10, steps: int |
     first_snn = next((g for _, g in entries if isinstance(g, LayeredGraph)), None)
     n_params = baseline_params if baseline_params is not None else (
         build_policy(first_snn, obs_dim, act_dim, snn_options, None).n_params if first_snn is not None else None)
-    ars = ars or task_obj.ars
     cache = Path(cache_dir) if cache_dir is not None else DEFAULT_CACHE
     cache.mkdir(parents=True, exist_ok=True)
 
@@ -212,16 +211,17 @@ def score(graphs, task: str = "MountainCarContinuous-v0", seeds=10, steps: int |
     for i, (_, entry) in enumerate(entries):
         sb3 = isinstance(entry, str) and entry in SB3_BASELINES
         policy = None if sb3 else build_policy(entry, obs_dim, act_dim, snn_options, n_params)
+        entry_ars = ars or task_obj.ars_for(None if sb3 else policy.config().get("kind"))
         for k, seed in enumerate(seeds):
             config = (sb3_config(entry, task_obj, seed, protocol, snn_options.get("sb3")) if sb3
-                      else run_config(policy, task_obj, seed, protocol, ars, optimizer))
+                      else run_config(policy, task_obj, seed, protocol, entry_ars, optimizer))
             key = config_hash(config)
             result_path, ckpt_path = cache / f"{key}.json", cache / f"{key}.ckpt.npz"
             cached = _read_cached(result_path)
             if cached is not None:
                 results[i, k] = cached
                 continue
-            pending.append(((i, k), (entry, obs_dim, act_dim, snn_options, n_params, task_obj.name, seed, protocol, ars,
+            pending.append(((i, k), (entry, obs_dim, act_dim, snn_options, n_params, task_obj.name, seed, protocol, entry_ars,
                                      optimizer, workers, backend, str(result_path), str(ckpt_path),
                                      progress and jobs == 1)))
     from tqdm.auto import tqdm

@@ -40,6 +40,19 @@ class ARSConfig:
     reward_shift: float = 0.0
 
 
+#: every default ARS setting gives at least this many updates within DEFAULT_BUDGET steps
+MIN_DEFAULT_UPDATES = 30
+#: train() warns (FewUpdatesWarning) when a budget allows fewer updates than this
+WARN_UPDATES = 10
+DEFAULT_BUDGET = 300_000
+
+
+def updates_within(ars: ARSConfig, steps: int, episode_steps: int) -> float:
+    """ARS updates a budget allows at most episode length (2N episodes per update; early
+    terminations, e.g. on Humanoid, only give more)."""
+    return steps / (2 * ars.n_directions * episode_steps)
+
+
 @dataclass(frozen=True)
 class Protocol:
     """Training budget and evaluation schedule (defaults: the paper's)."""
@@ -63,6 +76,11 @@ class Task:
     ars: ARSConfig
     max_episode_steps: int = 1000
     env_kwargs: dict = field(default_factory=dict)
+    family_ars: dict = field(default_factory=dict)   # policy family ("snn", "mlp", ...) -> its ARS default
+
+    def ars_for(self, family: str | None) -> ARSConfig:
+        """The default ARS setting of a policy family (``Policy.config()["kind"]``) on this task."""
+        return self.family_ars.get(family, self.ars)
 
     def make(self):
         """A fresh environment, unwrapped (episode limits are enforced by the rollouts)."""

@@ -18,6 +18,7 @@ from __future__ import annotations
 import hashlib
 import json
 import time
+import warnings
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
@@ -30,7 +31,8 @@ from snn.ars import ARS, episode_seeds
 from snn.hillclimb import HillClimb
 from snn.normalize import ObsStats
 from snn.parallel import Evaluator
-from snn.tasks import ARSConfig, Protocol, get_task
+from snn.errors import FewUpdatesWarning
+from snn.tasks import WARN_UPDATES, ARSConfig, Protocol, get_task, updates_within
 
 OPTIMIZERS = {"ars": ARS, "hillclimb": HillClimb}
 ALGORITHM_VERSION = 2  # 2: compiled SNN kernel (snn.kernel). Bump when a change alters the numbers a configuration produces
@@ -126,13 +128,19 @@ def train(policy, task, *, seed: int = 0, protocol: Protocol = Protocol(), ars: 
     a tuner, which may stop the run by raising); it does not change the numbers.
     """
     task = get_task(task)
-    ars = ars or task.ars
+    ars = ars or task.ars_for(policy.config().get("kind"))
+    max_steps = min(protocol.max_episode_steps, task.max_episode_steps)
+    n_updates = updates_within(ars, protocol.steps, max_steps)
+    if n_updates < WARN_UPDATES:
+        warnings.warn(FewUpdatesWarning(
+            f"{protocol.steps} steps allow only {n_updates:.1f} ARS updates on {task.name} (each takes up to 2N x "
+            f"episode length = 2 x {ars.n_directions} x {max_steps} steps); it will barely learn: give more "
+            f"steps or a smaller n_directions"), stacklevel=2)
     if optimizer not in OPTIMIZERS:
         raise UnknownNameError("optimizer", optimizer, OPTIMIZERS)
     opt = OPTIMIZERS[optimizer](ars, seed)
     config = run_config(policy, task, seed, protocol, ars, optimizer)
     chash = config_hash(config)
-    max_steps = min(protocol.max_episode_steps, task.max_episode_steps)
     eval_seeds = episode_seeds(seed, 2, 0, protocol.eval_episodes)
 
     theta, stats = policy.init_params(seed), ObsStats.empty(policy.obs_dim)

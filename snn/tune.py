@@ -36,8 +36,9 @@ from snn.tasks import ARSConfig, Protocol, get_task
 
 ARS_PARAMS = ("n_directions", "top_directions", "top_fraction", "step_size", "noise")
 #: the ARS search space used for every family in the learner study (docs/learner/findings.md)
-DEFAULT_SPACE = {"step_size": (0.005, 0.1, "log"), "noise": (0.01, 0.3, "log"), "n_directions": [4, 8, 16],
-                 "top_fraction": [0.25, 0.5, 1.0]}
+#: (N <= 4 keeps >= 37 updates in 300k steps of 1000-step episodes)
+DEFAULT_SPACE = {"step_size": (0.005, 0.2, "log"), "noise": (0.01, 0.3, "log"), "n_directions": [2, 4],
+                 "top_fraction": [0.5, 1.0]}
 _FAMILY_PARAMS = {"linear": (), "mlp": ("hidden",), "lstm": ("hidden",)}
 
 

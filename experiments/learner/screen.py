@@ -1,4 +1,4 @@
-"""Screening of learner variants: HalfCheetah-v4, 150k steps, seeds 1000-1002, 2 eval episodes every 25k.
+"""Screening of learner variants: HalfCheetah-v4, $STEPS (default 150k) steps, seeds 1000-1002, 2 eval episodes every STEPS/6.
 Usage: screen.py OUT.jsonl VARIANT [VARIANT ...]  (names in VARIANTS)"""
 import sys
 sys.path.insert(0, __file__.rsplit("/", 1)[0])
@@ -24,6 +24,10 @@ VARIANTS = {
     "alpha.05": ("NET-46", ARSConfig(8, 4, 0.05, 0.03), {}),
     "N16b8": ("NET-46", ARSConfig(16, 8, 0.02, 0.03), {}),
     "N4b2": ("NET-46", ARSConfig(4, 2, 0.02, 0.03), {}),
+    "N4b2a.05": ("NET-46", ARSConfig(4, 2, 0.05, 0.03), {}),
+    "N4b4": ("NET-46", ARSConfig(4, 4, 0.02, 0.03), {}),
+    "N2b1": ("NET-46", ARSConfig(2, 1, 0.02, 0.03), {}),
+    "N4b2nu.05": ("NET-46", ARSConfig(4, 2, 0.02, 0.05), {}),
 }
 
 def variant(name):
@@ -41,9 +45,10 @@ def variant(name):
 if __name__ == "__main__":
     out, names = sys.argv[1], sys.argv[2:]
     task = "HalfCheetah-v4"
-    steps = 150_000
+    import os
+    steps = int(os.environ.get("STEPS", 150_000))
     for name in names:
         arch, ars, kw = variant(name)
         for seed in (1000, 1001, 1002):
-            r = run(name, arch, task, seed, steps, ars, eval_episodes=2, eval_every=25_000, out=out, **kw)
+            r = run(name, arch, task, seed, steps, ars, eval_episodes=2, eval_every=steps // 6, out=out, **kw)
             print(name, seed, round(r["final"], 1), round(r["auc"], 1), r["iters"], round(r["wall"], 1), flush=True)

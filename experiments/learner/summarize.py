@@ -1,0 +1,15 @@
+"""Mean ± std (ddof 1) of final and AUC per tag of a results .jsonl file."""
+import json, sys, collections
+import numpy as np
+for path in sys.argv[1:]:
+    rows = collections.defaultdict(list)
+    for line in open(path):
+        r = json.loads(line); rows[(r["tag"], r["task"], r["steps"])].append(r)
+    print(f"## {path}")
+    print("| setting | task | steps | seeds | final mean ± std | AUC mean ± std | updates |")
+    print("|---|---|---|---|---|---|---|")
+    for (tag, task, steps), rs in rows.items():
+        f = np.array([r["final"] for r in rs]); a = np.array([r["auc"] for r in rs])
+        sd = lambda x: x.std(ddof=1) if len(x) > 1 else float("nan")
+        seeds = sorted(r["seed"] for r in rs)
+        print(f"| {tag} | {task} | {steps} | {seeds[0]}-{seeds[-1]} (n={len(rs)}) | {f.mean():.1f} ± {sd(f):.1f} | {a.mean():.1f} ± {sd(a):.1f} | {rs[0]['iters']} |")

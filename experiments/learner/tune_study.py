@@ -1,0 +1,25 @@
+"""Fair tuning: every architecture gets the same optuna study (snn.tune.DEFAULT_SPACE, TPE + median
+pruning), the same number of trials and the same budget per trial, on tuning seeds 1000+.
+Usage: tune_study.py TASK N_TRIALS STEPS [ARCH ...]; results in tune_<task>.json, studies in tune.db."""
+import json, sys
+sys.path.insert(0, __file__.rsplit("/", 1)[0])
+from common import HERE, graph, make_policy
+from snn.tasks import Protocol, get_task
+from snn.tune import DEFAULT_SPACE, tune
+
+task, n_trials, steps = sys.argv[1], int(sys.argv[2]), int(sys.argv[3])
+archs = sys.argv[4:] or ["NET-46", "mlp", "NET-Rand", "linear"]
+n_params = make_policy("NET-46", task).n_params
+out = HERE / f"tune_{task}.json"
+results = json.loads(out.read_text()) if out.exists() else {}
+for arch in archs:
+    policy = graph(arch) if arch.startswith("NET") else arch
+    kw = {"n_params": n_params} if arch == "mlp" else {}
+    study = tune(policy, task, n_trials=n_trials, steps=steps, seeds=(1000,), space=DEFAULT_SPACE,
+                 storage=f"sqlite:///{HERE / 'tune.db'}", study_name=f"{arch}-{task}-{steps}",
+                 policy_kwargs=kw, protocol=Protocol(steps=steps, eval_every=steps // 6, eval_episodes=2))
+    results[arch] = {"best_value": study.best_value, "best_params": study.best_params,
+                     "ars": study.best_trial.user_attrs["ars"], "n_trials": len(study.trials),
+                     "trials": [{"params": t.params, "value": t.value, "state": t.state.name} for t in study.trials]}
+    out.write_text(json.dumps(results, indent=1))
+    print(arch, results[arch]["best_value"], results[arch]["ars"], flush=True)

@@ -1,0 +1,54 @@
+"""ARS defaults learn in their budget: every task's default (and every per-family default) gives at
+least 30 updates within 300k steps; train() warns when a budget allows fewer than 10."""
+
+import warnings
+
+import numpy as np
+import pytest
+
+from snn.errors import FewUpdatesWarning
+from snn.policies import LinearPolicy
+from snn.tasks import DEFAULT_BUDGET, MIN_DEFAULT_UPDATES, TASKS, ARSConfig, Protocol, updates_within
+from snn.train import train
+
+
+@pytest.mark.parametrize("name", sorted(TASKS))
+def test_every_default_gives_at_least_30_updates_in_300k_steps(name):
+    task = TASKS[name]
+    configs = {"default": task.ars, **task.family_ars}
+    for family, ars in configs.items():
+        n = updates_within(ars, DEFAULT_BUDGET, task.max_episode_steps)
+        # arithmetic: 2N episodes of at most max_episode_steps per update
+        assert n == DEFAULT_BUDGET / (2 * ars.n_directions * task.max_episode_steps)
+        assert n >= MIN_DEFAULT_UPDATES, (name, family, ars, n)
+        assert 1 <= ars.top_directions <= ars.n_directions
+
+
+def test_family_defaults_are_picked_by_policy_kind():
+    task = TASKS["HalfCheetah-v4"]
+    assert task.ars_for("snn") == task.family_ars.get("snn", task.ars)
+    assert task.ars_for("no-such-family") == task.ars
+
+
+def test_the_old_paper_defaults_would_fail_the_arithmetic():
+    # the ARS paper's HalfCheetah N=32 leaves ~4.7 updates in 300k steps: the check must be able to fail
+    assert updates_within(ARSConfig(32, 4), DEFAULT_BUDGET, 1000) < MIN_DEFAULT_UPDATES
+
+
+def _tracking_train(steps, n):
+    from test_snn_train import Tracking  # the 30-step toy task of the training tests
+    from snn.tasks import Task
+
+    task = Task("Tracking", "unused", ARSConfig(n, 1, 0.05, 0.05), max_episode_steps=30)
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        train(LinearPolicy(2, 1), task, seed=0, protocol=Protocol(steps=steps, eval_every=steps, eval_episodes=1,
+                                                                   max_episode_steps=30),
+              env_factory=Tracking, progress=False)
+    return [w for w in caught if issubclass(w.category, FewUpdatesWarning)]
+
+
+def test_few_updates_warning():
+    few = _tracking_train(steps=2 * 4 * 30 * 9, n=4)     # 9 updates
+    assert len(few) == 1 and "9.0 ARS updates" in str(few[0].message)
+    assert not _tracking_train(steps=2 * 4 * 30 * 10, n=4)  # 10 updates: no warning
