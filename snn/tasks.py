@@ -1,18 +1,22 @@
 """Benchmark tasks and their ARS defaults.
 
-Defaults follow the ARS paper's V2-t hyperparameters (Mania, Guy & Recht 2018, Table 9, MuJoCo -v1):
+Defaults learn in their budget: every default gives at least 30 ARS updates within the paper's 300k
+steps (one update costs up to 2N x max_episode_steps, so N <= 5 for 1000-step episodes;
+``tests/test_snn_defaults.py``). The ARS paper's V2-t settings (Mania, Guy & Recht 2018, Table 9:
 HalfCheetah N=32, b=4, alpha=0.02, nu=0.03; Humanoid N=230, b=230, alpha=0.02, nu=0.0075 with the
-survival bonus (5 per step) subtracted during training only. HumanoidStandup and
+survival bonus (5 per step) subtracted during training only) left about 5 and fewer than 1 update
+in 300k steps. HalfCheetah has per-family defaults (:meth:`Task.ars_for`, keyed by
+``Policy.config()["kind"]``) chosen by :func:`snn.tune.tune` (docs/learner/findings.md);
+Humanoid keeps the paper's alpha/nu/shift with N=b=4 (not measured). HumanoidStandup and
 MountainCarContinuous are not in the ARS paper: HumanoidStandup uses Humanoid's step/noise with
-N=b=32 (no shift, it has no termination), MountainCarContinuous a small N=8, b=4 and a large
+N=b=4 (no shift, it has no termination), MountainCarContinuous a small N=4, b=2 and a large
 noise nu=0.3 (its reward is sparse: small perturbations never reach the flag and ARS then only
 learns to stop pushing; measured here, nu = 0.1-0.3 reach it in every seed tried, 0.05 rarely). The paper's protocol (Wang et al. 2024, Section 4.1):
 300k training steps, an evaluation of 10 noise-free episodes every 10k steps, 10 seeds, at most
 1000 steps per episode. The -v4 versions are closer to the paper's -v2 environments.
 
-Budget caveat: one ARS iteration costs up to 2N x 1000 steps, so under the paper's 300k steps
-HalfCheetah's N=32 leaves about 5 iterations and Humanoid's N=230 less than one; for short budgets
-pass a smaller :class:`ARSConfig` (``bench/snn.py`` uses N=8, b=4 on HalfCheetah).
+Budget: :func:`updates_within` is the arithmetic; :func:`snn.train` warns (FewUpdatesWarning) when
+a budget allows fewer than 10 updates.
 """
 
 from __future__ import annotations
@@ -125,15 +129,19 @@ def _drop_native_stderr_lines(pattern: str):
                 sys.stderr.write("".join(kept))
 
 
-_HALFCHEETAH = ARSConfig(32, 4, 0.02, 0.03)
-_HUMANOID = ARSConfig(230, 230, 0.02, 0.0075, reward_shift=5.0)
-_STANDUP = ARSConfig(32, 32, 0.02, 0.0075)
-_MOUNTAINCAR = ARSConfig(8, 4, 0.02, 0.3)
+# Learner study (docs/learner/findings.md): N <= 5 gives >= 30 updates in 300k steps of 1000-step episodes;
+# HalfCheetah's settings are the optuna winners of experiments/learner/tune_study.py (seed 1000, 300k steps).
+_HALFCHEETAH = ARSConfig(4, 2, 0.02, 0.03)                   # ARS paper's alpha/nu, N=32 -> 4 (37 updates)
+_HALFCHEETAH_FAMILY = {"snn": ARSConfig(2, 2, 0.038, 0.114), "mlp": ARSConfig(2, 2, 0.038, 0.114),
+                       "linear": ARSConfig(2, 2, 0.038, 0.114)}
+_HUMANOID = ARSConfig(4, 4, 0.02, 0.0075, reward_shift=5.0)  # ARS paper's alpha/nu/shift, N=230 -> 4 (unmeasured)
+_STANDUP = ARSConfig(4, 4, 0.02, 0.0075)                     # (unmeasured)
+_MOUNTAINCAR = ARSConfig(4, 2, 0.02, 0.3)                    # N=8 -> 4 (37 updates)
 
 TASKS = {t.name: t for t in (
     Task("MountainCarContinuous-v0", "MountainCarContinuous-v0", _MOUNTAINCAR, max_episode_steps=999),
-    Task("HalfCheetah-v5", "HalfCheetah-v5", _HALFCHEETAH),
-    Task("HalfCheetah-v4", "HalfCheetah-v4", _HALFCHEETAH),
+    Task("HalfCheetah-v5", "HalfCheetah-v5", _HALFCHEETAH, family_ars=_HALFCHEETAH_FAMILY),
+    Task("HalfCheetah-v4", "HalfCheetah-v4", _HALFCHEETAH, family_ars=_HALFCHEETAH_FAMILY),
     Task("Humanoid-v5", "Humanoid-v5", _HUMANOID),
     Task("Humanoid-v4", "Humanoid-v4", _HUMANOID),
     Task("HumanoidStandup-v5", "HumanoidStandup-v5", _STANDUP),
