@@ -141,13 +141,16 @@ def _suggest_one(trial, name, dist):
 def tune(policy, task, *, n_trials: int, steps: int, seeds=(1000,), space: dict | None = None,
          storage: str | None = None, study_name: str | None = None, ars: ARSConfig | None = None,
          policy_kwargs: dict | None = None, protocol: Protocol | None = None, metric: str = "final",
-         prune: bool = True, sampler_seed: int = 0, progress: bool = True, callback=None):
+         prune: bool = True, sampler_seed: int = 0, startup_trials: int = 5, enqueue=(), progress: bool = True,
+         callback=None):
     """Tune ``policy`` (a LayeredGraph, ``"linear"``/``"mlp"``/``"lstm"`` or a factory) on ``task``.
 
     ``n_trials`` is the total number of finished trials the study should have: a study resumed from
     ``storage`` (``"sqlite:///file.db"``) runs only the missing ones. ``protocol`` sets the
     evaluation schedule (default: 2 episodes every ``steps // 10``); its ``steps`` is replaced by ``steps``.
-    ``callback(study, trial)`` is called after each trial. Returns the ``optuna.Study``; its
+    ``callback(study, trial)`` is called after each trial. TPE samples at random for the first
+    ``startup_trials`` trials; ``enqueue`` lists parameter dicts (e.g. known defaults) tried first,
+    when the study is new -- give every compared family the same ones. Returns the ``optuna.Study``; its
     ``best_params`` are the winning values, ``best_trial.user_attrs["ars"]`` the full ARS setting.
     """
     import optuna
@@ -192,10 +195,16 @@ def tune(policy, task, *, n_trials: int, steps: int, seeds=(1000,), space: dict 
               if prune else optuna.pruners.NopPruner())
     name = study_name or f"{label}-{task.name}"
     study = optuna.create_study(storage=storage, study_name=name, direction="maximize", load_if_exists=True,
-                                sampler=optuna.samplers.TPESampler(seed=sampler_seed), pruner=pruner)
+                                sampler=optuna.samplers.TPESampler(seed=sampler_seed, n_startup_trials=startup_trials),
+                                pruner=pruner)
     stored = study.user_attrs.get("setting")
     if stored is None:
         study.set_user_attr("setting", setting)
+        for params in enqueue:
+            unknown = sorted(set(params) - set(dists))
+            if unknown:
+                raise UnknownNameError("enqueued tuning parameter", unknown[0], dists)
+            study.enqueue_trial(dict(params))
     elif stored != setting:
         diff = sorted(k for k in setting if stored.get(k) != setting[k])
         raise ConstraintError(f"the stored study {name!r} was run with another setting (differs in {diff}); "

@@ -79,3 +79,23 @@ def test_a_storage_file_that_is_not_an_optuna_database_is_refused_and_kept(tmp_p
     assert con.execute("select x from results").fetchall() == [(1.5,)]
     con.close()
     check_storage(f"sqlite:///{tmp_path / 'new.db'}")          # a new file is fine
+
+
+def test_enqueued_points_run_first_and_unknown_ones_are_refused(tmp_path):
+    kw = dict(n_trials=1, steps=2000, space=SPACE, ars=ARSConfig(4, 2, 0.02, 0.3), protocol=SHORT, progress=False)
+    study = tune("linear", "MountainCarContinuous-v0", enqueue=[{"step_size": 0.05, "noise": 0.3}], **kw)
+    assert study.trials[0].params == {"step_size": 0.05, "noise": 0.3}
+    with pytest.raises(UnknownNameError, match="enqueued tuning parameter 'alpha'"):
+        tune("linear", "MountainCarContinuous-v0", enqueue=[{"alpha": 0.05}], **kw)
+
+
+def test_train_on_eval_sees_the_learning_curve_and_leaves_it_unchanged():
+    from snn.policies import LinearPolicy
+    from snn.train import train
+
+    seen = []
+    args = dict(seed=3, ars=ARSConfig(4, 2, 0.02, 0.3), protocol=SHORT, progress=False)
+    with_cb = train(LinearPolicy(2, 1), "MountainCarContinuous-v0", on_eval=lambda *row: seen.append(row), **args)
+    plain = train(LinearPolicy(2, 1), "MountainCarContinuous-v0", **args)
+    assert [s for s, _, _ in seen] == with_cb.eval_steps.tolist() and len(seen) >= 2
+    assert [m for _, m, _ in seen] == with_cb.eval_mean.tolist() == plain.eval_mean.tolist()

@@ -27,6 +27,9 @@ VARIANTS = {
     "N4b2a.05": ("NET-46", ARSConfig(4, 2, 0.05, 0.03), {}),
     "N4b4": ("NET-46", ARSConfig(4, 4, 0.02, 0.03), {}),
     "N2b1": ("NET-46", ARSConfig(2, 1, 0.02, 0.03), {}),
+    "T": ("NET-46", ARSConfig(2, 2, 0.038, 0.114), {}),      # the tuned setting (tune_study.py)
+    "input.3": ("NET-46", A, {"input_scale": 0.3}),
+    "unfolds1": ("NET-46", A, {"unfolds": 1}),
     "N4b2nu.05": ("NET-46", ARSConfig(4, 2, 0.02, 0.05), {}),
 }
 

@@ -7,16 +7,25 @@ from common import HERE, graph, make_policy
 from snn.tasks import Protocol, get_task
 from snn.tune import DEFAULT_SPACE, tune
 
+import os
 task, n_trials, steps = sys.argv[1], int(sys.argv[2]), int(sys.argv[3])
 archs = sys.argv[4:] or ["NET-46", "mlp", "NET-Rand", "linear"]
+# round 2 (ROUND=2): N up to 8 and two enqueued points for every architecture -- the old default
+# (N=8, b=4, alpha 0.02, nu 0.03) and round 1's winner (N=2, b=2, alpha 0.038, nu 0.114)
+ROUND = int(os.environ.get("ROUND", 1))
+SPACE = DEFAULT_SPACE if ROUND == 1 else {**DEFAULT_SPACE, "n_directions": [2, 4, 8]}
+ENQUEUE = () if ROUND == 1 else (
+    {"step_size": 0.02, "noise": 0.03, "n_directions": 8, "top_fraction": 0.5},
+    {"step_size": 0.038, "noise": 0.114, "n_directions": 2, "top_fraction": 1.0})
+SUFFIX = "" if ROUND == 1 else f"-r{ROUND}"
 n_params = make_policy("NET-46", task).n_params
-out = HERE / f"tune_{task}.json"
+out = HERE / f"tune_{task}{SUFFIX}.json"
 results = json.loads(out.read_text()) if out.exists() else {}
 for arch in archs:
     policy = graph(arch) if arch.startswith("NET") else arch
     kw = {"n_params": n_params} if arch == "mlp" else {}
-    study = tune(policy, task, n_trials=n_trials, steps=steps, seeds=(1000,), space=DEFAULT_SPACE,
-                 storage=f"sqlite:///{HERE / 'tune.db'}", study_name=f"{arch}-{task}-{steps}",
+    study = tune(policy, task, n_trials=n_trials, steps=steps, seeds=(1000,), space=SPACE, enqueue=ENQUEUE,
+                 storage=f"sqlite:///{HERE / 'tune.db'}", study_name=f"{arch}-{task}-{steps}{SUFFIX}",
                  policy_kwargs=kw, protocol=Protocol(steps=steps, eval_every=steps // 6, eval_episodes=2))
     results[arch] = {"best_value": study.best_value, "best_params": study.best_params,
                      "ars": study.best_trial.user_attrs["ars"], "n_trials": len(study.trials),
