@@ -18,13 +18,19 @@ ENQUEUE = () if ROUND == 1 else (
     {"step_size": 0.02, "noise": 0.03, "n_directions": 8, "top_fraction": 0.5},
     {"step_size": 0.038, "noise": 0.114, "n_directions": 2, "top_fraction": 1.0})
 SUFFIX = "" if ROUND == 1 else f"-r{ROUND}"
+SEEDS = (1000,)
+if task.startswith("MountainCar"):   # sparse reward: a wider noise range; the default enqueued; cheap, so 2 seeds
+    SPACE = {"step_size": (0.005, 0.2, "log"), "noise": (0.05, 1.0, "log"), "n_directions": [2, 4],
+             "top_fraction": [0.5, 1.0]}
+    ENQUEUE = ({"step_size": 0.02, "noise": 0.3, "n_directions": 4, "top_fraction": 0.5},)
+    SEEDS, SUFFIX = (1000, 1001), "-mc"
 n_params = make_policy("NET-46", task).n_params
 out = HERE / f"tune_{task}{SUFFIX}.json"
 results = json.loads(out.read_text()) if out.exists() else {}
 for arch in archs:
     policy = graph(arch) if arch.startswith("NET") else arch
     kw = {"n_params": n_params} if arch == "mlp" else {}
-    study = tune(policy, task, n_trials=n_trials, steps=steps, seeds=(1000,), space=SPACE, enqueue=ENQUEUE,
+    study = tune(policy, task, n_trials=n_trials, steps=steps, seeds=SEEDS, space=SPACE, enqueue=ENQUEUE,
                  storage=f"sqlite:///{HERE / 'tune.db'}", study_name=f"{arch}-{task}-{steps}{SUFFIX}",
                  policy_kwargs=kw, protocol=Protocol(steps=steps, eval_every=steps // 6, eval_episodes=2))
     results[arch] = {"best_value": study.best_value, "best_params": study.best_params,
