@@ -13,9 +13,11 @@ from snn.sb3 import SB3_BASELINES, train_sb3
 from snn.score import ScoreTable, score
 from snn.tasks import TASKS, ARSConfig, Protocol, Task, get_task
 from snn.train import TrainResult, train
+from snn.tune import tune
 
 __all__ = [
     "Network", "NeuronConstants", "Policy", "SNNPolicy", "LinearPolicy", "MLPPolicy", "LSTMPolicy", "make_baseline",
     "ARS", "HillClimb", "ARSConfig", "Protocol", "Task", "TASKS", "get_task", "RolloutWorker", "EpisodeBatch",
     "Evaluator", "train", "TrainResult", "score", "ScoreTable", "train_sb3", "SB3_BASELINES", "CheckpointError", "SpecMismatchError",
+    "tune",
 ]
