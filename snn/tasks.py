@@ -129,11 +129,13 @@ def _drop_native_stderr_lines(pattern: str):
                 sys.stderr.write("".join(kept))
 
 
-# Learner study (docs/learner/findings.md): N <= 5 gives >= 30 updates in 300k steps of 1000-step episodes;
-# HalfCheetah's settings are the optuna winners of experiments/learner/tune_study.py (seed 1000, 300k steps).
-_HALFCHEETAH = ARSConfig(4, 2, 0.02, 0.03)                   # ARS paper's alpha/nu, N=32 -> 4 (37 updates)
-_HALFCHEETAH_FAMILY = {"snn": ARSConfig(2, 2, 0.038, 0.114), "mlp": ARSConfig(2, 2, 0.038, 0.114),
-                       "linear": ARSConfig(2, 2, 0.038, 0.114)}
+# Learner study (docs/learner/findings.md): N <= 5 gives >= 30 updates in 300k steps of 1000-step episodes.
+# HalfCheetah: the SNN default is the round-2 optuna winner of experiments/learner/tune_study.py (rounded from
+# alpha 0.019994, nu 0.042247; report runs, seeds 0-9: NET-46 1851 +- 481 vs 1243 +- 423 with the old N=8).
+# MLP/linear: their tuner picked the old N=8, b=4 (18.75 updates, outside the >= 30 rule), so they get
+# N=4, b=2 with the ARS paper's alpha/nu.
+_HALFCHEETAH = ARSConfig(4, 2, 0.02, 0.03)
+_HALFCHEETAH_FAMILY = {"snn": ARSConfig(2, 2, 0.02, 0.042)}
 _HUMANOID = ARSConfig(4, 4, 0.02, 0.0075, reward_shift=5.0)  # ARS paper's alpha/nu/shift, N=230 -> 4 (unmeasured)
 _STANDUP = ARSConfig(4, 4, 0.02, 0.0075)                     # (unmeasured)
 _MOUNTAINCAR = ARSConfig(4, 2, 0.02, 0.3)                    # N=8 -> 4 (37 updates)

@@ -52,3 +52,15 @@ def test_few_updates_warning():
     few = _tracking_train(steps=2 * 4 * 30 * 9, n=4)     # 9 updates
     assert len(few) == 1 and "9.0 ARS updates" in str(few[0].message)
     assert not _tracking_train(steps=2 * 4 * 30 * 10, n=4)  # 10 updates: no warning
+
+
+def test_train_uses_the_policy_familys_default():
+    from test_snn_train import Tracking
+    from snn.tasks import Task
+
+    family = ARSConfig(2, 1, 0.05, 0.05)
+    task = Task("Tracking", "unused", ARSConfig(4, 2, 0.02, 0.03), max_episode_steps=30, family_ars={"linear": family})
+    result = train(LinearPolicy(2, 1), task, seed=0, protocol=Protocol(steps=600, eval_every=600, eval_episodes=1,
+                                                                        max_episode_steps=30),
+                   env_factory=Tracking, progress=False)
+    assert result.config["ars"]["n_directions"] == 2 and result.config["ars"]["step_size"] == 0.05

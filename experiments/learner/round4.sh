@@ -8,7 +8,7 @@ fin() {
   $PY experiments/learner/final.py "tuned-r2-$1" $1 HalfCheetah-v4 $args >> experiments/learner/final_r2.log 2>&1
 }
 fin NET-46
-fin mlp
 ./experiments/learner/round3.sh
+fin mlp
 fin NET-Rand
 fin linear
