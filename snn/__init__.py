@@ -19,4 +19,5 @@ __getattr__, __dir__, __all__ = lazy_loader.attach(__name__, submod_attrs={
     "score": ["ScoreTable", "score"],
     "tasks": ["TASKS", "ARSConfig", "Protocol", "Task", "get_task"],
     "train": ["TrainResult", "train"],
+    "tune": ["tune"],
 })

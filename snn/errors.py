@@ -20,3 +20,7 @@ class CheckpointError(TopokitError, ValueError):
 
 class ScoreError(TopokitError, RuntimeError):
     """Training jobs of a scoring run that failed (the finished ones are cached)."""
+
+
+class FewUpdatesWarning(UserWarning):
+    """A training budget that allows only a few ARS updates (2N episodes each): it will barely learn."""

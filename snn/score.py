@@ -18,7 +18,7 @@ from __future__ import annotations
 import json
 import os
 import warnings
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 
 import numpy as np
@@ -177,7 +177,9 @@ def score(graphs, task: str = "MountainCarContinuous-v0", seeds=10, steps: int |
     (:mod:`snn.jobs`): ``backend="local"`` runs ``jobs`` of them at a time in worker processes,
     ``backend="ray"`` sends each to Ray as a task; each job plays its rollouts with ``workers``
     processes. ``cache_dir`` (default ``$SNN_CACHE`` or ``~/.cache/topokit/score``) holds results and
-    checkpoints. ``snn_options``: keywords of :meth:`SNNPolicy.from_graph`, plus ``"sb3"``: constructor
+    checkpoints. ``ars``: an :class:`~snn.tasks.ARSConfig` for every entry, a dict of its fields
+    overriding each entry's family default (:meth:`snn.tasks.Task.ars_for`), or None for those
+    defaults. ``snn_options``: keywords of :meth:`SNNPolicy.from_graph`, plus ``"sb3"``: constructor
     options of the SB3 baselines. ``baseline_params``: the parameter count MLP/LSTM baselines are sized
     to (default: the first SNN entry's). A job that fails raises :class:`ScoreError` after the other
     jobs have finished (their results stay in the cache).
@@ -228,7 +230,6 @@ def plan(graphs, task, seeds, steps=None, *, protocol=None, ars=None, optimizer=
     first_snn = next((g for _, g in entries if isinstance(g, LayeredGraph)), None)
     n_params = baseline_params if baseline_params is not None else (
         build_policy(first_snn, obs_dim, act_dim, snn_options, None).n_params if first_snn is not None else None)
-    ars = ars or task_obj.ars
     cache = Path(cache_dir) if cache_dir is not None else DEFAULT_CACHE
     cache.mkdir(parents=True, exist_ok=True)
     cached: dict[tuple[int, int], TrainResult] = {}
@@ -236,15 +237,17 @@ def plan(graphs, task, seeds, steps=None, *, protocol=None, ars=None, optimizer=
     for i, (_, entry) in enumerate(entries):
         sb3 = isinstance(entry, str) and entry in SB3_BASELINES
         policy = None if sb3 else build_policy(entry, obs_dim, act_dim, snn_options, n_params)
+        family_ars = task_obj.ars_for(None if sb3 else policy.config().get("kind"))
+        entry_ars = replace(family_ars, **ars) if isinstance(ars, dict) else (ars or family_ars)
         for k, seed in enumerate(seeds):
             config = (sb3_config(entry, task_obj, seed, protocol, snn_options.get("sb3")) if sb3
-                      else run_config(policy, task_obj, seed, protocol, ars, optimizer))
+                      else run_config(policy, task_obj, seed, protocol, entry_ars, optimizer))
             key = config_hash(config)
             result_path, ckpt_path = cache / f"{key}.json", cache / f"{key}.ckpt.npz"
             found = _read_cached(result_path)
             if found is not None:
                 cached[i, k] = found
                 continue
-            pending.append(((i, k), (entry, obs_dim, act_dim, snn_options, n_params, task_obj.name, seed, protocol, ars,
+            pending.append(((i, k), (entry, obs_dim, act_dim, snn_options, n_params, task_obj.name, seed, protocol, entry_ars,
                                      optimizer, workers, str(result_path), str(ckpt_path), progress)))
     return pending, cached, tuple(n for n, _ in entries), seeds

@@ -18,6 +18,7 @@ from __future__ import annotations
 import hashlib
 import json
 import time
+import warnings
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
@@ -31,7 +32,8 @@ from snn.ars import ARS, episode_seeds
 from snn.hillclimb import HillClimb
 from snn.normalize import ObsStats
 from snn.parallel import Evaluator
-from snn.tasks import ARSConfig, Protocol, get_task
+from snn.errors import FewUpdatesWarning
+from snn.tasks import WARN_UPDATES, ARSConfig, Protocol, get_task, updates_within
 
 OPTIMIZERS = {"ars": ARS, "hillclimb": HillClimb}
 ALGORITHM_VERSION = 2  # 2: compiled SNN kernel (snn.kernel). Bump when a change alters the numbers a configuration produces
@@ -114,20 +116,28 @@ def config_hash(config: dict) -> str:
 def train(policy, task, *, seed: int = 0, protocol: Protocol = Protocol(), ars: ARSConfig | None = None,
           optimizer: str = "ars", workers: int = 1, backend: str = "local", checkpoint=None,
           progress: bool = True, evaluator: Evaluator | None = None, env_factory=None,
-          stop_after: int | None = None) -> TrainResult:
+          stop_after: int | None = None, on_eval=None) -> TrainResult:
     """Train ``policy`` on ``task``; see the module docstring for the protocol.
 
     ``ars`` defaults to the task's :class:`~snn.tasks.ARSConfig`. ``checkpoint`` (a path) is written
     after every iteration and, if it exists, resumed from. ``stop_after`` stops after that many
     iterations of this call (for tests of resumption; the result then covers a partial run).
+    ``on_eval(steps, mean, std)`` is called after every evaluation (e.g. to report a learning curve to
+    a tuner, which may stop the run by raising); it does not change the numbers.
     """
     task = get_task(task)
-    ars = ars or task.ars
+    ars = ars or task.ars_for(policy.config().get("kind"))
+    max_steps = min(protocol.max_episode_steps, task.max_episode_steps)
+    n_updates = updates_within(ars, protocol.steps, max_steps)
+    if n_updates < WARN_UPDATES:
+        warnings.warn(FewUpdatesWarning(
+            f"{protocol.steps} steps allow only {n_updates:.1f} ARS updates on {task.name} (each takes up to 2N x "
+            f"episode length = 2 x {ars.n_directions} x {max_steps} steps); it will barely learn: give more "
+            f"steps or a smaller n_directions"), stacklevel=2)
     check_choice("optimizer", optimizer, OPTIMIZERS)
     opt = OPTIMIZERS[optimizer](ars, seed)
     config = run_config(policy, task, seed, protocol, ars, optimizer)
     chash = config_hash(config)
-    max_steps = min(protocol.max_episode_steps, task.max_episode_steps)
     eval_seeds = episode_seeds(seed, 2, 0, protocol.eval_episodes)
 
     theta, stats = policy.init_params(seed), ObsStats.empty(policy.obs_dim)
@@ -154,6 +164,8 @@ def train(policy, task, *, seed: int = 0, protocol: Protocol = Protocol(), ars: 
                            max_steps=max_steps)
             nan += int(batch.nan.sum())
             curve.append((steps, float(batch.returns.mean()), float(batch.returns.std())))
+            if on_eval is not None:
+                on_eval(*curve[-1])
 
         start = time.perf_counter()
         if not curve:

@@ -60,7 +60,7 @@ def test_damaged_cached_result_is_moved_aside_and_rerun(tmp_path):
         third = score(small_graph(), seeds=[5], protocol=PROTOCOL, ars=ARS, cache_dir=tmp_path, progress=False)
     assert np.array_equal(first.results[0][0].theta, third.results[0][0].theta)
     assert list(tmp_path.glob("*.ckpt.npz.corrupt"))
-    message = str(caught[0].message)
+    message = next(str(w.message) for w in caught if "cannot be read" in str(w.message))
     assert "moved to" in message and "delete" not in message  # one instruction, the one that happened
 
 

@@ -24,13 +24,10 @@ def ars_overrides(args) -> dict:
     return {field: getattr(args, flag) for flag, field in ARS_FLAGS.items() if getattr(args, flag) is not None}
 
 
-def ars_config(args, task):
-    """The task's ARS setting with the given flags applied (checked by ARSConfig)."""
-    from dataclasses import replace
-
-    from snn.tasks import get_task
-
-    return replace(get_task(task).ars, **ars_overrides(args))
+def ars_config(args):
+    """What :func:`snn.score` takes as ``ars``: the given flags as overrides of each entry's family
+    default (:meth:`snn.tasks.Task.ars_for`), or None (the defaults) when none is given."""
+    return ars_overrides(args) or None
 
 
 def add_protocol_arguments(p: argparse.ArgumentParser, steps: int = 300_000) -> None:

@@ -76,9 +76,10 @@ class Grid:
         early still has every cell of the table with fewer seeds."""
         return tuple(Job(t, a, s) for s in self.seeds for t in self.tasks for a in self.architectures)
 
-    def ars_config(self, task: str) -> ARSConfig:
-        """The task's ARS defaults (:mod:`snn.tasks`) with this grid's overrides."""
-        return replace(get_task(task).ars, **dict(self.ars))
+    def ars_config(self, task: str, family: str | None = None) -> ARSConfig:
+        """The ARS default of a policy family (``"snn"``, ``"mlp"``, ...) on the task
+        (:meth:`snn.tasks.Task.ars_for`) with this grid's overrides."""
+        return replace(get_task(task).ars_for(family), **dict(self.ars))
 
     def fingerprint(self) -> str:
         """Short hash of what makes a finished job reusable: the protocol, NET-Rand's seed, ARS overrides."""

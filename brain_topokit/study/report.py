@@ -236,9 +236,11 @@ def versionsmarkdown_table(grid: Grid) -> str:
 def _ars_text(grid: Grid) -> str:
     per_task = []
     for task in grid.tasks:
-        a = grid.ars_config(task)
-        per_task.append(f"{task} N={a.n_directions}, b={a.top_directions}, α={a.step_size:g}, ν={a.noise:g}"
-                        + (f", survival bonus {a.reward_shift:g} removed in training" if a.reward_shift else ""))
+        for family, label in (("snn", "SNNs"), ("mlp", "baselines")):
+            a = grid.ars_config(task, family)
+            per_task.append(f"{task} ({label}) N={a.n_directions}, b={a.top_directions}, α={a.step_size:g}, "
+                            f"ν={a.noise:g}"
+                            + (f", survival bonus {a.reward_shift:g} removed in training" if a.reward_shift else ""))
     source = "each task's defaults (`snn.tasks`) with " + ", ".join(f"{k}={v:g}" for k, v in grid.ars) \
         if grid.ars else "each task's defaults (`snn.tasks`)"
     return f"{source}: " + "; ".join(per_task) + " (2N episodes per update)"

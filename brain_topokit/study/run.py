@@ -116,7 +116,7 @@ def run_job(job: Job, grid: Grid, cache_dir, *, workers: int = 1, progress: bool
         obs_dim, act_dim = get_task(job.task).spaces()
         baseline_params = SNNPolicy.from_graph(resolve(REFERENCE, grid.netrand_seed), obs_dim, act_dim).n_params
     table = score({job.architecture: entry}, task=job.task, seeds=[job.seed], protocol=grid.protocol,
-                  ars=grid.ars_config(job.task), workers=workers, cache_dir=cache_dir, progress=progress,
+                  ars=grid.ars_config(job.task, entry if isinstance(entry, str) else "snn"), workers=workers, cache_dir=cache_dir, progress=progress,
                   baseline_params=baseline_params)
     return table.results[0][0]
 

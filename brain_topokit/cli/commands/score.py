@@ -55,7 +55,7 @@ def run(args) -> int:
     if args.cache is not None:
         output_folder(args.cache, "--cache")
     graphs = resolve_many(args.graphs, args.netrand_seed)
-    table = score(graphs, task=args.task, seeds=args.seeds, protocol=protocol(args), ars=ars_config(args, args.task),
+    table = score(graphs, task=args.task, seeds=args.seeds, protocol=protocol(args), ars=ars_config(args),
                   optimizer=args.optimizer,
                   jobs=args.jobs, workers=args.workers, backend=args.backend, cache_dir=args.cache,
                   progress=not args.quiet, snn_options={"train": tuple(args.train), "unfolds": args.unfolds})

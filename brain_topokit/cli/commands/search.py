@@ -60,7 +60,7 @@ def run(args) -> int:
         output_folder(args.cache, "--cache")
     candidates = with_nulls(resolve_many(args.graphs, args.netrand_seed), args.nulls, args.null_model)
     result = run_search(candidates, args.task, args.out, budget=args.budget, confidence=args.confidence,
-                        min_seeds=args.min_seeds, protocol=protocol(args), ars=ars_config(args, args.task),
+                        min_seeds=args.min_seeds, protocol=protocol(args), ars=ars_config(args),
                         jobs=args.jobs, workers=args.workers, backend=args.backend, progress=not args.quiet,
                         **({"cache_dir": args.cache} if args.cache else {}))
     d = result.decision()

@@ -49,7 +49,7 @@ def run(args) -> int:
         topologies = structure.shipped_topologies(args.select_top, args.nulls)
         for task in args.tasks:
             structure.run(topologies, [task], args.out, seeds=args.seeds, protocol=protocol(args),
-                          ars=ars_config(args, task), jobs=args.jobs, workers=args.workers, backend=args.backend,
+                          ars=ars_config(args), jobs=args.jobs, workers=args.workers, backend=args.backend,
                           progress=not args.quiet, **({"cache_dir": args.cache} if args.cache else {}))
     command = "topokit " + " ".join(sys.argv[1:]) if sys.argv[1:2] == ["structure"] else ""
     print(f"report: {structure.write_report(args.out, permutations=args.permutations, command=command)}")

@@ -1,0 +1,40 @@
+"""Fair tuning: every architecture gets the same optuna study (snn.tune.DEFAULT_SPACE, TPE + median
+pruning), the same number of trials and the same budget per trial, on tuning seeds 1000+.
+Usage: tune_study.py TASK N_TRIALS STEPS [ARCH ...]; results in tune_<task>.json, studies in tune.db."""
+import json, sys
+sys.path.insert(0, __file__.rsplit("/", 1)[0])
+from common import HERE, graph, make_policy
+from snn.tasks import Protocol, get_task
+from snn.tune import DEFAULT_SPACE, tune
+
+import os
+task, n_trials, steps = sys.argv[1], int(sys.argv[2]), int(sys.argv[3])
+archs = sys.argv[4:] or ["NET-46", "mlp", "NET-Rand", "linear"]
+# round 2 (ROUND=2): N up to 8 and two enqueued points for every architecture -- the old default
+# (N=8, b=4, alpha 0.02, nu 0.03) and round 1's winner (N=2, b=2, alpha 0.038, nu 0.114)
+ROUND = int(os.environ.get("ROUND", 1))
+SPACE = DEFAULT_SPACE if ROUND == 1 else {**DEFAULT_SPACE, "n_directions": [2, 4, 8]}
+ENQUEUE = () if ROUND == 1 else (
+    {"step_size": 0.02, "noise": 0.03, "n_directions": 8, "top_fraction": 0.5},
+    {"step_size": 0.038, "noise": 0.114, "n_directions": 2, "top_fraction": 1.0})
+SUFFIX = "" if ROUND == 1 else f"-r{ROUND}"
+SEEDS = (1000,)
+if task.startswith("MountainCar"):   # sparse reward: a wider noise range; the default enqueued; cheap, so 2 seeds
+    SPACE = {"step_size": (0.005, 0.2, "log"), "noise": (0.05, 1.0, "log"), "n_directions": [2, 4],
+             "top_fraction": [0.5, 1.0]}
+    ENQUEUE = ({"step_size": 0.02, "noise": 0.3, "n_directions": 4, "top_fraction": 0.5},)
+    SEEDS, SUFFIX = (1000, 1001), "-mc"
+n_params = make_policy("NET-46", task).n_params
+out = HERE / f"tune_{task}{SUFFIX}.json"
+results = json.loads(out.read_text()) if out.exists() else {}
+for arch in archs:
+    policy = graph(arch) if arch.startswith("NET") else arch
+    kw = {"n_params": n_params} if arch == "mlp" else {}
+    study = tune(policy, task, n_trials=n_trials, steps=steps, seeds=SEEDS, space=SPACE, enqueue=ENQUEUE,
+                 storage=f"sqlite:///{HERE / 'tune.db'}", study_name=f"{arch}-{task}-{steps}{SUFFIX}",
+                 policy_kwargs=kw, protocol=Protocol(steps=steps, eval_every=steps // 6, eval_episodes=2))
+    results[arch] = {"best_value": study.best_value, "best_params": study.best_params,
+                     "ars": study.best_trial.user_attrs["ars"], "n_trials": len(study.trials),
+                     "trials": [{"params": t.params, "value": t.value, "state": t.state.name} for t in study.trials]}
+    out.write_text(json.dumps(results, indent=1))
+    print(arch, results[arch]["best_value"], results[arch]["ars"], flush=True)

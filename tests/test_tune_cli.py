@@ -1,0 +1,33 @@
+"""``topokit tune``: a tiny study that resumes from its SQLite file, and bad input in one line."""
+
+from __future__ import annotations
+
+import json
+
+from brain_topokit.cli.main import main
+
+TINY = ["--task", "MountainCarContinuous-v0", "--steps", "4000", "--quiet"]
+
+
+def test_tune_runs_and_resumes(tmp_path, capsys):
+    db = tmp_path / "tune.db"
+    assert main(["tune", "linear", "--trials", "2", "--storage", str(db), *TINY]) == 0
+    first = json.loads(capsys.readouterr().out)
+    assert first["trials"] == 2 and set(first["best_params"]) <= {"step_size", "noise", "n_directions", "top_fraction"}
+    assert main(["tune", "linear", "--trials", "3", "--storage", str(db), *TINY]) == 0
+    assert json.loads(capsys.readouterr().out)["trials"] == 3  # two from the file, one new
+
+
+def test_bad_input_is_one_line(tmp_path, capsys):
+    not_a_db = tmp_path / "notes.txt"
+    not_a_db.write_text("my notes")
+    space = tmp_path / "space.json"
+    space.write_text(json.dumps({"stepsize": [0.01, 0.1]}))
+    for argv, match in ((["tune", "linear", "--storage", str(not_a_db), *TINY], "notes.txt"),
+                        (["tune", "linear", "--storage", str(tmp_path / "a.db"), "--space", str(space), *TINY],
+                         "stepsize"),
+                        (["tune", "linear", "--trials", "0", "--storage", str(tmp_path / "b.db"), *TINY], "--trials")):
+        assert main(argv) == 2
+        err = capsys.readouterr().err.strip()
+        assert len(err.splitlines()) == 1 and "Traceback" not in err and match in err, err
+    assert not_a_db.read_text() == "my notes"
