@@ -8,7 +8,7 @@
   seeds per candidate, pick the best mean): error rate (the pick is not the true best), mean regret,
   and the steps spent, with the race's budget 1/1, 1/2 and 1/3 of the uniform design's. The race runs
   with ``min_seeds=2`` (the fewest a paired t-test takes) and confidence 0.95, not tuned.
-- job throughput: the same 8 MountainCar training jobs (a small SNN, 20k steps each) through
+- job throughput: the same 8 MountainCar training jobs (a small SNN, 100k steps each) through
   :func:`snn.score` with the process backend (1 and 2 workers) and with Ray (2 CPUs), side by side in
   one run: jobs per second and the ratios (targets: Ray >= 0.9x process at the same worker count,
   2 processes >= 1.8x one).
@@ -82,7 +82,7 @@ def decision_cost(races: int, seed: int = 7) -> dict:
     return out
 
 
-def job_throughput(n_jobs: int = 8, steps: int = 20_000) -> dict:
+def job_throughput(n_jobs: int = 8, steps: int = 100_000) -> dict:
     from snn.score import score
     from snn.tasks import ARSConfig, Protocol
     from topokit import LayeredGraph

@@ -74,6 +74,38 @@ def shipped_topologies(select_top: int | None = None, nulls_per_topology: int = 
     return with_nulls(found, nulls_per_topology)
 
 
+def settings(tasks, *, seeds: int, protocol, ars_overrides: dict, nulls: int, select_top) -> dict:
+    """What makes the jobs of an output folder comparable: protocol, seeds, topologies, and the ARS
+    setting every task's SNNs ran with (defaults of :mod:`snn.tasks` with the given overrides)."""
+    from dataclasses import asdict, replace
+
+    from snn.tasks import get_task
+    from snn.train import ALGORITHM_VERSION
+
+    return {"protocol": asdict(protocol), "seeds": seeds, "nulls_per_topology": nulls, "select_top": select_top,
+            "ars_snn": {t: asdict(replace(get_task(t).ars_for("snn"), **ars_overrides)) for t in tasks},
+            "algorithm_version": ALGORITHM_VERSION}
+
+
+def check_settings(out: Path, wanted: dict) -> None:
+    """Write ``OUT/settings.json``, or refuse to add jobs of other settings to a folder that has some."""
+    import json
+
+    from topokit.errors import ConstraintError
+
+    path = out / "settings.json"
+    if path.is_file():
+        have = json.loads(path.read_text())
+        mixed = sorted(k for k in wanted if k not in ("ars_snn", "command") and have.get(k) != wanted[k])
+        mixed += [f"ars_snn[{t}]" for t, a in wanted["ars_snn"].items() if t in have.get("ars_snn", {})
+                  and have["ars_snn"][t] != a]
+        if mixed:
+            raise ConstraintError(f"{out} holds results made with other settings ({', '.join(mixed)} differ); "
+                                  "give another --out, or the same settings to continue it")
+        wanted = {**have, **wanted, "ars_snn": {**have.get("ars_snn", {}), **wanted["ars_snn"]}}
+    path.write_text(json.dumps(wanted, indent=2))
+
+
 def read_rewards(path: Path):
     import pandas as pd
 
@@ -220,7 +252,12 @@ def write_report(out, *, permutations: int = 2000, command: str = "") -> Path:
             ax.legend(fontsize=7)
     save_figure(fig, out / "structure_reward.png")
     n_topo = rewards.topology.nunique()
-    lines = ["# Structure -> reward", "", f"Made by `{command}`." if command else "", "",
+    import json
+
+    run_settings = json.loads((out / "settings.json").read_text()) if (out / "settings.json").is_file() else {}
+    command = run_settings.pop("command", command)
+    lines = ["# Structure -> reward", "", f"Made by `{command}` (the run that trained the jobs)." if command else "", "",
+             f"Settings of every job (`settings.json`): `{json.dumps(run_settings)}`", "",
              f"{n_topo} topologies, {len(rewards)} finished jobs on {', '.join(tasks)} "
              f"(seeds per topology: {rewards.groupby(['task', 'topology']).seed.nunique().min()}-"
              f"{rewards.groupby(['task', 'topology']).seed.nunique().max()}).", "",

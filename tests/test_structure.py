@@ -85,3 +85,19 @@ def test_run_resumes_from_the_rewards_table(tmp_path, monkeypatch):
     again = structure.run(topologies, ["MountainCarContinuous-v0"], tmp_path / "out", **kwargs)
     pd.testing.assert_frame_equal(again, first, check_dtype=False)
     assert (tmp_path / "out" / "features.csv").is_file()
+
+
+def test_an_output_folder_never_mixes_settings(tmp_path):
+    from snn.tasks import Protocol
+    from topokit.errors import ConstraintError
+
+    first = structure.settings(["MountainCarContinuous-v0"], seeds=2, protocol=Protocol(steps=1000), ars_overrides={},
+                               nulls=1, select_top=None)
+    structure.check_settings(tmp_path, {**first, "command": "a"})
+    structure.check_settings(tmp_path, {**first, "command": "b"})  # the same settings continue the folder
+    other = structure.settings(["MountainCarContinuous-v0"], seeds=2, protocol=Protocol(steps=1000),
+                               ars_overrides={"n_directions": 8}, nulls=1, select_top=None)
+    with pytest.raises(ConstraintError, match=r"other settings \(ars_snn\[MountainCarContinuous-v0\] differ\)"):
+        structure.check_settings(tmp_path, other)
+    with pytest.raises(ConstraintError, match=r"\(seeds differ\)"):
+        structure.check_settings(tmp_path, {**first, "seeds": 3})

@@ -39,18 +39,21 @@ def register(subparsers) -> None:
 def run(args) -> int:
     from brain_topokit import structure
     from brain_topokit.cli.checks import at_least, output_folder
-    from brain_topokit.cli.training import ars_config, protocol
+    from brain_topokit.cli.training import ars_config, ars_overrides, protocol
 
     for flag in ("--seeds", "--steps", "--eval-every", "--eval-episodes", "--jobs", "--workers", "--permutations"):
         at_least(flag, getattr(args, flag[2:].replace("-", "_")), 1)
     at_least("--nulls", args.nulls, 0)
     output_folder(args.out)
+    command = "topokit " + " ".join(sys.argv[1:]) if sys.argv[1:2] == ["structure"] else ""
     if not args.report_only:
+        structure.check_settings(args.out, {**structure.settings(
+            args.tasks, seeds=args.seeds, protocol=protocol(args), ars_overrides=ars_overrides(args),
+            nulls=args.nulls, select_top=args.select_top), "command": command})
         topologies = structure.shipped_topologies(args.select_top, args.nulls)
         for task in args.tasks:
             structure.run(topologies, [task], args.out, seeds=args.seeds, protocol=protocol(args),
                           ars=ars_config(args), jobs=args.jobs, workers=args.workers, backend=args.backend,
                           progress=not args.quiet, **({"cache_dir": args.cache} if args.cache else {}))
-    command = "topokit " + " ".join(sys.argv[1:]) if sys.argv[1:2] == ["structure"] else ""
     print(f"report: {structure.write_report(args.out, permutations=args.permutations, command=command)}")
     return 0
