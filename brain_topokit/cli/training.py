@@ -52,3 +52,14 @@ def add_execution_arguments(p: argparse.ArgumentParser) -> None:
     g.add_argument("--backend", default="local", choices=JOB_BACKENDS,
                    help="local processes (default) or Ray tasks, whole jobs each (the cluster of RAY_ADDRESS, "
                    "RAY_ADDRESS=auto for `ray start --head` here, else a new local Ray on 127.0.0.1)")
+
+
+def check_training_arguments(args) -> None:
+    """The shared counts (``--steps``, ``--eval-every``, ``--eval-episodes``, ``--jobs``, ``--workers``)
+    are >= 1 and ``--cache``, when given, is a writable folder: checked before any work starts."""
+    from brain_topokit.cli.checks import at_least, output_folder
+
+    for flag in ("--steps", "--eval-every", "--eval-episodes", "--jobs", "--workers"):
+        at_least(flag, getattr(args, flag[2:].replace("-", "_")), 1)
+    if getattr(args, "cache", None) is not None:
+        output_folder(args.cache, "--cache")

@@ -12,7 +12,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from brain_topokit.cli.training import (add_ars_arguments, add_execution_arguments, add_protocol_arguments,
-                                        ars_config, protocol)
+                                        ars_config, check_training_arguments, protocol)
 from brain_topokit.topologies import PRESET_NAMES, resolve_many
 
 HELP = "score topologies by the reward their spiking networks reach under ARS (Wang et al. 2024)"
@@ -44,16 +44,15 @@ def register(subparsers) -> None:
 
 
 def run(args) -> int:
-    from brain_topokit.cli.checks import at_least, output_file, output_folder
+    from brain_topokit.cli.checks import at_least, output_file
     from snn.score import score
 
-    for flag in ("--seeds", "--steps", "--eval-every", "--eval-episodes", "--jobs", "--workers", "--unfolds"):
-        at_least(flag, getattr(args, flag[2:].replace("-", "_")), 1)
+    check_training_arguments(args)
+    for flag in ("--seeds", "--unfolds"):
+        at_least(flag, getattr(args, flag[2:]), 1)
     for flag in ("--out", "--plot"):
         if getattr(args, flag[2:]) is not None:
             output_file(getattr(args, flag[2:]), flag)
-    if args.cache is not None:
-        output_folder(args.cache, "--cache")
     graphs = resolve_many(args.graphs, args.netrand_seed)
     table = score(graphs, task=args.task, seeds=args.seeds, protocol=protocol(args), ars=ars_config(args),
                   optimizer=args.optimizer,

@@ -13,7 +13,7 @@ import argparse
 from pathlib import Path
 
 from brain_topokit.cli.training import (add_ars_arguments, add_execution_arguments, add_protocol_arguments,
-                                        ars_config, protocol)
+                                        ars_config, check_training_arguments, protocol)
 from brain_topokit.topologies import PRESET_NAMES, resolve_many
 
 HELP = "race candidate topologies by RL reward; say with stated confidence which one wins"
@@ -51,13 +51,11 @@ def run(args) -> int:
     from brain_topokit.cli.checks import at_least, output_folder
     from brain_topokit.search import run_search, with_nulls
 
+    check_training_arguments(args)
     at_least("--nulls", args.nulls, 0)
-    for flag in ("--budget", "--steps", "--eval-every", "--eval-episodes", "--jobs", "--workers"):
-        at_least(flag, getattr(args, flag[2:].replace("-", "_")), 1)
+    at_least("--budget", args.budget, 1)
     check_number("--confidence", args.confidence, low=0, high=1, low_inclusive=False, high_inclusive=False)
     output_folder(args.out)
-    if args.cache is not None:
-        output_folder(args.cache, "--cache")
     candidates = with_nulls(resolve_many(args.graphs, args.netrand_seed), args.nulls, args.null_model)
     result = run_search(candidates, args.task, args.out, budget=args.budget, confidence=args.confidence,
                         min_seeds=args.min_seeds, protocol=protocol(args), ars=ars_config(args),

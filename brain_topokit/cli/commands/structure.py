@@ -39,10 +39,11 @@ def register(subparsers) -> None:
 def run(args) -> int:
     from brain_topokit import structure
     from brain_topokit.cli.checks import at_least, output_folder
-    from brain_topokit.cli.training import ars_config, ars_overrides, protocol
+    from brain_topokit.cli.training import ars_config, ars_overrides, check_training_arguments, protocol
 
-    for flag in ("--seeds", "--steps", "--eval-every", "--eval-episodes", "--jobs", "--workers", "--permutations"):
-        at_least(flag, getattr(args, flag[2:].replace("-", "_")), 1)
+    check_training_arguments(args)
+    at_least("--seeds", args.seeds, 1)
+    at_least("--permutations", args.permutations, 1)
     at_least("--nulls", args.nulls, 0)
     output_folder(args.out)
     command = "topokit " + " ".join(sys.argv[1:]) if sys.argv[1:2] == ["structure"] else ""
