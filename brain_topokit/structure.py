@@ -96,13 +96,14 @@ def check_settings(out: Path, wanted: dict) -> None:
     path = out / "settings.json"
     if path.is_file():
         have = json.loads(path.read_text())
-        mixed = sorted(k for k in wanted if k not in ("ars_snn", "command") and have.get(k) != wanted[k])
+        mixed = sorted(k for k in wanted if k not in ("ars_snn", "commands") and have.get(k) != wanted[k])
         mixed += [f"ars_snn[{t}]" for t, a in wanted["ars_snn"].items() if t in have.get("ars_snn", {})
                   and have["ars_snn"][t] != a]
         if mixed:
             raise ConstraintError(f"{out} holds results made with other settings ({', '.join(mixed)} differ); "
                                   "give another --out, or the same settings to continue it")
-        wanted = {**have, **wanted, "ars_snn": {**have.get("ars_snn", {}), **wanted["ars_snn"]}}
+        commands = have.get("commands", []) + [c for c in wanted.get("commands", []) if c not in have.get("commands", [])]
+        wanted = {**have, **wanted, "ars_snn": {**have.get("ars_snn", {}), **wanted["ars_snn"]}, "commands": commands}
     path.write_text(json.dumps(wanted, indent=2))
 
 
@@ -255,8 +256,9 @@ def write_report(out, *, permutations: int = 2000, command: str = "") -> Path:
     import json
 
     run_settings = json.loads((out / "settings.json").read_text()) if (out / "settings.json").is_file() else {}
-    command = run_settings.pop("command", command)
-    lines = ["# Structure -> reward", "", f"Made by `{command}` (the run that trained the jobs)." if command else "", "",
+    commands = run_settings.pop("commands", []) or ([command] if command else [])
+    lines = ["# Structure -> reward", "", "Made by (the runs that trained the jobs, in order):", "",
+             *[f"    {c}" for c in commands], "",
              f"Settings of every job (`settings.json`): `{json.dumps(run_settings)}`", "",
              f"{n_topo} topologies, {len(rewards)} finished jobs on {', '.join(tasks)} "
              f"(seeds per topology: {rewards.groupby(['task', 'topology']).seed.nunique().min()}-"

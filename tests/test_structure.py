@@ -93,8 +93,11 @@ def test_an_output_folder_never_mixes_settings(tmp_path):
 
     first = structure.settings(["MountainCarContinuous-v0"], seeds=2, protocol=Protocol(steps=1000), ars_overrides={},
                                nulls=1, select_top=None)
-    structure.check_settings(tmp_path, {**first, "command": "a"})
-    structure.check_settings(tmp_path, {**first, "command": "b"})  # the same settings continue the folder
+    structure.check_settings(tmp_path, {**first, "commands": ["a"]})
+    structure.check_settings(tmp_path, {**first, "commands": ["b"]})  # the same settings continue the folder
+    import json
+
+    assert json.loads((tmp_path / "settings.json").read_text())["commands"] == ["a", "b"]
     other = structure.settings(["MountainCarContinuous-v0"], seeds=2, protocol=Protocol(steps=1000),
                                ars_overrides={"n_directions": 8}, nulls=1, select_top=None)
     with pytest.raises(ConstraintError, match=r"other settings \(ars_snn\[MountainCarContinuous-v0\] differ\)"):

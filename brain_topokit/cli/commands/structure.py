@@ -50,7 +50,7 @@ def run(args) -> int:
     if not args.report_only:
         structure.check_settings(args.out, {**structure.settings(
             args.tasks, seeds=args.seeds, protocol=protocol(args), ars_overrides=ars_overrides(args),
-            nulls=args.nulls, select_top=args.select_top), "command": command})
+            nulls=args.nulls, select_top=args.select_top), "commands": [command] if command else []})
         topologies = structure.shipped_topologies(args.select_top, args.nulls)
         for task in args.tasks:
             structure.run(topologies, [task], args.out, seeds=args.seeds, protocol=protocol(args),
