@@ -231,6 +231,8 @@ def claims(fit_table, alpha: float = 0.05) -> list[str]:
 
 def write_report(out, *, permutations: int = 2000, command: str = "") -> Path:
     """``OUT/fit.csv``, ``OUT/structure_reward.png`` and ``OUT/report.md`` from what has finished."""
+    import json
+
     import matplotlib.pyplot as plt
     import pandas as pd
 
@@ -253,8 +255,6 @@ def write_report(out, *, permutations: int = 2000, command: str = "") -> Path:
             ax.legend(fontsize=7)
     save_figure(fig, out / "structure_reward.png")
     n_topo = rewards.topology.nunique()
-    import json
-
     run_settings = json.loads((out / "settings.json").read_text()) if (out / "settings.json").is_file() else {}
     commands = run_settings.pop("commands", []) or ([command] if command else [])
     lines = ["# Structure -> reward", "", "Made by (the runs that trained the jobs, in order):", "",

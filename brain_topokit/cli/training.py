@@ -43,7 +43,10 @@ def protocol(args):
     return Protocol(steps=args.steps, eval_every=min(args.eval_every, args.steps), eval_episodes=args.eval_episodes)
 
 
-def add_execution_arguments(p: argparse.ArgumentParser) -> None:
+def add_execution_arguments(p: argparse.ArgumentParser, cache_default: str = "$SNN_CACHE or ~/.cache/topokit/score") -> None:
+    """``--jobs``, ``--workers``, ``--backend``, the job cache ``--cache`` and ``--quiet``."""
+    from pathlib import Path
+
     from snn.jobs import JOB_BACKENDS
 
     g = p.add_argument_group("where jobs run")
@@ -52,6 +55,8 @@ def add_execution_arguments(p: argparse.ArgumentParser) -> None:
     g.add_argument("--backend", default="local", choices=JOB_BACKENDS,
                    help="local processes (default) or Ray tasks, whole jobs each (the cluster of RAY_ADDRESS, "
                    "RAY_ADDRESS=auto for `ray start --head` here, else a new local Ray on 127.0.0.1)")
+    g.add_argument("--cache", type=Path, default=None, help=f"job cache folder (default {cache_default})")
+    g.add_argument("--quiet", action="store_true", help="no progress bars")
 
 
 def check_training_arguments(args) -> None:

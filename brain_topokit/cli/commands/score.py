@@ -36,10 +36,8 @@ def register(subparsers) -> None:
                    help="also train these SNN neuron/synapse parameters (default: weights and projections only)")
     p.add_argument("--unfolds", type=int, default=6, help="ODE unfolds per environment step (default 6)")
     p.add_argument("--netrand-seed", type=int, default=0, help="seed of the NET-Rand topology (default 0)")
-    p.add_argument("--cache", type=Path, default=None, help="cache folder (default $SNN_CACHE or ~/.cache/topokit/score)")
     p.add_argument("--out", type=Path, default=None, help="write the table (CSV) and curves (<stem>_curves.csv) here")
     p.add_argument("--plot", type=Path, default=None, help="save the learning curves as a PNG")
-    p.add_argument("--quiet", action="store_true", help="no progress bars")
     p.set_defaults(run=run)
 
 

@@ -38,10 +38,8 @@ def register(subparsers) -> None:
     p.add_argument("--netrand-seed", type=int, default=0, help="seed of the `netrand` preset (default 0)")
     add_protocol_arguments(p, steps=100_000)
     add_ars_arguments(p)
-    add_execution_arguments(p)
-    p.add_argument("--cache", type=Path, default=None, help="job cache (default OUT/cache)")
+    add_execution_arguments(p, cache_default="OUT/cache")
     p.add_argument("--out", type=Path, required=True, help="output folder (ranking.csv, decision.json, report.md, ...)")
-    p.add_argument("--quiet", action="store_true", help="no progress bars")
     p.set_defaults(run=run)
 
 

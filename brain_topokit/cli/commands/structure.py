@@ -30,9 +30,7 @@ def register(subparsers) -> None:
     add_protocol_arguments(p, steps=50_000)
     add_ars_arguments(p)
     add_execution_arguments(p)
-    p.add_argument("--cache", type=Path, default=None, help="job cache (default $SNN_CACHE)")
     p.add_argument("--out", type=Path, required=True, help="output folder (rewards.csv, features.csv, fit.csv, report.md)")
-    p.add_argument("--quiet", action="store_true", help="no progress bars")
     p.set_defaults(run=run)
 
 
