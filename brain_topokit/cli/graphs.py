@@ -8,13 +8,12 @@ import argparse
 import csv
 from pathlib import Path
 
-HEMISPHERES = ("ipsi", "contra", "both")   # atlas.HEMISPHERES, spelled here so --help stays light
-EDGE_RULES = ("nonzero", "pvalue", "weight")  # atlas.EDGE_RULES
-
 
 def add_graph_arguments(p: argparse.ArgumentParser, container=None) -> None:
     """``GRAPH`` (into ``container``, e.g. a mutually exclusive group, when given) and the flags that
     say how to read it or which shipped connectome to use instead."""
+    from atlas.connectome import EDGE_RULES, HEMISPHERES
+
     (container or p).add_argument(
         "graph", nargs="?", metavar="GRAPH",
         help="matrix CSV, edge-list CSV (source,target[,weight]) or GraphML (node attribute 'role' for roles); "
