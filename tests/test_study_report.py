@@ -151,10 +151,25 @@ def test_the_papers_claims_ship_as_printed():
     assert len(CLAIMS) == 20  # 5 rivals x 4 tasks
     by = {(c.task, c.rival): c for c in CLAIMS}
     assert (by["MountainCarContinuous", "LSTM"].relation, by["MountainCarContinuous", "LSTM"].paper_p) == ("comparable", "0.94")
-    assert by["MountainCarContinuous", "MLP"].paper_p == "<0.01" and by["MountainCarContinuous", "MLP"].paper_significant
+    assert by["MountainCarContinuous", "MLP"].paper_p == "<0.01" and by["MountainCarContinuous", "MLP"].paper_significant()
     assert [by[t, "LSTM"].paper_p for t in ("HalfCheetah", "Humanoid", "HumanoidStandup")] == ["0.01", "0.12", "0.04"]
     assert [by[t, "MLP"].paper_p for t in ("HalfCheetah", "Humanoid", "HumanoidStandup")] == ["0.01", "0.19", "0.15"]
-    assert by["Humanoid", "MLP"].paper_significant is False and by["HalfCheetah", "NET-31"].paper_significant is None
+    assert by["Humanoid", "MLP"].paper_significant() is False and by["HalfCheetah", "NET-31"].paper_significant() is None
+    assert by["Humanoid", "MLP"].paper_significant(alpha=0.2) and not by["MountainCarContinuous", "MLP"].paper_significant(0.005)
+
+
+def test_the_paper_p_for_net_rand_is_welch_on_its_two_cells():
+    from scipy.stats import ttest_ind_from_stats
+
+    from brain_topokit.study.paper import CLAIMS
+
+    by = {(c.task, c.rival): c for c in CLAIMS}
+    humanoid = by["Humanoid", "NET-Rand"]  # Table 1: 564.13 +- 37.65 and 545.65 +- 32.79, n = 10 each
+    expected = ttest_ind_from_stats(564.13, 37.65, 10, 545.65, 32.79, 10, equal_var=False).pvalue
+    assert humanoid.derived_p() == pytest.approx(expected) and humanoid.p_text() == f"{expected:.2g} (Welch on its cells)"
+    assert humanoid.paper_significant() is False and humanoid.paper_significant(alpha=0.3) is True
+    assert by["Humanoid", "MLP"].derived_p() is None and by["Humanoid", "MLP"].p_text() == "0.19"  # stated
+    assert by["Humanoid", "NET-31"].derived_p() is None and by["Humanoid", "NET-31"].p_text() == "not stated"  # no cells
 
 
 def test_claims_table_against_scipy(partial_study):

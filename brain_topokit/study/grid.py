@@ -29,7 +29,7 @@ from snn.train import config_hash
 from topokit.errors import ConstraintError, UnknownNameError
 from topokit.validation import check_choice, check_number
 
-from brain_topokit.study.paper import PAPER_EVAL_EPISODES, PAPER_EVAL_EVERY, PAPER_N_SEEDS, PAPER_STEPS
+from brain_topokit.study.paper import PAPER_EVAL_EPISODES, PAPER_EVAL_EVERY, PAPER_N_SEEDS, PAPER_STEPS, REFERENCE
 
 PAPER_ARCHITECTURES = ("NET-31", "NET-46", "NET-49", "NET-Rand", "MLP-PPO", "LSTM-PPO", "MLP-ARS", "LSTM-ARS")
 EXTRA_ARCHITECTURES = ("NET-46-authors",)  # the authors' own 720-edge NET-46 (atlas.presets.net46(edges="authors"))
@@ -42,7 +42,6 @@ BASELINES = {
     "LSTM-ARS": ("lstm", "ARS", "LSTM"),
     "Linear-ARS": ("linear", "ARS", None),
 }
-REFERENCE = "NET-46"  # the paper's best network: baselines are sized to it, comparisons are against it
 PAPER_TASKS = ("MountainCarContinuous", "HalfCheetah", "Humanoid", "HumanoidStandup")
 GYM_VERSIONS = ("v4", "v5")
 DEFAULT_SELECT_TOP = 2

@@ -26,6 +26,7 @@ import csv
 from dataclasses import dataclass
 from importlib.resources import files
 
+REFERENCE = "NET-46"  # the paper's best network: every claim is about it (baselines are sized to it)
 PAPER_N_SEEDS = 10  # Wang et al. 2024, Section 4.1: every score is over 10 random seeds
 PAPER_STEPS = 300_000
 PAPER_EVAL_EVERY = 10_000
@@ -78,10 +79,25 @@ class PaperClaim:
     paper_p: str
     source: str
 
-    @property
-    def paper_significant(self) -> bool | None:
-        """Whether the paper's P is below 0.05 (None where it states no P)."""
-        return None if not self.paper_p else float(self.paper_p.lstrip("<")) < 0.05
+    def derived_p(self) -> float | None:
+        """Where the paper states no P but Table 1 has both cells (NET-46 against NET-Rand): Welch's
+        two-sided test on them (:func:`~brain_topokit.study.stats.welch_from_stats`, n = 10 each); else None."""
+        a, b = TABLE1.get((self.task, REFERENCE)), TABLE1.get((self.task, self.rival))
+        if self.paper_p or a is None or b is None:
+            return None
+        from brain_topokit.study.stats import welch_from_stats
+
+        return welch_from_stats(a.mean, a.std, a.n, b.mean, b.std, b.n)
+
+    def p_text(self) -> str:
+        """The paper's P as the report prints it: as stated, derived (and marked so), or ``"not stated"``."""
+        derived = self.derived_p()
+        return self.paper_p or (f"{derived:.2g} (Welch on its cells)" if derived is not None else "not stated")
+
+    def paper_significant(self, alpha: float = 0.05) -> bool | None:
+        """Whether the paper's P, stated or derived, is below ``alpha`` (None where there is neither)."""
+        p = float(self.paper_p.lstrip("<")) if self.paper_p else self.derived_p()
+        return None if p is None else p < alpha
 
 
 def _read_claims() -> tuple[PaperClaim, ...]:

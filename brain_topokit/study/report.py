@@ -100,7 +100,8 @@ def table1(results: StudyResults):
 
 def claim_verdict(relation: str, paper_significant: bool | None, higher: bool, significant: bool) -> str:
     """Whether our NET-46-vs-rival result agrees with a claim of the paper (:class:`PaperClaim`):
-    ``higher`` / ``significant`` say which way our difference goes and whether our test rejects at 0.05."""
+    ``higher`` / ``significant`` say which way our difference goes and whether our test rejects;
+    ``paper_significant`` whether the paper's P is below the same level (None: it states none)."""
     if relation == "comparable":
         return ("disagrees: a significant difference (NET-46 " + ("higher)" if higher else "lower)") if significant
                 else "agrees: no significant difference")
@@ -116,8 +117,8 @@ def claims_table(frame, alpha: float = 0.05):
     """Each of the paper's claims about NET-46 (:data:`~brain_topokit.study.paper.CLAIMS`) on the tasks of
     ``frame`` (:func:`table1`) against each of our rows that stands for the rival (``LSTM``: LSTM-PPO,
     the paper's rule, then LSTM-ARS): both means and n, Welch's two-sided p of our seeds (as in
-    ``table1``) and the verdict (:func:`claim_verdict`). The paper's P for NET-Rand, which it does not
-    state, is Welch's test on its own two Table 1 cells (n = 10 each)."""
+    ``table1``) and the verdict (:func:`claim_verdict`) at ``alpha``, for ours and for the paper's P
+    (stated, or for NET-Rand derived from its Table 1 cells: :meth:`PaperClaim.derived_p`)."""
     import pandas as pd
 
     rows = []
@@ -127,11 +128,7 @@ def claims_table(frame, alpha: float = 0.05):
             continue
         ref = cells.loc[REFERENCE]
         for claim in (c for c in CLAIMS if c.task == paper_task(task)):
-            paper_p, paper_significant = claim.paper_p, claim.paper_significant
-            if not paper_p and claim.rival == "NET-Rand":
-                a, b = paper_score(task, REFERENCE), paper_score(task, "NET-Rand")
-                derived = stats.welch_from_stats(a.mean, a.std, a.n, b.mean, b.std, b.n)
-                paper_p, paper_significant = f"{derived:.2g} (Welch on its cells)", derived < alpha
+            paper_significant = claim.paper_significant(alpha)
             ours = sorted((a for a in cells.index if a != REFERENCE and paper_row(a) == claim.rival),
                           key=lambda a: rule(a) == "ARS")  # the paper's rule first
             for arch in ours:
@@ -142,7 +139,7 @@ def claims_table(frame, alpha: float = 0.05):
                 if np.isfinite(p) and min(ref["n_seeds"], row["n_seeds"]) < PAPER_N_SEEDS:
                     verdict += f" (partial: n < {PAPER_N_SEEDS})"
                 rows.append({"task": task, "claim": f"NET-46 {'>' if claim.relation == 'higher' else '≈'} {claim.rival}",
-                             "source": claim.source, "paper_p": paper_p or "not stated", "ours": arch,
+                             "source": claim.source, "paper_p": claim.p_text(), "ours": arch,
                              "rule": rule(arch), f"{REFERENCE}_mean": ref["mean"], f"{REFERENCE}_n": ref["n_seeds"],
                              "rival_mean": row["mean"], "rival_n": row["n_seeds"], "p_welch": p, "verdict": verdict})
     return pd.DataFrame(rows)
