@@ -398,6 +398,22 @@ def net49(connectome=None, **kwargs) -> LayeredGraph:
     return preset("NET-49", connectome, **kwargs)
 
 
+def paper_networks(connectome=None) -> dict:
+    """The paper's picks as LayeredGraphs, by name: NET-31, NET-46 and NET-49 with connectome edges,
+    and NET-46 with the authors' initial and trained edges (the references of overlap tables).
+
+    Examples
+    --------
+    >>> from atlas.presets import paper_networks
+    >>> {name: net.n_edges for name, net in paper_networks().items()}
+    {'NET-31': 448, 'NET-46': 872, 'NET-49': 1021, 'NET-46 (authors)': 720, 'NET-46 (authors trained)': 802}
+    """
+    nets = {name: preset(name, connectome) for name in PRESETS}
+    nets["NET-46 (authors)"] = net46(connectome, edges="authors")
+    nets["NET-46 (authors trained)"] = net46(connectome, edges="authors_trained")
+    return nets
+
+
 def compare_to_paper(connectome=None, seed=0):
     """Tabulate each preset's layer and edge counts next to the paper's.
 

@@ -20,7 +20,7 @@ from pathlib import Path
 
 from topokit.io import atomic_path
 
-from brain_topokit.cli.commands.select import preset_references, run_selection
+from brain_topokit.cli.commands.select import run_selection
 from brain_topokit.cli.graphs import load_graph, uses_shipped_connectome
 from brain_topokit.markdown import markdown_table, save_figure
 
@@ -128,7 +128,9 @@ def stage_select(run: PipelineRun) -> None:
         c.layered.plot(ax=ax)
         body.append(run.figure(fig, f"figure3_{c.layered.name}.png", f"candidate {c.rank}: {c.layered!r}"))
     if run.data["shipped"]:
-        overlap = selection.overlap(preset_references())
+        from atlas.presets import paper_networks
+
+        overlap = selection.overlap(paper_networks())
         best = overlap.loc[overlap.groupby("reference", sort=False).edge_jaccard.idxmax()]
         body += ["How close the automatic search comes to the paper's picks (best candidate per network; "
                  "Jaccard of region sets and of edge sets, self-loops left out):\n", run.table(best, "overlap_with_presets.csv")]
@@ -141,7 +143,7 @@ def stage_presets(run: PipelineRun) -> None:
     from atlas import presets
     from topokit.netrand import net_rand
 
-    nets = preset_references()
+    nets = presets.paper_networks()
     nets["NET-Rand (erdos_renyi, of NET-46)"] = net_rand(nets["NET-46"], seed=run.args.seed, name="NET-Rand")
     nets["NET-Rand (degree, of NET-46)"] = net_rand(nets["NET-46"], null_model="degree", seed=run.args.seed,
                                                      name="NET-Rand-degree")

@@ -74,16 +74,6 @@ def run_selection(args, graph, link_communities=None, progress: bool = True):
                   diagonal=args.diagonal, sign_rule=args.sign_rule, seed=args.seed, progress=progress)
 
 
-def preset_references(graph=None) -> dict:
-    """The paper's picks as LayeredGraphs, for overlap tables."""
-    from atlas import presets
-
-    refs = {name: presets.preset(name, graph) for name in presets.PRESETS}
-    refs["NET-46 (authors)"] = presets.net46(graph, edges="authors")
-    refs["NET-46 (authors trained)"] = presets.net46(graph, edges="authors_trained")
-    return refs
-
-
 def run(args) -> int:
     from brain_topokit.cli.checks import output_folder
 
@@ -97,7 +87,9 @@ def run(args) -> int:
     print()
     print(selection.to_frame().head(args.top).to_string(index=False))
     if shipped:
-        table = selection.overlap(preset_references())
+        from atlas.presets import paper_networks
+
+        table = selection.overlap(paper_networks())
         table.to_csv(out / "overlap_with_presets.csv", index=False)
         best = table.loc[table.groupby("reference").edge_jaccard.idxmax()]
         print("\nbest overlap with the paper's networks:")
