@@ -98,6 +98,18 @@ def test_only_cells_trained_by_the_same_rule_are_tested(partial_study):
     # seeds 0-2 asked: NET-Rand has 2 done, MLP-ARS 2 (one failed); NET-46 is complete
     assert "Incomplete: 2 of 3 cells" in text and "NET-Rand on HalfCheetah-v4 (n=2)" in text
     assert "NET-46 on HalfCheetah-v4 (n=" not in text
+    assert "The 2 missing jobs: 2 would take about" in text
+
+
+def test_remaining_core_hours_by_hand():
+    import pandas as pd
+
+    from brain_topokit.study.report import remaining_core_hours
+
+    frame = pd.DataFrame({"n_seeds": [10, 4, 0, 7], "wall_s_per_job": [60.0, 1800.0, np.nan, 360.0]})
+    # (10 - 4) x 0.5 h + (10 - 7) x 0.1 h = 3.3 h for 9 jobs; the empty cell's 10 are not estimated
+    assert remaining_core_hours(frame, 10) == (pytest.approx(3.3), 9, 10)
+    assert remaining_core_hours(frame, 3) == (0.0, 0, 3)  # more seeds done than asked count as none missing
 
 
 def test_the_paper_rules_rows_are_tested_against_the_paper(tmp_path):

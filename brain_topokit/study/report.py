@@ -156,14 +156,29 @@ def _num(x: float) -> str:
     return f"{x:.2f}" if abs(x) >= 1 or x == 0 else f"{x:.3g}"
 
 
+def remaining_core_hours(frame, n_seeds: int) -> tuple[float, int, int]:
+    """What the missing jobs would cost: ``(core-hours, jobs estimated, jobs not estimated)``, each cell's
+    missing ``n_seeds - n_seeds_done`` jobs at the mean wall time of its finished ones (one job runs on one
+    core); a cell with none finished cannot be estimated."""
+    missing = (n_seeds - frame.n_seeds).clip(lower=0)
+    known = frame.wall_s_per_job.notna()
+    return (float((missing[known] * frame.wall_s_per_job[known]).sum() / 3600), int(missing[known].sum()),
+            int(missing[~known].sum()))
+
+
 def completeness_line(frame, grid: Grid) -> str:
-    """Which cells of the table have fewer seeds than the grid asks for, and how many they have."""
+    """Which cells of the table have fewer seeds than the grid asks for, how many they have, and what
+    the rest would cost (:func:`remaining_core_hours`)."""
     short = frame[frame.n_seeds < len(grid.seeds)]
     if short.empty:
         return f"Every cell has all {len(grid.seeds)} seeds."
     cells = "; ".join(f"{row.architecture} on {row.task} (n={int(row.n_seeds)})" for row in short.itertuples())
+    hours, estimated, unknown = remaining_core_hours(frame, len(grid.seeds))
+    cost = f"The {estimated + unknown} missing jobs: "
+    cost += f"{estimated} would take about {hours:.1f} core-hours at their cells' measured wall time per job" if estimated else ""
+    cost += ("; " if estimated and unknown else "") + (f"{unknown} are in cells with no finished job (not estimated)" if unknown else "")
     return (f"**Incomplete: {len(short)} of {len(frame)} cells** have fewer than {len(grid.seeds)} seeds: {cells}. "
-            "Running the same study command again continues them from the committed job records.")
+            f"{cost}. Running the same study command again continues them from the committed job records.")
 
 
 def table1_markdown(frame, grid: Grid) -> str:
