@@ -201,6 +201,18 @@ def test_gui_switches_views_and_searches(viewer):
     assert viewer.select("MOp").clusters == expected and expected
 
 
+def test_gui_visibility_checkboxes_and_set_visible_agree(viewer):
+    w = gui.build_gui(viewer, initial="net46")
+    told = []
+    viewer.on_change(lambda v: told.append((v.show_meshes, v.show_centroids, v.show_edges)))
+    viewer.set_visible(edges=False, centroids=False)  # from Python: the panel follows
+    assert (w["edges"].value, w["centroids"].value, w["meshes"].value) == (False, False, viewer.show_meshes)
+    assert told and told[-1][1:] == (False, False)
+    w["edges"].value = True  # from the panel: the viewer follows
+    assert viewer.show_edges and not viewer.show_centroids
+    assert all(h.visible for name, h in viewer._nodes.items() if name.startswith("/edges/"))
+
+
 def test_gui_threshold_status_and_legend_follow_the_data(viewer):
     w = gui.build_gui(viewer, initial="connectome")
     sub, _ = _drawable(views.connectome().nodes)

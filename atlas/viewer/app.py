@@ -557,8 +557,8 @@ class Viewer:
                     edges: bool | None = None) -> None:
         """Show or hide the region meshes, the centroid spheres and the edges (labels stay).
 
-        Only the visibility changes (nothing is redrawn and the listeners are not called), and the
-        choice holds for the views shown later.
+        Only the visibility changes (nothing is redrawn), the listeners are told (the panel's
+        checkboxes follow), and the choice holds for the views shown later.
 
         Parameters
         ----------
@@ -576,6 +576,7 @@ class Viewer:
                 for name, handle in self._nodes.items():
                     if name.startswith(prefix):
                         handle.visible = bool(value)
+        self._notify()
 
     def select(self, node: str | None) -> RegionInfo | None:
         """Select a region of the current view (None clears): panel facts, its edges in focus.
@@ -631,7 +632,7 @@ class Viewer:
     def on_change(self, callback) -> None:
         """Call ``callback(viewer)`` after every change of view, selection, threshold or colouring.
 
-        Also after :meth:`set_hidden`; not after :meth:`set_visible` or :meth:`set_camera`.
+        Also after :meth:`set_hidden` and :meth:`set_visible`; not after :meth:`set_camera`.
         Callbacks run in the thread that made the change, in the order they were added.
 
         Parameters

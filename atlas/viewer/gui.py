@@ -181,6 +181,9 @@ def build_gui(viewer, *, initial: str = "connectome", path=None, height: float =
         w["reveal"].visible = hidden
         w["legend"].content = legend_html(viewer)
         w["info"].content = viewer.selected.to_markdown() if viewer.selected else PROMPT
+        for key in ("meshes", "centroids", "edges"):  # after a set_visible from Python
+            if w[key].value != getattr(viewer, f"show_{key}"):
+                w[key].value = getattr(viewer, f"show_{key}")
         tree.sync()
 
     def show(_=None) -> None:
