@@ -90,6 +90,8 @@ def test_require_edges():
 def test_bad_graphs():
     with pytest.raises(LabelMismatchError, match="unique"):
         Graph(np.eye(2), nodes=("x", "x"))
+    with pytest.raises(LabelMismatchError, match="node 1 is ' '"):  # a blank name cannot be written or looked up
+        Graph(np.eye(2), nodes=("x", " "))
     with pytest.raises(UnknownNameError, match="role 'input'"):
         Graph(np.eye(2), roles=("input", "motor"))
     with pytest.raises(InvalidGraphError, match="symmetric"):

@@ -140,6 +140,9 @@ class Graph:
         if len(set(nodes)) != n:
             dup = sorted({x for x in nodes if nodes.count(x) > 1})[:5]
             raise LabelMismatchError(f"node names must be unique; repeated: {dup}")
+        blank = [i for i, x in enumerate(nodes) if not x.strip()]
+        if blank:
+            raise LabelMismatchError(f"node names must not be blank; node {blank[0]} is {nodes[blank[0]]!r}")
         roles = None
         if self.roles is not None:
             roles = _labels(self.roles, n, "roles")
