@@ -15,7 +15,7 @@ import time
 
 import numpy as np
 
-from topokit.errors import ConstraintError
+from topokit.errors import ConstraintError, UnknownNameError
 from topokit.validation import check_choice
 
 from snn.ars import episode_seeds
@@ -69,6 +69,31 @@ def sb3_options(kind: str, task: Task, options: dict | None = None) -> dict:
     return {**ZOO_HYPERPARAMETERS.get((kind, task.name), {}), **(options or {})}
 
 
+def _algorithm(kind: str):
+    """The SB3 class of ``kind``, or a ConstraintError saying how to install the extra."""
+    check_choice("SB3 baseline", kind, SB3_BASELINES)
+    try:
+        if kind == "ppo":
+            from stable_baselines3 import PPO
+
+            return PPO
+        from sb3_contrib import RecurrentPPO
+
+        return RecurrentPPO
+    except ImportError as exc:  # pragma: no cover - depends on the environment
+        raise ConstraintError("PPO baselines need stable-baselines3 and sb3-contrib: "
+                              "pip install 'brain-topokit[baselines]' (CPU torch suffices)") from exc
+
+
+def sb3_parameters(kind: str) -> tuple[str, ...]:
+    """The options a run of ``kind`` takes: its SB3 constructor's keywords (``learning_rate``, ``n_steps``,
+    ``policy_kwargs``, ...; not those :func:`train_sb3` sets itself) and ``normalize``."""
+    import inspect
+
+    own = {"self", "policy", "env", "seed", "verbose", "device", "tensorboard_log", "_init_setup_model"}
+    return tuple(p for p in inspect.signature(_algorithm(kind).__init__).parameters if p not in own) + ("normalize",)
+
+
 def sb3_config(kind: str, task: Task, seed: int, protocol: Protocol, options: dict | None = None) -> dict:
     from dataclasses import asdict
 
@@ -77,12 +102,9 @@ def sb3_config(kind: str, task: Task, seed: int, protocol: Protocol, options: di
 
 
 def _model(kind: str, env, seed: int, options: dict):
-    try:
-        import torch
-        from stable_baselines3 import PPO
-    except ImportError as exc:  # pragma: no cover - depends on the environment
-        raise ConstraintError("PPO baselines need stable-baselines3 and sb3-contrib: "
-                              "pip install 'brain-topokit[baselines]' (CPU torch suffices)") from exc
+    algorithm = _algorithm(kind)
+    import torch
+
     torch.set_num_threads(1)
     options = dict(options)
     if "policy_kwargs" in options:  # the zoo names activation functions; torch wants the class
@@ -90,11 +112,7 @@ def _model(kind: str, env, seed: int, options: dict):
         if isinstance(kwargs.get("activation_fn"), str):
             kwargs["activation_fn"] = {"relu": torch.nn.ReLU, "tanh": torch.nn.Tanh}[kwargs["activation_fn"]]
         options["policy_kwargs"] = kwargs
-    if kind == "ppo":
-        return PPO("MlpPolicy", env, seed=seed, verbose=0, device="cpu", **options)
-    from sb3_contrib import RecurrentPPO
-
-    return RecurrentPPO("MlpLstmPolicy", env, seed=seed, verbose=0, device="cpu", **options)
+    return algorithm("MlpPolicy" if kind == "ppo" else "MlpLstmPolicy", env, seed=seed, verbose=0, device="cpu", **options)
 
 
 def _evaluate(model, task: Task, seeds, max_steps: int, normalizer=None) -> np.ndarray:
@@ -116,7 +134,8 @@ def _evaluate(model, task: Task, seeds, max_steps: int, normalizer=None) -> np.n
     return np.asarray(returns)
 
 
-def train_sb3(kind: str, task, *, seed: int = 0, protocol: Protocol = Protocol(), options: dict | None = None) -> TrainResult:
+def train_sb3(kind: str, task, *, seed: int = 0, protocol: Protocol = Protocol(), options: dict | None = None,
+              on_eval=None) -> TrainResult:
     """Train PPO or recurrent PPO (stable-baselines3) under the ARS protocol and evaluate it alike.
 
     The paper's other learning rules. Training runs in chunks of ``eval_every`` steps (rounded up
@@ -137,7 +156,10 @@ def train_sb3(kind: str, task, *, seed: int = 0, protocol: Protocol = Protocol()
         Budget, evaluation schedule and episode limit (the paper's by default).
     options : dict, optional
         Keywords of the SB3 constructor (e.g. ``n_steps``, ``batch_size``, ``learning_rate``) and
-        ``normalize`` (bool), over the zoo's hyperparameters for the task.
+        ``normalize`` (bool), over the zoo's hyperparameters for the task (:func:`sb3_parameters`).
+    on_eval : callable, optional
+        ``on_eval(steps, mean, std)`` after every evaluation (e.g. to report to a tuner, which may
+        stop the run by raising).
 
     Returns
     -------
@@ -148,7 +170,7 @@ def train_sb3(kind: str, task, *, seed: int = 0, protocol: Protocol = Protocol()
     Raises
     ------
     topokit.errors.UnknownNameError
-        An unknown ``kind`` or task.
+        An unknown ``kind``, task or option.
     topokit.errors.ConstraintError
         stable-baselines3 or sb3-contrib is not installed (``pip install 'brain-topokit[baselines]'``).
 
@@ -183,6 +205,10 @@ def train_sb3(kind: str, task, *, seed: int = 0, protocol: Protocol = Protocol()
 
     task = get_task(task)
     given = options
+    known = sb3_parameters(kind)
+    for name in options or {}:
+        if name not in known:
+            raise UnknownNameError("SB3 option", name, known)
     max_steps = min(protocol.max_episode_steps, task.max_episode_steps)
     env = gym.wrappers.TimeLimit(task.make(), max_steps)
     options = sb3_options(kind, task, options)
@@ -199,13 +225,17 @@ def train_sb3(kind: str, task, *, seed: int = 0, protocol: Protocol = Protocol()
     def evaluate():
         r = _evaluate(model, task, eval_seeds, max_steps, normalizer)
         curve.append((model.num_timesteps, r.mean(), r.std()))
+        if on_eval is not None:
+            on_eval(*curve[-1])
 
-    evaluate()
-    while model.num_timesteps < protocol.steps:
-        model.learn(total_timesteps=min(protocol.eval_every, protocol.steps - model.num_timesteps),
-                    reset_num_timesteps=False)
+    try:
         evaluate()
-    env.close()
+        while model.num_timesteps < protocol.steps:
+            model.learn(total_timesteps=min(protocol.eval_every, protocol.steps - model.num_timesteps),
+                        reset_num_timesteps=False)
+            evaluate()
+    finally:
+        env.close()
     arr = np.array(curve, np.float64)
     theta = np.concatenate([p.detach().cpu().numpy().ravel() for p in model.policy.parameters()])
     dim = env.observation_space.shape[0]

@@ -17,8 +17,10 @@ Names: the ARS parameters :data:`ARS_PARAMS` (``top_fraction`` picks b = max(1, 
 and any keyword argument of the policy factory (for a graph: of :meth:`snn.SNNPolicy.from_graph`;
 for ``"mlp"``/``"lstm"``/``"linear"``: ``hidden`` where it applies; for a callable
 ``factory(obs_dim, act_dim, **params)``: its keyword parameters). Fixed settings go in
-``ars``/``policy_kwargs``. Comparisons between families are fair when they get the same
-``n_trials``, ``steps``, ``seeds`` and ARS search space.
+``ars``/``policy_kwargs``. For the SB3 learners ``"ppo"`` and ``"recurrent-ppo"``
+(:func:`snn.sb3.train_sb3`) the names are SB3 options (:func:`snn.sb3.sb3_parameters`), sampled over
+rl-baselines3-zoo's hyperparameters for the task, and ``policy_kwargs`` holds fixed options.
+Comparisons between families are fair when they get the same ``n_trials``, ``steps`` and ``seeds``.
 """
 
 from __future__ import annotations
@@ -40,6 +42,12 @@ ARS_PARAMS = ("n_directions", "top_directions", "top_fraction", "step_size", "no
 DEFAULT_SPACE = {"step_size": (0.005, 0.2, "log"), "noise": (0.01, 0.3, "log"), "n_directions": [2, 4],
                  "top_fraction": [0.5, 1.0]}
 _FAMILY_PARAMS = {"linear": (), "mlp": ("hidden",), "lstm": ("hidden",)}
+#: the PPO search space (for ``"ppo"`` and ``"recurrent-ppo"``), a subset of rl-baselines3-zoo's
+#: ``sample_ppo_params`` (rl_zoo3/hyperparams_opt.py) with its ranges; rollouts of 256-2048 steps, as one
+#: environment is stepped
+SB3_SPACE = {"learning_rate": (1e-5, 2e-3, "log"), "n_steps": [256, 512, 1024, 2048], "batch_size": [32, 64, 128, 256],
+             "gamma": [0.95, 0.98, 0.99, 0.995, 0.999], "gae_lambda": [0.9, 0.95, 0.98, 0.99],
+             "ent_coef": (1e-8, 0.1, "log"), "clip_range": [0.1, 0.2, 0.3, 0.4], "n_epochs": [1, 5, 10, 20]}
 
 
 def _distribution(name, spec):
@@ -143,9 +151,10 @@ def tune(policy, task, *, n_trials: int, steps: int, seeds=(1000,), space: dict 
          policy_kwargs: dict | None = None, protocol: Protocol | None = None, metric: str = "final",
          prune: bool = True, sampler_seed: int = 0, startup_trials: int = 5, enqueue=(), progress: bool = True,
          callback=None):
-    """Tune the ARS and policy hyperparameters of one policy family on one task with optuna.
+    """Tune the ARS and policy hyperparameters of one policy family (or PPO's) on one task with optuna.
 
-    Every trial trains the policy (:func:`snn.train`) on each of ``seeds`` with ``steps`` steps;
+    Every trial trains the policy (:func:`snn.train`, or :func:`snn.sb3.train_sb3` for PPO) on each
+    of ``seeds`` with ``steps`` steps;
     its value is the mean over seeds of the final evaluation (``metric="final"``) or of the curve's
     area (``"auc"``). TPE samples the ``space`` (random for the first ``startup_trials`` trials); a
     median pruner compares trials on the same seed at the same point of training and stops the
@@ -156,8 +165,9 @@ def tune(policy, task, *, n_trials: int, steps: int, seeds=(1000,), space: dict 
     ----------
     policy : LayeredGraph, str or callable
         A :class:`topokit.LayeredGraph` (an SNN on it, keywords of :meth:`snn.SNNPolicy.from_graph`
-        tunable), a baseline family ``"linear"``, ``"mlp"`` or ``"lstm"`` (``hidden`` tunable), or a
-        factory ``factory(obs_dim, act_dim, **params) -> Policy``.
+        tunable), a baseline family ``"linear"``, ``"mlp"`` or ``"lstm"`` (``hidden`` tunable), a
+        factory ``factory(obs_dim, act_dim, **params) -> Policy``, or an SB3 learner ``"ppo"`` or
+        ``"recurrent-ppo"`` (SB3 options tunable; needs the ``baselines`` extra).
     task : Task or str
         The task.
     n_trials : int
@@ -169,15 +179,15 @@ def tune(policy, task, *, n_trials: int, steps: int, seeds=(1000,), space: dict 
     space : dict, optional
         ``{name: range}`` of ARS parameters (:data:`ARS_PARAMS`) and policy keywords: ``(low,
         high)``, ``(low, high, "log")``, a list of choices or an optuna distribution. Default:
-        :data:`DEFAULT_SPACE` (step size, noise, N and the top fraction).
+        :data:`DEFAULT_SPACE` (step size, noise, N and the top fraction); for PPO :data:`SB3_SPACE`.
     storage : str, optional
         An optuna storage URL, e.g. ``"sqlite:///tune.db"``. Default: in memory (not resumable).
     study_name : str, optional
         Default: ``"<policy label>-<task>"``.
     ars : ARSConfig, optional
-        The ARS setting the sampled values replace. Default: the task's.
+        The ARS setting the sampled values replace. Default: the task's. Not for PPO.
     policy_kwargs : dict, optional
-        Fixed keywords of the policy factory.
+        Fixed keywords of the policy factory (for PPO: fixed SB3 options).
     protocol : Protocol, optional
         Evaluation schedule; its ``steps`` is replaced by ``steps``. Default: 2 episodes every
         ``steps // 10`` steps.
@@ -201,14 +211,14 @@ def tune(policy, task, *, n_trials: int, steps: int, seeds=(1000,), space: dict 
     -------
     optuna.study.Study
         The study; ``best_params`` are the winning values, ``best_trial.user_attrs["ars"]`` the
-        full ARS setting.
+        full ARS setting (for PPO ``user_attrs["options"]``, the SB3 options over the zoo's).
 
     Raises
     ------
     topokit.errors.ConstraintError
         An empty or malformed search space, ``n_trials < 1``, no seeds, a budget smaller than one ARS
-        update, a storage file that is not an optuna database, or a stored study run with other
-        arguments.
+        update, ``ars`` given for PPO, a storage file that is not an optuna database, or a stored study
+        run with other arguments.
     topokit.errors.UnknownNameError
         An unknown metric, policy family or tuning parameter.
 
@@ -240,8 +250,11 @@ def tune(policy, task, *, n_trials: int, steps: int, seeds=(1000,), space: dict 
 
     from snn.train import train
 
+    from snn.sb3 import SB3_BASELINES, sb3_options, sb3_parameters, train_sb3
+
     task = get_task(task)
-    space = dict(DEFAULT_SPACE if space is None else space)
+    sb3 = isinstance(policy, str) and policy in SB3_BASELINES
+    space = dict((SB3_SPACE if sb3 else DEFAULT_SPACE) if space is None else space)
     if not space:
         raise ConstraintError("the search space is empty: give at least one parameter to tune "
                               f"(e.g. snn.tune.DEFAULT_SPACE = {DEFAULT_SPACE})")
@@ -252,27 +265,35 @@ def tune(policy, task, *, n_trials: int, steps: int, seeds=(1000,), space: dict 
     seeds = [int(s) for s in seeds]
     if not seeds:
         raise ConstraintError("tune needs at least one training seed per trial")
-    build, allowed, label = _factory(policy, task)
-    known = list(ARS_PARAMS) + (allowed or [])
+    if sb3 and ars is not None:
+        raise ConstraintError(f"ars sets the ARS learner; {policy!r} is trained by SB3: give its options in space "
+                              "(tuned) or policy_kwargs (fixed)")
+    build, allowed, label = (None, list(sb3_parameters(policy)), policy) if sb3 else _factory(policy, task)
+    known = (allowed or []) if sb3 else list(ARS_PARAMS) + (allowed or [])
     for name in space:
-        if name not in ARS_PARAMS and allowed is not None and name not in allowed:
+        if name not in known and (sb3 or (name not in ARS_PARAMS and allowed is not None)):
             raise UnknownNameError("tuning parameter", name, known)
     dists = {name: _distribution(name, spec) for name, spec in space.items()}
-    base = ars or task.ars
+    base = sb3_options(policy, task) if sb3 else (ars or task.ars)
     protocol = protocol or Protocol(steps=steps, eval_every=max(1, steps // 10), eval_episodes=2)
     protocol = replace(protocol, steps=int(steps))
-    n_min = _smallest(dists.get("n_directions"), base.n_directions)
-    per_update = 2 * n_min * min(protocol.max_episode_steps, task.max_episode_steps)
-    if steps < per_update:
-        raise ConstraintError(f"a trial budget of {steps} steps is smaller than one ARS update of {task.name} "
-                              f"(2 N x episode length = 2 x {n_min} x "
-                              f"{min(protocol.max_episode_steps, task.max_episode_steps)} = {per_update} steps); "
-                              "give more steps, a smaller n_directions or a shorter max_episode_steps")
+    if not sb3:
+        n_min = _smallest(dists.get("n_directions"), base.n_directions)
+        per_update = 2 * n_min * min(protocol.max_episode_steps, task.max_episode_steps)
+        if steps < per_update:
+            raise ConstraintError(f"a trial budget of {steps} steps is smaller than one ARS update of {task.name} "
+                                  f"(2 N x episode length = 2 x {n_min} x "
+                                  f"{min(protocol.max_episode_steps, task.max_episode_steps)} = {per_update} steps); "
+                                  "give more steps, a smaller n_directions or a shorter max_episode_steps")
     check_storage(storage)
     policy_kwargs = dict(policy_kwargs or {})
+    for name in policy_kwargs if sb3 else ():
+        if name not in allowed:
+            raise UnknownNameError("fixed SB3 option (policy_kwargs)", name, allowed)
     setting = {"task": task.name, "policy": label, "steps": int(steps), "seeds": seeds, "metric": metric,
                "space": {k: repr(v) for k, v in sorted(dists.items())},
-               "fixed_policy": repr(sorted(policy_kwargs.items())), "ars_base": repr(base)}
+               "fixed_policy": repr(sorted(policy_kwargs.items())),
+               **({"sb3_base": repr(sorted(base.items()))} if sb3 else {"ars_base": repr(base)})}
     optuna.logging.set_verbosity(optuna.logging.WARNING)
     pruner = (optuna.pruners.MedianPruner(n_startup_trials=3, n_warmup_steps=max(1, steps // 3))
               if prune else optuna.pruners.NopPruner())
@@ -293,17 +314,28 @@ def tune(policy, task, *, n_trials: int, steps: int, seeds=(1000,), space: dict 
         raise ConstraintError(f"the stored study {name!r} was run with another setting (differs in {diff}); "
                               "resume it with the same arguments or give another study_name (nothing was changed)")
 
-    def objective(trial):
+    def learner(trial):
+        """``fit(seed, on_eval) -> TrainResult`` with the trial's sampled setting."""
+        if sb3:
+            options = {**policy_kwargs, **{name: _suggest_one(trial, name, dist) for name, dist in dists.items()}}
+            trial.set_user_attr("options", options)
+            return lambda seed, on_eval: train_sb3(policy, task, seed=seed, protocol=protocol, options=options,
+                                                   on_eval=on_eval)
         trial_ars, kw = suggest(trial, dists, base)
         trial.set_user_attr("ars", {k: getattr(trial_ars, k) for k in trial_ars.__dataclass_fields__})
         pol = build(**{**policy_kwargs, **kw})
+        return lambda seed, on_eval: train(pol, task, seed=seed, ars=trial_ars, protocol=protocol, progress=False,
+                                           on_eval=on_eval)
+
+    def objective(trial):
+        fit = learner(trial)
         values = []
         for k, seed in enumerate(seeds):
             def report(step, mean, std, k=k):
                 trial.report(mean, k * steps + int(step))
                 if step > 0 and trial.should_prune():
                     raise optuna.TrialPruned()
-            res = train(pol, task, seed=seed, ars=trial_ars, protocol=protocol, progress=False, on_eval=report)
+            res = fit(seed, report)
             values.append(res.final_mean if metric == "final" else res.auc)
             trial.set_user_attr(f"seed{seed}", values[-1])
         return float(sum(values) / len(values))

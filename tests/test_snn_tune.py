@@ -99,3 +99,37 @@ def test_train_on_eval_sees_the_learning_curve_and_leaves_it_unchanged():
     plain = train(LinearPolicy(2, 1), "MountainCarContinuous-v0", **args)
     assert [s for s, _, _ in seen] == with_cb.eval_steps.tolist() and len(seen) >= 2
     assert [m for _, m, _ in seen] == with_cb.eval_mean.tolist() == plain.eval_mean.tolist()
+
+
+TINY_PPO = {"n_steps": 64, "batch_size": 32, "n_epochs": 1}  # fixed: one 64-step rollout per evaluation
+PPO_PROTOCOL = Protocol(steps=128, eval_every=64, eval_episodes=1, max_episode_steps=20)
+
+
+def test_ppo_trials_are_train_sb3_runs_with_the_sampled_options():
+    pytest.importorskip("stable_baselines3")
+    from snn.sb3 import train_sb3
+
+    space = {"learning_rate": (1e-4, 1e-3, "log"), "clip_range": [0.1, 0.3]}
+    study = tune("ppo", "MountainCarContinuous-v0", n_trials=2, steps=128, space=space, policy_kwargs=TINY_PPO,
+                 protocol=PPO_PROTOCOL, seeds=(1000,), progress=False)
+    assert [t.state.name for t in study.trials] == ["COMPLETE", "COMPLETE"]
+    best = study.best_trial
+    options = best.user_attrs["options"]
+    assert options == {**TINY_PPO, **best.params} and 1e-4 <= options["learning_rate"] <= 1e-3
+    # the trial's value is the final evaluation of that very run (SB3 on one CPU thread is deterministic)
+    rerun = train_sb3("ppo", "MountainCarContinuous-v0", seed=1000, protocol=PPO_PROTOCOL, options=options)
+    assert best.value == pytest.approx(rerun.final_mean) and list(rerun.eval_steps) == [0, 64, 128]
+
+
+def test_ppo_tuning_bad_input():
+    pytest.importorskip("stable_baselines3")
+    with pytest.raises(UnknownNameError, match="tuning parameter 'step_size'"):  # an ARS parameter
+        tune("ppo", "MountainCarContinuous-v0", n_trials=1, steps=128, space={"step_size": (0.01, 0.1)})
+    with pytest.raises(ConstraintError, match="trained by SB3"):
+        tune("ppo", "MountainCarContinuous-v0", n_trials=1, steps=128, ars=ARSConfig())
+    with pytest.raises(UnknownNameError, match="policy_kwargs"):
+        tune("recurrent-ppo", "MountainCarContinuous-v0", n_trials=1, steps=128, policy_kwargs={"n_step": 64})
+    from snn.sb3 import train_sb3
+
+    with pytest.raises(UnknownNameError, match="did you mean 'n_steps'"):
+        train_sb3("ppo", "MountainCarContinuous-v0", options={"n_step": 64})

@@ -31,3 +31,14 @@ def test_bad_input_is_one_line(tmp_path, capsys):
         err = capsys.readouterr().err.strip()
         assert len(err.splitlines()) == 1 and "Traceback" not in err and match in err, err
     assert not_a_db.read_text() == "my notes"
+
+
+def test_ppo_space_names_sb3_options(tmp_path, capsys):
+    import pytest
+
+    pytest.importorskip("stable_baselines3")
+    space = tmp_path / "space.json"
+    space.write_text(json.dumps({"step_size": [0.01, 0.1]}))  # an ARS parameter: PPO has none
+    assert main(["tune", "ppo", "--storage", str(tmp_path / "p.db"), "--space", str(space), *TINY]) == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and "'step_size'" in err and "n_steps" in err, err

@@ -1,9 +1,11 @@
 """``topokit tune GRAPH --task --trials --steps --storage``: tune the ARS setting (and policy options)
-of one topology or baseline on one task with optuna (:func:`snn.tune.tune`: TPE, median pruning on
-the learning curve), resumable from the SQLite file given by ``--storage``. Tune on seeds you will
-not report (default 1000); compare families only with the same trials, steps and seeds.
+of one topology or baseline on one task, or PPO's options (``ppo``, ``recurrent-ppo``), with optuna
+(:func:`snn.tune.tune`: TPE, median pruning on the learning curve), resumable from the SQLite file
+given by ``--storage``. Tune on seeds you will not report (default 1000); compare families only with
+the same trials, steps and seeds.
 
     topokit tune net46 --task HalfCheetah-v4 --trials 20 --steps 300000 --storage tune.db
+    topokit tune ppo --task HalfCheetah-v4 --trials 20 --steps 300000 --storage tune.db   # snn.tune.SB3_SPACE
 """
 
 from __future__ import annotations
@@ -14,20 +16,21 @@ from pathlib import Path
 
 from brain_topokit.topologies import PRESET_NAMES
 
-HELP = "tune the learner (ARS step size, noise, directions) for a topology on a task with optuna"
+HELP = "tune the learner (ARS step size, noise, directions; or PPO's options) for a topology on a task with optuna"
 
 
 def register(subparsers) -> None:
     p = subparsers.add_parser("tune", help=HELP, description=__doc__,
                               formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("graph", metavar="GRAPH", help=f"a preset ({', '.join(PRESET_NAMES)}), a baseline (linear, mlp, "
-                   "lstm) or a LayeredGraph .json/.graphml")
+                   "lstm), an SB3 learner (ppo, recurrent-ppo) or a LayeredGraph .json/.graphml")
     p.add_argument("--task", default="MountainCarContinuous-v0", help="gymnasium task (default MountainCarContinuous-v0)")
     p.add_argument("--trials", type=int, default=20, help="finished trials the study should have (default 20)")
     p.add_argument("--steps", type=int, default=300_000, help="training steps per trial and seed (default 300k)")
     p.add_argument("--seeds", type=int, nargs="+", default=[1000], help="training seeds of every trial (default 1000)")
     p.add_argument("--space", type=Path, default=None, help="JSON search space {name: [low, high] | [low, high, "
-                   "\"log\"] | {\"choices\": [...]}} (default snn.tune.DEFAULT_SPACE)")
+                   "\"log\"] | {\"choices\": [...]}} (default snn.tune.DEFAULT_SPACE; for ppo and recurrent-ppo "
+                   "snn.tune.SB3_SPACE)")
     p.add_argument("--metric", default="final", choices=("final", "auc"), help="trial value (default final reward)")
     p.add_argument("--storage", type=Path, required=True, help="optuna SQLite file; an existing study resumes")
     p.add_argument("--study-name", default=None, help="study name inside the storage (default from graph and task)")
@@ -63,6 +66,7 @@ def run(args) -> int:
                  space=read_space(args.space) if args.space else None, storage=f"sqlite:///{args.storage}",
                  study_name=args.study_name, metric=args.metric, progress=not args.quiet)
     best = study.best_trial
-    print(json.dumps({"best_value": best.value, "best_params": best.params, "ars": best.user_attrs.get("ars"),
-                      "trials": len(study.trials)}, indent=2))
+    setting = {key: best.user_attrs[key] for key in ("ars", "options") if key in best.user_attrs}
+    print(json.dumps({"best_value": best.value, "best_params": best.params, **setting, "trials": len(study.trials)},
+                     indent=2))
     return 0
