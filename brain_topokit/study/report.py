@@ -332,6 +332,10 @@ def write_report(grid: Grid, out, *, report_dir=None, nulls: int = 1000, motifs:
              "direction and the same significance as the paper's P (a claim without a P counts as one of "
              "significance).", "",
              markdown_table(claims) if len(claims) else "No NET-46 result to compare yet.", "",
+             f"NET-Rand is one random graph (`--netrand-seed {grid.netrand_seed}`; the paper also drew one), trained "
+             "with every seed, so a NET-46-vs-NET-Rand verdict is about that draw, not about random graphs in "
+             "general: `topokit.controls` and `topokit.net_rand(seed=k)` give a fresh draw per seed for that "
+             "question (the learner's ablations, docs/learner/report.md).", "",
              "With n and m seeds the exact two-sided Mann-Whitney p (in the next table) cannot go below "
              "2 / C(n + m, n): 0.1 for 3 vs 3 seeds, 0.0079 for 5 vs 5, 1.1e-5 for 10 vs 10.", "",
              "## Comparisons", "",
