@@ -64,9 +64,23 @@ def test_report_regenerates_from_partial_results(partial_study):
     assert "2468.18 ± 962.36" in text  # the paper's cell beside ours
     assert "simulated NaN in the simulator" in text and "MLP-ARS on HalfCheetah-v4, seed 2" in text
     assert "gymnasium" in text and "| HalfCheetah | HalfCheetah-v2 | 17, 6 | HalfCheetah-v4 | 17, 6 |" in text
-    for name in ("curves_HalfCheetah-v4.png", "motifs.png", "table1.csv"):
+    for name in ("curves_HalfCheetah-v4.png", "figure5.png", "motifs.png", "table1.csv"):
         assert (path.parent / name).stat().st_size > 0
     assert not list(path.parent.glob("*.tmp*"))
+
+
+def test_figure5_draws_only_the_connectome_networks(partial_study):
+    from brain_topokit.study.report import plot_curves, plot_figure5
+
+    grid, out = partial_study
+    results = collect(grid, out)
+    fig = plot_figure5(results)
+    assert [[line.get_label() for line in ax.lines] for ax in fig.axes] == [["NET-46 (n=3)"]]  # no NET-31/49 here
+    every = plot_curves(results, "HalfCheetah-v4")
+    assert [line.get_label() for line in every.lines] == ["NET-46 (n=3)", "NET-Rand (n=2)", "MLP-ARS (n=2)"]
+    assert every.lines[0].get_color() == fig.axes[0].lines[0].get_color()  # a network keeps its colour
+    net46 = np.stack([fake_result(j, grid).eval_mean for j in grid.jobs() if j.architecture == "NET-46"])
+    assert fig.axes[0].lines[0].get_ydata()[0] == pytest.approx(net46[:, 0].mean())  # the seeds' mean at step 0
 
 
 def test_report_with_no_finished_job(tmp_path):

@@ -199,14 +199,15 @@ def table1_markdown(frame, grid: Grid) -> str:
     return "\n".join(lines)
 
 
-def plot_curves(results: StudyResults, task: str, ax=None):
-    """Figure 5-7 style: mean evaluation reward over seeds with a +-std band, x in 10k steps."""
+def plot_curves(results: StudyResults, task: str, ax=None, architectures=None):
+    """Figure 5-7 style: mean evaluation reward over seeds with a +-std band, x in 10k steps, of
+    ``architectures`` (default: all of the grid's; each keeps its colour from the grid's order)."""
     import matplotlib.pyplot as plt
 
     ax = ax or plt.subplots(figsize=(6.4, 4))[1]
     for i, arch in enumerate(results.grid.architectures):
         done = results.done(task, arch)
-        if not done:
+        if not done or (architectures is not None and arch not in architectures):
             continue
         end = min(r.result.eval_steps[-1] for r in done)
         grid_x = np.linspace(0, end, 60)
@@ -222,6 +223,22 @@ def plot_curves(results: StudyResults, task: str, ax=None):
     else:
         ax.text(0.5, 0.5, "no finished job yet", ha="center", va="center", transform=ax.transAxes)
     return ax
+
+
+FIGURE5 = ("NET-31", "NET-46", "NET-49")  # Wang et al. 2024, Figure 5: the three connectome networks
+
+
+def plot_figure5(results: StudyResults):
+    """Wang et al. 2024's Figure 5 layout: NET-31, NET-46 and NET-49 (those in the grid), one panel per task."""
+    import matplotlib.pyplot as plt
+
+    tasks = results.grid.tasks
+    fig, axes = plt.subplots(1, len(tasks), figsize=(4.2 * len(tasks), 3.6), squeeze=False)
+    for task, ax in zip(tasks, axes[0]):
+        plot_curves(results, task, ax=ax, architectures=FIGURE5)
+        ax.set_ylabel("evaluation reward" if ax is axes[0][0] else "")
+    fig.tight_layout()
+    return fig
 
 
 def motif_table(results: StudyResults, nulls: int = 1000, seed: int = 0):
@@ -348,6 +365,10 @@ def write_report(grid: Grid, out, *, report_dir=None, nulls: int = 1000, motifs:
                               "paper_std", "p_vs_paper_welch", f"p_vs_{REFERENCE}_welch",
                               f"p_vs_{REFERENCE}_mannwhitney"]]), "", "(all columns: [table1.csv](table1.csv))", "",
              "## Learning curves (Figures 5-7)", ""]
+    if any(a in grid.architectures for a in FIGURE5):
+        save_figure(plot_figure5(results), folder / "figure5.png")
+        parts += ["Figure 5 (the paper's claim: NET-46 above NET-31 and NET-49 on every task):", "",
+                  "![Figure 5: NET-31, NET-46 and NET-49 on every task](figure5.png)", "", "Every architecture, per task:", ""]
     for task in grid.tasks:
         name = f"curves_{task}.png"
         save_figure(plot_curves(results, task).figure, folder / name)
