@@ -5,7 +5,8 @@ episode limit) so their curves sit in the same score table. Hyperparameters: rl-
 tuned ones for the task (:data:`ZOO_HYPERPARAMETERS`, with its observation and reward
 normalisation; every task of the paper has an entry), else SB3's defaults; a caller's ``options``
 override both. Torch on
-the CPU with one thread. Finished runs are cached by :func:`snn.score.score` like ARS runs, but an
+the CPU with one thread. RecurrentPPO runs sb3-contrib's LSTM policy with its gradient passes over
+whole sequences (:class:`snn.recurrent_policy.SequenceLstmPolicy`: the same equations, faster). Finished runs are cached by :func:`snn.score.score` like ARS runs, but an
 interrupted SB3 run restarts from scratch (no per-iteration checkpoint).
 """
 
@@ -97,8 +98,11 @@ def sb3_parameters(kind: str) -> tuple[str, ...]:
 def sb3_config(kind: str, task: Task, seed: int, protocol: Protocol, options: dict | None = None) -> dict:
     from dataclasses import asdict
 
-    return {"policy": {"kind": kind, "options": dict(sorted(sb3_options(kind, task, options).items()))}, "task": task.name,
-            "seed": int(seed), "protocol": asdict(protocol), "optimizer": kind, "version": ALGORITHM_VERSION}
+    policy = {"kind": kind, "options": dict(sorted(sb3_options(kind, task, options).items()))}
+    if kind == "recurrent-ppo":  # sb3-contrib's policy with whole-sequence LSTM passes (same equations, other rounding)
+        policy["policy_class"] = "snn.recurrent_policy.SequenceLstmPolicy"
+    return {"policy": policy, "task": task.name, "seed": int(seed), "protocol": asdict(protocol), "optimizer": kind,
+            "version": ALGORITHM_VERSION}
 
 
 def _model(kind: str, env, seed: int, options: dict):
@@ -112,7 +116,11 @@ def _model(kind: str, env, seed: int, options: dict):
         if isinstance(kwargs.get("activation_fn"), str):
             kwargs["activation_fn"] = {"relu": torch.nn.ReLU, "tanh": torch.nn.Tanh}[kwargs["activation_fn"]]
         options["policy_kwargs"] = kwargs
-    return algorithm("MlpPolicy" if kind == "ppo" else "MlpLstmPolicy", env, seed=seed, verbose=0, device="cpu", **options)
+    if kind == "ppo":
+        return algorithm("MlpPolicy", env, seed=seed, verbose=0, device="cpu", **options)
+    from snn.recurrent_policy import SequenceLstmPolicy
+
+    return algorithm(SequenceLstmPolicy, env, seed=seed, verbose=0, device="cpu", **options)
 
 
 def _evaluate(model, task: Task, seeds, max_steps: int, normalizer=None) -> np.ndarray:

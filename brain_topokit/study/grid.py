@@ -198,7 +198,8 @@ def describe(name: str, netrand_seed: int = 0) -> str:
         kind, how, _ = BASELINES[name]
         if how == "ARS":
             return f"{kind.upper() if kind != 'linear' else 'linear'} policy by our ARS, sized to {REFERENCE}'s parameter count"
-        return (("stable-baselines3 PPO, MlpPolicy" if kind == "ppo" else "sb3-contrib RecurrentPPO, MlpLstmPolicy")
+        return (("stable-baselines3 PPO, MlpPolicy" if kind == "ppo" else
+                 "sb3-contrib RecurrentPPO, MlpLstmPolicy with whole-sequence LSTM passes (snn.recurrent_policy)")
                 + " with rl-baselines3-zoo's hyperparameters for the task (snn.sb3)")
     if name == "NET-Rand":
         return f"G(n, m) random rewiring of NET-46 (topokit.net_rand, erdos_renyi: layers and edge count kept, seed {netrand_seed})"
