@@ -53,7 +53,7 @@ from importlib.resources import files
 
 import numpy as np
 
-from topokit.errors import ConstraintError, LabelMismatchError, UnknownNameError
+from topokit.errors import ConstraintError, LabelMismatchError, UnknownNameError, named
 from topokit.graph import Graph
 from topokit.layered import ROLE_TO_LAYER, LayeredGraph, draw_signs
 from topokit.validation import check_choice
@@ -177,7 +177,7 @@ def _require_regions(graph: Graph, regions, preset: str) -> None:
     known = set(graph.nodes)
     missing = [r for r in regions if r not in known]
     if missing:
-        raise UnknownNameError(f"{preset} region (missing from the connectome {graph.name!r})", missing[0], graph.nodes)
+        raise UnknownNameError(f"{preset} region (missing from {named('the connectome', graph.name)})", missing[0], graph.nodes)
 
 
 def preset(name: str, connectome=None, *, edges: str = "connectome", layers: str = "paper",
@@ -286,7 +286,7 @@ def preset(name: str, connectome=None, *, edges: str = "connectome", layers: str
     absent = np.flatnonzero(weights <= 0)
     if len(absent):
         s, t, _ = authors[absent[0]]
-        raise LabelMismatchError(f"the connectome {graph.name!r} has no edge {s} -> {t}, which the authors' NET-46 uses "
+        raise LabelMismatchError(f"{named('the connectome', graph.name)} has no edge {s} -> {t}, which the authors' NET-46 uses "
                                  f"({len(absent)} such edges); use edges='connectome'")
     signs = (np.array([e[2] for e in authors], dtype=np.int8) if sign_rule == "authors"
              else draw_signs(src, sub.n_nodes, sign_rule, excitatory_fraction, seed))

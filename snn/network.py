@@ -20,7 +20,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from topokit.errors import ConstraintError
+from topokit.errors import ConstraintError, named
 from topokit.layered import LAYERS, LayeredGraph
 from topokit.validation import check_choice, check_number
 
@@ -206,11 +206,11 @@ class Network:
         """
         for layer in ("input", "motor"):
             if not len(graph.layer_indices(layer)):
-                raise ConstraintError(f"the graph {graph.name!r} has no {layer} nodes; a policy needs input "
+                raise ConstraintError(f"{named('the graph', graph.name)} has no {layer} nodes; a policy needs input "
                                       "nodes to receive observations and motor nodes to emit actions "
                                       "(give some nodes the layer, e.g. via roles sensory/motor)")
         if graph.n_edges == 0:
-            raise ConstraintError(f"the graph {graph.name!r} has no edges: nothing connects input to motor nodes")
+            raise ConstraintError(f"{named('the graph', graph.name)} has no edges: nothing connects input to motor nodes")
         models = {**DEFAULT_MODELS, **(models or {})}
         for layer, model in models.items():
             check_choice("layer", layer, LAYERS)

@@ -168,8 +168,10 @@ def test_hidden_potentials_stay_within_reversal_bounds(seed, scale):
 
 def test_bad_graphs_and_options():
     no_motor = LayeredGraph(("a", "b"), ("input", "hidden"), [0], [1], [1.0], [1])
-    with pytest.raises(ConstraintError, match="no motor nodes"):
+    with pytest.raises(ConstraintError, match="^the graph has no motor nodes"):  # unnamed: no '' in the message
         Network.from_layered(no_motor)
+    with pytest.raises(ConstraintError, match="^the graph 'mine' has no motor nodes"):
+        Network.from_layered(LayeredGraph(("a", "b"), ("input", "hidden"), [0], [1], [1.0], [1], name="mine"))
     no_input = LayeredGraph(("a", "b"), ("hidden", "motor"), [0], [1], [1.0], [1])
     with pytest.raises(ConstraintError, match="no input nodes"):
         SNNPolicy.from_graph(no_input, 2, 1)

@@ -12,6 +12,11 @@ import os
 from collections.abc import Iterable
 
 
+def named(what: str, name: str) -> str:
+    """``what`` with its name quoted, for messages (``"the graph 'NET-46'"``); just ``what`` when unnamed."""
+    return f"{what} {name!r}" if name else what
+
+
 class TopokitError(Exception):
     """Base class of every error raised on purpose by topokit, atlas and snn."""
 

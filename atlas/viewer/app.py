@@ -28,7 +28,7 @@ from atlas import meshes
 from atlas.viewer import scene
 from atlas.viewer.server import LOOPBACK, start_server, stop_server, url_of
 from atlas.viewer.views import View, check_threshold, layout, placement
-from topokit.errors import ConstraintError, UnknownNameError
+from topokit.errors import ConstraintError, UnknownNameError, named
 from topokit.validation import check_choice
 
 SPHERE_RADIUS_MM = 0.12
@@ -543,7 +543,7 @@ class Viewer:
             if self.view is not None and not hidden <= set(self.view.nodes):
                 unknown = sorted(hidden - set(self.view.nodes))
                 raise ConstraintError(f"{', '.join(map(repr, unknown))} {'is' if len(unknown) == 1 else 'are'} not "
-                                      f"in the view {self.view.name!r}: hide regions of its {self.view.n_nodes} "
+                                      f"in {named('the view', self.view.name)}: hide regions of its {self.view.n_nodes} "
                                       "(Viewer.regions.node)")
             self.hidden = hidden
             self.hemisphere = self.hemisphere if hemisphere is None else hemisphere
@@ -604,7 +604,7 @@ class Viewer:
             if node is None or self.view is None:
                 self.selected = None
             elif node not in self.view.nodes:
-                raise UnknownNameError(f"region of the view {self.view.name!r}", node, self.view.nodes)
+                raise UnknownNameError(f"region of {named('the view', self.view.name)}", node, self.view.nodes)
             else:
                 v, i = self.view, self.view.nodes.index(node)
                 row = self._places.iloc[i]
