@@ -542,3 +542,19 @@ def test_html_export_leaves_hidden_regions_out():
 def test_cli_refuses_screenshot_and_html_together(capsys):
     assert main(["view", "--screenshot", "x.png", "--html", "x.html"]) == 2
     assert "give --screenshot or --html, not both" in capsys.readouterr().err
+
+
+def test_a_render_waits_for_its_own_tab_not_one_already_open():
+    from atlas.viewer.screenshot import wait_for_client
+
+    class Server:  # a person's tab (id 3) is open; the headless tab (id 7) connects on the third look
+        looks = 0
+
+        def get_clients(self):
+            self.looks += 1
+            return {3: "person"} if self.looks < 3 else {3: "person", 7: "headless"}
+
+    assert wait_for_client(Server(), timeout=5, ignore={3}) == "headless"
+    assert wait_for_client(Server(), timeout=5) == "person"
+    with pytest.raises(ConstraintError, match="no browser connected"):
+        wait_for_client(type("Empty", (), {"get_clients": lambda self: {}})(), timeout=0.2)

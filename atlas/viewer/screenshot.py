@@ -64,13 +64,15 @@ def headless_page(url: str, width: int = 1280, height: int = 800, chromium: str 
             browser.close()
 
 
-def wait_for_client(server, timeout: float = 30.0):
-    """The first client connected to ``server``, waiting up to ``timeout`` seconds."""
+def wait_for_client(server, timeout: float = 30.0, *, ignore=()):
+    """The first client connected to ``server`` whose id is not in ``ignore`` (the tabs that were
+    open before), waiting up to ``timeout`` seconds."""
     deadline = time.monotonic() + timeout
+    ignore = set(ignore)
     while time.monotonic() < deadline:
-        clients = server.get_clients()
+        clients = {i: c for i, c in server.get_clients().items() if i not in ignore}
         if clients:
-            return next(iter(clients.values()))
+            return clients[min(clients)]
         time.sleep(0.05)
     raise ConstraintError(f"no browser connected to the viewer within {timeout:g} s")
 
@@ -150,8 +152,9 @@ def render(viewer, width: int = 1280, height: int = 800, *, timeout: float = 60.
     ((400, 640, 3), dtype('uint8'))
     >>> viewer.stop()
     """
+    open_before = set(viewer.server.get_clients())  # a person's tabs: render the headless one
     with headless_page(viewer.url, width, height):
-        client = wait_for_client(viewer.server, timeout)
+        client = wait_for_client(viewer.server, timeout, ignore=open_before)
         viewer.set_camera(viewer.camera)  # framed for this tab's size
         return settled_render(client, width, height, timeout=timeout)
 
