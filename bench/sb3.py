@@ -26,20 +26,14 @@ TASKS = ("MountainCarContinuous-v0", "HalfCheetah-v4", "HumanoidStandup-v4")
 def learn_seconds(task: str, policy, rollouts: int, seed: int = 0) -> tuple[float, int]:
     """Seconds of ``RecurrentPPO.learn`` over ``rollouts`` rollouts of ``task``, and the steps trained."""
     import gymnasium as gym
-    import torch
-    from sb3_contrib import RecurrentPPO
 
-    from snn.sb3 import sb3_options
+    from snn.sb3 import build_model, sb3_options
     from snn.tasks import get_task
 
-    torch.set_num_threads(1)
     options = sb3_options("recurrent-ppo", get_task(task))
     options.pop("normalize", None)
-    kwargs = dict(options.pop("policy_kwargs", {}))
-    if isinstance(kwargs.get("activation_fn"), str):
-        kwargs["activation_fn"] = {"relu": torch.nn.ReLU, "tanh": torch.nn.Tanh}[kwargs["activation_fn"]]
     env = gym.wrappers.TimeLimit(gym.make(task).unwrapped, 1000)
-    model = RecurrentPPO(policy, env, seed=seed, device="cpu", policy_kwargs=kwargs, **options)
+    model = build_model("recurrent-ppo", env, seed, options, policy=policy)
     steps = rollouts * model.n_steps
     start = time.perf_counter()
     model.learn(steps)

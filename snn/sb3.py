@@ -105,7 +105,10 @@ def sb3_config(kind: str, task: Task, seed: int, protocol: Protocol, options: di
             "version": ALGORITHM_VERSION}
 
 
-def _model(kind: str, env, seed: int, options: dict):
+def build_model(kind: str, env, seed: int, options: dict, policy=None):
+    """The SB3 model of ``kind`` on ``env`` with ``options`` (the zoo's activation names made torch classes),
+    torch on the CPU with one thread; ``policy`` defaults to ``MlpPolicy`` for PPO and
+    :class:`~snn.recurrent_policy.SequenceLstmPolicy` for RecurrentPPO."""
     algorithm = _algorithm(kind)
     import torch
 
@@ -116,11 +119,13 @@ def _model(kind: str, env, seed: int, options: dict):
         if isinstance(kwargs.get("activation_fn"), str):
             kwargs["activation_fn"] = {"relu": torch.nn.ReLU, "tanh": torch.nn.Tanh}[kwargs["activation_fn"]]
         options["policy_kwargs"] = kwargs
-    if kind == "ppo":
-        return algorithm("MlpPolicy", env, seed=seed, verbose=0, device="cpu", **options)
-    from snn.recurrent_policy import SequenceLstmPolicy
+    if policy is None and kind == "ppo":
+        policy = "MlpPolicy"
+    elif policy is None:
+        from snn.recurrent_policy import SequenceLstmPolicy
 
-    return algorithm(SequenceLstmPolicy, env, seed=seed, verbose=0, device="cpu", **options)
+        policy = SequenceLstmPolicy
+    return algorithm(policy, env, seed=seed, verbose=0, device="cpu", **options)
 
 
 def _evaluate(model, task: Task, seeds, max_steps: int, normalizer=None) -> np.ndarray:
@@ -225,7 +230,7 @@ def train_sb3(kind: str, task, *, seed: int = 0, protocol: Protocol = Protocol()
         from stable_baselines3.common.vec_env import DummyVecEnv, VecNormalize
 
         env = normalizer = VecNormalize(DummyVecEnv([lambda: env]), gamma=options.get("gamma", 0.99))
-    model = _model(kind, env, seed, options)
+    model = build_model(kind, env, seed, options)
     eval_seeds = episode_seeds(seed, 2, 0, protocol.eval_episodes)
     curve = []
     start = time.perf_counter()
