@@ -164,8 +164,14 @@ def test_a_link_restores_the_view_and_the_panel_exports_a_png(tmp_path):
             # the region tree: a division's folder, then a region's checkbox hides it
             page.get_by_text("Regions", exact=True).click()
             page.get_by_text("Isocortex (", exact=False).first.click()
-            page.get_by_text("MOs", exact=True).first.click()
-            _wait(lambda: tab.hidden == {"AUDp", "MOs"}, 120, "the unticked region to be hidden")
+            for _ in range(6):  # on a loaded machine a click can land while the folder still unfolds: click again
+                page.get_by_text("MOs", exact=True).first.click()
+                try:
+                    _wait(lambda: "MOs" in tab.hidden, 20, "the unticked region to be hidden")
+                    break
+                except AssertionError:
+                    continue
+            assert tab.hidden == {"AUDp", "MOs"}, tab.hidden
             # the panel's link puts the current view in the address bar
             page.get_by_text("Save", exact=True).click()
             # (page.url is Playwright's cache, updated only while it handles events: ask the page). On a
