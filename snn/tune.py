@@ -269,9 +269,9 @@ def tune(policy, task, *, n_trials: int, steps: int, seeds=(1000,), space: dict 
         raise ConstraintError(f"ars sets the ARS learner; {policy!r} is trained by SB3: give its options in space "
                               "(tuned) or policy_kwargs (fixed)")
     build, allowed, label = (None, list(sb3_parameters(policy)), policy) if sb3 else _factory(policy, task)
-    known = (allowed or []) if sb3 else list(ARS_PARAMS) + (allowed or [])
+    known = allowed if sb3 else list(ARS_PARAMS) + (allowed or [])
     for name in space:
-        if name not in known and (sb3 or (name not in ARS_PARAMS and allowed is not None)):
+        if allowed is not None and name not in known:  # allowed None: a factory taking **kwargs
             raise UnknownNameError("tuning parameter", name, known)
     dists = {name: _distribution(name, spec) for name, spec in space.items()}
     base = sb3_options(policy, task) if sb3 else (ars or task.ars)

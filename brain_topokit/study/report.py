@@ -174,11 +174,10 @@ def completeness_line(frame, grid: Grid) -> str:
         return f"Every cell has all {len(grid.seeds)} seeds."
     cells = "; ".join(f"{row.architecture} on {row.task} (n={int(row.n_seeds)})" for row in short.itertuples())
     hours, estimated, unknown = remaining_core_hours(frame, len(grid.seeds))
-    cost = f"The {estimated + unknown} missing jobs: "
-    cost += f"{estimated} would take about {hours:.1f} core-hours at their cells' measured wall time per job" if estimated else ""
-    cost += ("; " if estimated and unknown else "") + (f"{unknown} are in cells with no finished job (not estimated)" if unknown else "")
+    costs = ([f"{estimated} would take about {hours:.1f} core-hours at their cells' measured wall time per job"]
+             if estimated else []) + ([f"{unknown} are in cells with no finished job (not estimated)"] if unknown else [])
     return (f"**Incomplete: {len(short)} of {len(frame)} cells** have fewer than {len(grid.seeds)} seeds: {cells}. "
-            f"{cost}. Running the same study command again continues them from the committed job records.")
+            f"The {estimated + unknown} missing jobs: {'; '.join(costs)}. Running the same study command again continues them from the committed job records.")
 
 
 def table1_markdown(frame, grid: Grid) -> str:
