@@ -24,6 +24,7 @@ from __future__ import annotations
 import os
 import sys
 import tempfile
+import warnings
 from contextlib import contextmanager
 from dataclasses import asdict, dataclass, field
 
@@ -226,6 +227,8 @@ class Task:
 
         gymnasium's wrappers are removed (``.unwrapped``): episode limits are enforced by the
         rollouts (:class:`snn.RolloutWorker`), observations and actions are checked there.
+        gymnasium's "is out of date" warning is silenced: the ``-v4`` tasks are chosen on purpose
+        (they are the closest to the paper's ``-v2``, see this module's docstring).
 
         Returns
         -------
@@ -242,7 +245,8 @@ class Task:
         """
         import gymnasium as gym
 
-        with _drop_native_stderr_lines("settotalmass"):
+        with _drop_native_stderr_lines("settotalmass"), warnings.catch_warnings():
+            warnings.filterwarnings("ignore", message=".*is out of date", category=DeprecationWarning)
             return gym.make(self.env_id, **self.env_kwargs).unwrapped
 
     def spaces(self) -> tuple[int, int]:

@@ -12,7 +12,6 @@ from snn.policies import LinearPolicy
 from snn.rollout import RolloutWorker
 from snn.tasks import ARSConfig, Task, get_task
 
-pytestmark = pytest.mark.filterwarnings("ignore:.*is out of date:DeprecationWarning")  # the -v4 tasks are wanted
 NON_DEFAULT = dict(exclude_current_positions_from_observation=False, forward_reward_weight=2.0, ctrl_cost_weight=0.3)
 
 

@@ -1,6 +1,8 @@
 """Training: learning on a toy task and on MountainCarContinuous, determinism, checkpoint/resume,
 process and Ray backends equal to local, NaN observations, bad input."""
 
+import warnings
+
 import gymnasium as gym
 import numpy as np
 import pytest
@@ -201,7 +203,13 @@ def test_hillclimb_optimizer_improves_the_tracking_task():
         train(policy, TOY, optimizer="adam", env_factory=Tracking, progress=False)
 
 
-@pytest.mark.filterwarnings("ignore:.*is out of date:DeprecationWarning")  # the -v4 tasks are wanted
+def test_a_v4_task_is_made_without_gymnasiums_out_of_date_warning():
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        get_task("Humanoid-v4").make().close()
+    assert not [w for w in caught if "out of date" in str(w.message)]
+
+
 def test_every_task_builds_with_flat_box_spaces():
     from snn.tasks import TASKS
 
