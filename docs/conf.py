@@ -50,6 +50,9 @@ nb_execution_raise_on_error = True  # a cell that raises fails the build, naming
 nb_execution_in_temp = True  # notebooks may write files; keep them out of the source tree
 nb_execution_show_tb = True
 nb_merge_streams = True
+# The kernels inherit this environment. Without ipywidgets (not a docs dependency) tqdm warns "IProgress
+# not found" once and falls back to its text bar: that hint about the build machine is not part of a tutorial.
+os.environ["PYTHONWARNINGS"] = ",".join(filter(None, [os.environ.get("PYTHONWARNINGS"), "ignore:IProgress not found"]))
 
 # --- autodoc / autosummary / numpydoc ---
 autosummary_generate = True

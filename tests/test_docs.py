@@ -132,7 +132,9 @@ def test_tutorial_has_figures(site, name):
     files = [(path.parent / p).resolve() for p, _ in filter(None, images)]
     pngs = [f for f in files if f.suffix in (".png", ".svg", ".jpg") and f.is_file() and f.stat().st_size > 1000]
     assert pngs, f"{name}: no figure on the tutorial page"
-    assert "Traceback" not in path.read_text(), f"{name}: an error output on the page"
+    text = path.read_text()
+    assert "Traceback" not in text, f"{name}: an error output on the page"
+    assert "IProgress not found" not in text, f"{name}: tqdm's hint about the docs machine (no ipywidgets) on the page"
 
 
 CHROMIUM = None
