@@ -225,3 +225,7 @@ def test_claims_table_against_scipy(partial_study):
         else:
             expected = "same direction" if paper_significant else "agrees: higher, not significant"
         assert row.verdict.startswith(expected) and row.verdict.endswith("(partial: n < 10)")
+    # Holm over the two tested claims, by hand: the smaller p times 2, the larger p no lower than that
+    low, high = sorted(claims.p_welch)
+    holm = {low: min(1.0, 2 * low), high: min(1.0, max(2 * low, high))}
+    assert claims.p_holm.tolist() == pytest.approx([holm[p] for p in claims.p_welch])

@@ -118,8 +118,11 @@ def claims_table(frame, alpha: float = 0.05):
     ``frame`` (:func:`table1`) against each of our rows that stands for the rival (``LSTM``: LSTM-PPO,
     the paper's rule, then LSTM-ARS): both means and n, Welch's two-sided p of our seeds (as in
     ``table1``) and the verdict (:func:`claim_verdict`) at ``alpha``, for ours and for the paper's P
-    (stated, or for NET-Rand derived from its Table 1 cells: :meth:`PaperClaim.derived_p`)."""
+    (stated, or for NET-Rand derived from its Table 1 cells: :meth:`PaperClaim.derived_p`). ``p_holm`` is
+    Holm's step-down adjustment of ``p_welch`` over every tested claim of the table (Holm 1979); the
+    verdict, like the paper, uses the unadjusted p."""
     import pandas as pd
+    from statsmodels.stats.multitest import multipletests
 
     rows = []
     for task, cells in frame.groupby("task", sort=False):
@@ -141,8 +144,13 @@ def claims_table(frame, alpha: float = 0.05):
                 rows.append({"task": task, "claim": f"NET-46 {'>' if claim.relation == 'higher' else '≈'} {claim.rival}",
                              "source": claim.source, "paper_p": claim.p_text(), "ours": arch,
                              "rule": rule(arch), f"{REFERENCE}_mean": ref["mean"], f"{REFERENCE}_n": ref["n_seeds"],
-                             "rival_mean": row["mean"], "rival_n": row["n_seeds"], "p_welch": p, "verdict": verdict})
-    return pd.DataFrame(rows)
+                             "rival_mean": row["mean"], "rival_n": row["n_seeds"], "p_welch": p, "p_holm": np.nan,
+                             "verdict": verdict})
+    table = pd.DataFrame(rows)
+    if len(table) and table.p_welch.notna().any():
+        tested = table.p_welch.notna()
+        table.loc[tested, "p_holm"] = multipletests(table.p_welch[tested], method="holm")[1]
+    return table
 
 
 def _cell(mean, std, n=None) -> str:
@@ -346,7 +354,9 @@ def write_report(grid: Grid, out, *, report_dir=None, nulls: int = 1000, motifs:
              "paper's rule first. Test: Welch's two-sided t-test of our seeds at 0.05, no correction (the paper "
              "does not say which test gave its P). Verdict: \"agrees\" when our difference has the claim's "
              "direction and the same significance as the paper's P (a claim without a P counts as one of "
-             "significance).", "",
+             "significance). `p_holm`: the same p after Holm's correction over all the tested claims of this table "
+             "(statsmodels `multipletests`), for a reader who asks which differences survive a correction for "
+             "multiple comparisons.", "",
              markdown_table(claims) if len(claims) else "No NET-46 result to compare yet.", "",
              f"NET-Rand is one random graph (`--netrand-seed {grid.netrand_seed}`; the paper also drew one), trained "
              "with every seed, so a NET-46-vs-NET-Rand verdict is about that draw, not about random graphs in "
