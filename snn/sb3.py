@@ -6,22 +6,26 @@ tuned ones for the task (:data:`ZOO_HYPERPARAMETERS`, with its observation and r
 normalisation; every task of the paper has an entry), else SB3's defaults; a caller's ``options``
 override both. Torch on
 the CPU with one thread. RecurrentPPO runs sb3-contrib's LSTM policy with its gradient passes over
-whole sequences (:class:`snn.recurrent_policy.SequenceLstmPolicy`: the same equations, faster). Finished runs are cached by :func:`snn.score.score` like ARS runs, but an
-interrupted SB3 run restarts from scratch (no per-iteration checkpoint).
+whole sequences (:class:`snn.recurrent_policy.SequenceLstmPolicy`: the same equations, faster). Finished runs
+are cached by :func:`snn.score.score` like ARS runs, and an interrupted run resumes from its checkpoint
+after its last evaluation (:mod:`snn.sb3_state`), bit for bit.
 """
 
 from __future__ import annotations
 
 import time
+from pathlib import Path
 
 import numpy as np
 
 from topokit.errors import ConstraintError, UnknownNameError
 from topokit.validation import check_choice
 
+from snn import checkpoint as ckpt
+from snn import sb3_state
 from snn.ars import episode_seeds
 from snn.tasks import Protocol, Task, get_task
-from snn.train import ALGORITHM_VERSION, TrainResult
+from snn.train import ALGORITHM_VERSION, TrainResult, config_hash
 
 SB3_BASELINES = ("ppo", "recurrent-ppo")
 
@@ -148,7 +152,7 @@ def _evaluate(model, task: Task, seeds, max_steps: int, normalizer=None) -> np.n
 
 
 def train_sb3(kind: str, task, *, seed: int = 0, protocol: Protocol = Protocol(), options: dict | None = None,
-              on_eval=None) -> TrainResult:
+              on_eval=None, checkpoint=None) -> TrainResult:
     """Train PPO or recurrent PPO (stable-baselines3) under the ARS protocol and evaluate it alike.
 
     The paper's other learning rules. Training runs in chunks of ``eval_every`` steps (rounded up
@@ -173,6 +177,9 @@ def train_sb3(kind: str, task, *, seed: int = 0, protocol: Protocol = Protocol()
     on_eval : callable, optional
         ``on_eval(steps, mean, std)`` after every evaluation (e.g. to report to a tuner, which may
         stop the run by raising).
+    checkpoint : str or os.PathLike, optional
+        A checkpoint file, written atomically after every evaluation and, if it exists, resumed
+        from: the resumed run equals the uninterrupted one bit for bit (:mod:`snn.sb3_state`).
 
     Returns
     -------
@@ -186,6 +193,8 @@ def train_sb3(kind: str, task, *, seed: int = 0, protocol: Protocol = Protocol()
         An unknown ``kind``, task or option.
     topokit.errors.ConstraintError
         stable-baselines3 or sb3-contrib is not installed (``pip install 'brain-topokit[baselines]'``).
+    snn.errors.CheckpointError
+        A checkpoint that is damaged or belongs to another configuration.
 
     References
     ----------
@@ -231,8 +240,14 @@ def train_sb3(kind: str, task, *, seed: int = 0, protocol: Protocol = Protocol()
 
         env = normalizer = VecNormalize(DummyVecEnv([lambda: env]), gamma=options.get("gamma", 0.99))
     model = build_model(kind, env, seed, options)
+    config = sb3_config(kind, task, seed, protocol, given)
+    chash, path = config_hash(config), Path(checkpoint) if checkpoint is not None else None
     eval_seeds = episode_seeds(seed, 2, 0, protocol.eval_episodes)
-    curve = []
+    curve, wall = [], 0.0
+    if path is not None and path.exists():
+        state = ckpt.load(path, chash)
+        model = sb3_state.restore(type(model), env, state)
+        curve, wall = [tuple(row) for row in state["curve"].tolist()], float(state["wall_s"])
     start = time.perf_counter()
 
     def evaluate():
@@ -240,9 +255,13 @@ def train_sb3(kind: str, task, *, seed: int = 0, protocol: Protocol = Protocol()
         curve.append((model.num_timesteps, r.mean(), r.std()))
         if on_eval is not None:
             on_eval(*curve[-1])
+        if path is not None:
+            ckpt.save(path, {"config_hash": np.array(chash), "curve": np.array(curve, np.float64),
+                             "wall_s": np.array(wall + time.perf_counter() - start), **sb3_state.capture(model, env)})
 
     try:
-        evaluate()
+        if not curve:
+            evaluate()
         while model.num_timesteps < protocol.steps:
             model.learn(total_timesteps=min(protocol.eval_every, protocol.steps - model.num_timesteps),
                         reset_num_timesteps=False)
@@ -255,8 +274,8 @@ def train_sb3(kind: str, task, *, seed: int = 0, protocol: Protocol = Protocol()
     obs_mean, obs_std = np.zeros(dim), np.ones(dim)
     if normalizer is not None:
         obs_mean, obs_std = normalizer.obs_rms.mean, np.sqrt(normalizer.obs_rms.var + normalizer.epsilon)
-    return TrainResult(config=sb3_config(kind, task, seed, protocol, given), eval_steps=arr[:, 0].astype(np.int64),
-                       eval_mean=arr[:, 1], eval_std=arr[:, 2], train_steps=int(model.num_timesteps), iterations=len(curve) - 1,
-                       wall_s=time.perf_counter() - start, nan_episodes=0,
+    return TrainResult(config=config, eval_steps=arr[:, 0].astype(np.int64), eval_mean=arr[:, 1],
+                       eval_std=arr[:, 2], train_steps=int(model.num_timesteps), iterations=len(curve) - 1,
+                       wall_s=wall + time.perf_counter() - start, nan_episodes=0,
                        theta=theta.astype(np.float64), obs_mean=np.asarray(obs_mean, np.float64),
                        obs_std=np.asarray(obs_std, np.float64))

@@ -4,10 +4,10 @@ Every (entry x seed) is one training job (:func:`snn.train.train`). An entry is 
 (an SNN policy on it), an ARS baseline name (``linear``, ``mlp``, ``lstm``; MLP/LSTM sized to the
 parameter count of the first SNN entry) or an SB3 baseline (``ppo``, ``recurrent-ppo``, see
 :mod:`snn.sb3`; optional extra). Jobs run in ``jobs`` worker processes, each writes a
-checkpoint after every iteration and its result as JSON once finished, both atomically, in
-``cache_dir`` under the hash of the job's full configuration. Running the same call again reads
-finished jobs from the cache and resumes unfinished ones from their checkpoints, so nothing is lost
-after a ``kill -9``. A result record carries the SHA-256 of its content (:func:`topokit.io.write_record`).
+checkpoint after every iteration (an SB3 job: after every evaluation) and its result as JSON once
+finished, both atomically, in ``cache_dir`` under the hash of the job's full configuration. Running
+the same call again reads finished jobs from the cache and resumes unfinished ones from their
+checkpoints, so nothing is lost after a ``kill -9``. A result record carries the SHA-256 of its content (:func:`topokit.io.write_record`).
 A damaged checkpoint, or a result file that is damaged, edited or has no checksum, is moved aside
 (``*.corrupt``) with a warning and that job is rerun from scratch. Jobs run through :mod:`snn.jobs` (worker
 processes or Ray tasks, whole jobs each).
@@ -19,6 +19,7 @@ import json
 import os
 import warnings
 from dataclasses import dataclass, replace
+from functools import partial
 from pathlib import Path
 
 import numpy as np
@@ -225,16 +226,16 @@ def _run_job(job) -> dict:
     entry, policy, task_name, seed, protocol, ars, optimizer, workers, snn_options, result_path, ckpt_path, \
         progress = job
     if policy is None:  # an SB3 baseline
-        result = train_sb3(entry, task_name, seed=seed, protocol=protocol, options=snn_options.get("sb3"))
-        write_record(result_path, result.to_dict())
-        return result.to_dict()
+        run = partial(train_sb3, entry, task_name, seed=seed, protocol=protocol, options=snn_options.get("sb3"),
+                      checkpoint=ckpt_path)
+    else:
+        run = partial(train, policy, task_name, seed=seed, protocol=protocol, ars=ars, optimizer=optimizer,
+                      workers=workers, checkpoint=ckpt_path, progress=progress)
     try:
-        result = train(policy, task_name, seed=seed, protocol=protocol, ars=ars, optimizer=optimizer, workers=workers,
-                       checkpoint=ckpt_path, progress=progress)
+        result = run()
     except CheckpointError as exc:
         _move_aside(Path(ckpt_path), exc.problem)
-        result = train(policy, task_name, seed=seed, protocol=protocol, ars=ars, optimizer=optimizer, workers=workers,
-                       checkpoint=ckpt_path, progress=progress)
+        result = run()
     write_record(result_path, result.to_dict())
     Path(ckpt_path).unlink(missing_ok=True)
     return result.to_dict()
