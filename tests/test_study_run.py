@@ -109,6 +109,33 @@ def test_committed_records_are_read_back_and_another_algorithm_versions_are_reru
     assert stale.with_name(stale.name + ".stale").exists()
 
 
+def test_a_large_policys_parameters_stay_out_of_its_record(tmp_path):
+    """A policy of more than RECORD_MAX_PARAMS numbers (the SB3 networks) is recorded by its count only,
+    so the committed record stays small; it reads back as done, and the report counts its parameters."""
+    import dataclasses
+
+    from brain_topokit.study.report import collect, table1
+    from brain_topokit.study.run import RECORD_MAX_PARAMS
+
+    def runner(job, grid, cache_dir, *, workers=1, progress=False):
+        size = RECORD_MAX_PARAMS + 1 if job.architecture == "MLP-PPO" else RECORD_MAX_PARAMS
+        return dataclasses.replace(fake_result(job, grid), theta=np.full(size, 0.123456789))
+
+    grid = paper_grid(architectures=["MLP-PPO", "MLP-ARS"], **{**TINY, "seeds": 1})
+    run_study(grid, tmp_path, runner=runner, progress=False)
+    big, small = (json.loads(record_path(tmp_path, grid, job).read_text())["record"] for job in grid.jobs())
+    assert big["result"]["theta"] is None and big["n_params"] == RECORD_MAX_PARAMS + 1
+    assert len(small["result"]["theta"]) == small["n_params"] == RECORD_MAX_PARAMS
+    assert record_path(tmp_path, grid, grid.jobs()[0]).stat().st_size < 10_000
+    calls = []
+    again = run_study(grid, tmp_path, runner=counting_runner(calls), progress=False)
+    assert calls == [] and [r.status for r in again.records] == ["done", "done"]
+    assert again.records[0].result.theta.size == 0 and again.records[0].n_params == RECORD_MAX_PARAMS + 1
+    frame = table1(collect(grid, tmp_path)).set_index("architecture")
+    assert frame.loc["MLP-PPO", "n_params"] == RECORD_MAX_PARAMS + 1
+    assert frame.loc["MLP-ARS", "n_params"] == RECORD_MAX_PARAMS
+
+
 def test_killed_study_resumes_without_redoing_finished_jobs(tmp_path):
     log = tmp_path / "executions.log"
     script = tmp_path / "study_script.py"

@@ -89,7 +89,7 @@ def table1(results: StudyResults):
                 f"p_vs_{REFERENCE}_mannwhitney": stats.mann_whitney(finals, ref) if vs_ref else np.nan,
                 "sparsity": sparsity if sparsity is not None else np.nan,
                 "n_edges": n_edges if n_edges is not None else np.nan,
-                "n_params": len(done[0].result.theta) if done else np.nan,
+                "n_params": done[0].n_params if done else np.nan,
                 # the training run's own clock (summed over resumptions), not this call's: a job answered
                 # from snn.score's cache took no time here
                 "wall_s_per_job": float(np.mean([r.result.wall_s for r in done])) if done else np.nan,

@@ -2,7 +2,8 @@
 
 Each finished or failed job leaves one record, ``OUT/jobs/<task>/<architecture>/seed<k>-<grid
 fingerprint>.json``, written atomically (temporary file, then ``os.replace``): ``status`` ``done``
-with the whole :class:`~snn.train.TrainResult` (curves, final parameters) and the hash of its
+with the :class:`~snn.train.TrainResult` (curves; the final parameters of a policy of at most
+:data:`RECORD_MAX_PARAMS` numbers, else only their count, ``n_params``) and the hash of its
 configuration (``config_hash``: :func:`snn.train.config_hash` of ``result.config``, the key of
 :func:`snn.score`'s cache), or ``failed`` with the error and its traceback. Records are small JSON
 files meant to be committed (``docs/study/jobs``), so a study continues on another machine: a done
@@ -34,10 +35,16 @@ from snn.train import ALGORITHM_VERSION, TrainResult, config_hash
 
 from brain_topokit.study.grid import REFERENCE, Grid, Job, resolve
 
+#: The most policy parameters a record keeps. The SB3 baselines' networks (10^5-10^6 numbers, 7-35 MB
+#: of JSON per job) are recorded by their count only, so the committed records stay small; their
+#: parameters stay in :func:`snn.score`'s cache (``OUT/cache``).
+RECORD_MAX_PARAMS = 100_000
 
 @dataclass(frozen=True)
 class JobRecord:
-    """What one job left: ``status`` ``done`` (with ``result``) or ``failed`` (with ``error``)."""
+    """What one job left: ``status`` ``done`` (with ``result`` and the policy's parameter count
+    ``n_params``) or ``failed`` (with ``error``). A result read back from a record that left its
+    parameters out (more than :data:`RECORD_MAX_PARAMS`) has an empty ``theta``."""
 
     job: Job
     status: str
@@ -45,20 +52,30 @@ class JobRecord:
     result: TrainResult | None = None
     error: str | None = None
     traceback: str | None = None
+    n_params: int | None = None
+
+    def __post_init__(self):
+        if self.n_params is None and self.result is not None:
+            object.__setattr__(self, "n_params", int(self.result.theta.size))
 
     def to_dict(self, grid: Grid) -> dict:
+        result = self.result.to_dict() if self.result is not None else None
+        if result is not None and self.n_params > RECORD_MAX_PARAMS:
+            result["theta"] = None
         return {"job": asdict(self.job), "status": self.status, "wall_s": self.wall_s,
                 "protocol": asdict(grid.protocol), "netrand_seed": grid.netrand_seed, "ars": dict(grid.ars),
-                "result": self.result.to_dict() if self.result is not None else None,
+                "result": result, "n_params": self.n_params,
                 "config_hash": config_hash(self.result.config) if self.result is not None else None,
                 "error": self.error, "traceback": self.traceback, "algorithm_version": ALGORITHM_VERSION,
                 "finished_at": time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime())}
 
     @classmethod
     def from_dict(cls, data: dict) -> JobRecord:
-        result = TrainResult.from_dict(data["result"]) if data.get("result") is not None else None
+        result = data.get("result")
+        if result is not None:
+            result = TrainResult.from_dict({**result, "theta": result["theta"] or []})
         return cls(Job(**data["job"]), data["status"], float(data["wall_s"]), result, data.get("error"),
-                   data.get("traceback"))
+                   data.get("traceback"), data.get("n_params"))
 
 
 @dataclass(frozen=True)
