@@ -306,6 +306,18 @@ def versionsmarkdown_table(grid: Grid) -> str:
     return "\n".join(lines)
 
 
+#: Where each row's hyperparameters come from (``snn.tasks``, ``snn.sb3``): not from one tuning budget.
+TUNING_TEXT = (
+    "The rows were not tuned with one budget, so a row's lead may be partly a tuning lead. The SNN rows' "
+    "ARS settings were picked by optuna on NET-46 on HalfCheetah (`snn.tune`, docs/learner/findings.md) and "
+    "by a small noise sweep on MountainCarContinuous; on Humanoid and HumanoidStandup they are the ARS "
+    "paper's Humanoid step and noise with N = b = 4, not tuned (HumanoidStandup is not in the ARS paper). "
+    "MLP-ARS and LSTM-ARS share them except on HalfCheetah (the ARS paper's α and ν with N = 4, b = 2). "
+    "MLP-PPO and LSTM-PPO take rl-baselines3-zoo's hyperparameters, tuned by the zoo's authors for the "
+    "zoo's own training budgets, not for this protocol. `topokit tune` tunes any row with a given budget on "
+    "seeds the report does not use.")
+
+
 def _ars_text(grid: Grid) -> str:
     per_task = []
     for task in grid.tasks:
@@ -348,6 +360,7 @@ def write_report(grid: Grid, out, *, report_dir=None, nulls: int = 1000, motifs:
              "for the task, `snn.sb3.ZOO_HYPERPARAMETERS`, one environment stepped), "
              "and `MLP-ARS` / `LSTM-ARS` are the same kinds of network trained by our ARS, sized to NET-46. A "
              "paper cell trained by another rule than our row is marked \"by RULE\" and not tested against.", "",
+             TUNING_TEXT, "",
              "## The paper's claims", "",
              "Each claim the paper makes about NET-46 (Figure 5, Table 1, Section 4.4 with its P-values; "
              "`brain_topokit/study/data/wang2024_claims.csv`) against each of our rows standing for the rival, the "
