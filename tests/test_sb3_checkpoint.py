@@ -1,12 +1,6 @@
 """snn.sb3_state: an interrupted PPO / RecurrentPPO run resumes from its checkpoint bit for bit."""
 
-import os
-import signal
-import subprocess
-import sys
 import textwrap
-import time
-from pathlib import Path
 
 import numpy as np
 import pytest
@@ -18,6 +12,7 @@ from snn.errors import CheckpointError  # noqa: E402
 from snn.score import score  # noqa: E402
 from snn.sb3 import train_sb3  # noqa: E402
 from snn.tasks import Protocol  # noqa: E402
+from kill9 import kill_after_first_checkpoint  # noqa: E402
 
 # episodes of at most 50 steps in chunks of 64: every checkpoint falls in mid-episode
 PROTOCOL = Protocol(steps=192, eval_every=64, eval_episodes=1, max_episode_steps=50)
@@ -79,17 +74,7 @@ SCRIPT = textwrap.dedent("""
 
 def test_score_resumes_an_sb3_job_killed_with_sigkill(tmp_path):
     killed, clean = tmp_path / "killed", tmp_path / "clean"
-    root = Path(__file__).resolve().parents[1]
-    proc = subprocess.Popen([sys.executable, "-c", SCRIPT, str(killed)], cwd=root,
-                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-    deadline = time.time() + 120
-    while time.time() < deadline and not list(killed.glob("*.ckpt.npz")):
-        time.sleep(0.05)
-    time.sleep(0.5)
-    os.kill(proc.pid, signal.SIGKILL)
-    proc.wait()
-    assert list(killed.glob("*.ckpt.npz")), "the job never wrote a checkpoint"
-    assert not list(killed.glob("*.json")), "the job finished before it was killed; make it longer"
+    kill_after_first_checkpoint(SCRIPT, killed, timeout=120, settle=0.5)
     protocol = Protocol(steps=3200, eval_every=64, eval_episodes=1, max_episode_steps=50)
     options = {"sb3": {"n_steps": 32, "batch_size": 16, "n_epochs": 2}}
     resumed = score(["ppo"], seeds=[0], protocol=protocol, cache_dir=killed, progress=False,

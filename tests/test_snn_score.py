@@ -1,6 +1,5 @@
 """snn.score and `topokit score`: cache, resume after kill -9, damaged files, CLI."""
 
-import os
 import signal
 import subprocess
 import sys
@@ -17,6 +16,7 @@ from topokit.layered import LayeredGraph
 
 from snn.score import score
 from snn.tasks import ARSConfig, Protocol
+from kill9 import kill_after_first_checkpoint
 
 ARS = ARSConfig(2, 1, 0.02, 0.3)            # 4 MountainCar episodes (<= 4k steps) per iteration
 PROTOCOL = Protocol(steps=3000, eval_every=3000, eval_episodes=2)
@@ -98,17 +98,7 @@ SCRIPT = textwrap.dedent("""
 def test_resume_after_kill_9_equals_uninterrupted(tmp_path):
     protocol = Protocol(steps=40000, eval_every=20000, eval_episodes=2)
     killed, clean = tmp_path / "killed", tmp_path / "clean"
-    root = Path(__file__).resolve().parents[1]
-    proc = subprocess.Popen([sys.executable, "-c", SCRIPT, str(killed)], cwd=root,
-                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-    deadline = time.time() + 90
-    while time.time() < deadline and not list(killed.glob("*.ckpt.npz")):
-        time.sleep(0.05)
-    time.sleep(0.3)
-    os.kill(proc.pid, signal.SIGKILL)
-    proc.wait()
-    assert list(killed.glob("*.ckpt.npz")), "the job never wrote a checkpoint"
-    assert not list(killed.glob("*.json")), "the job finished before it was killed; make it longer"
+    kill_after_first_checkpoint(SCRIPT, killed)
     resumed = score(small_graph(), seeds=[1], protocol=protocol, ars=ARS, cache_dir=killed, progress=False)
     fresh = score(small_graph(), seeds=[1], protocol=protocol, ars=ARS, cache_dir=clean, progress=False)
     a, b = resumed.results[0][0], fresh.results[0][0]
