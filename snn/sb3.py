@@ -257,7 +257,7 @@ def train_sb3(kind: str, task, *, seed: int = 0, protocol: Protocol = Protocol()
             on_eval(*curve[-1])
         if path is not None:
             ckpt.save(path, {"config_hash": np.array(chash), "curve": np.array(curve, np.float64),
-                             "wall_s": np.array(wall + time.perf_counter() - start), **sb3_state.capture(model, env)})
+                             "wall_s": np.array(wall + time.perf_counter() - start), **sb3_state.capture(model)})
 
     try:
         if not curve:

@@ -11,6 +11,9 @@ from it equals the uninterrupted one bit for bit:
   ``MjData``;
 - the random generators SB3 draws from (torch's, numpy's and Python's global ones).
 
+Without ``VecNormalize`` SB3 adds a ``Monitor``; its per-episode sums, read only by SB3's logging,
+start afresh on resumption.
+
 The model and the ``MjData`` travel as their own pickles (SB3's zip file and mujoco's pickling), so a
 checkpoint is trusted local data, like SB3's saved models: :mod:`snn.checkpoint`'s checksum guards it
 against damage, not against tampering.
@@ -28,9 +31,9 @@ import numpy as np
 _SCALARS = (bool, int, float, type(None))
 
 
-def capture(model, venv) -> dict:
-    """Return the state of ``model`` training on ``venv`` (a one-environment ``DummyVecEnv``, possibly
-    inside a ``VecNormalize``) as named arrays."""
+def capture(model) -> dict:
+    """Return the state of ``model`` and of the environment it trains on (its one-environment
+    ``DummyVecEnv``, possibly inside a ``VecNormalize``) as named arrays."""
     import torch
 
     buffer = io.BytesIO()
@@ -38,42 +41,42 @@ def capture(model, venv) -> dict:
     arrays = {"sb3_model": np.frombuffer(buffer.getvalue(), np.uint8),
               "rng_torch": torch.get_rng_state().numpy(),
               "rng_numpy": np.asarray(np.random.get_state()[1]),
-              "rng_python": np.array(json.dumps(random.getstate())),
-              "rng_numpy_rest": np.array(json.dumps(np.random.get_state()[2:]))}
+              "rng_numpy_rest": np.array(json.dumps(np.random.get_state()[2:])),
+              "rng_python": np.array(json.dumps(random.getstate()))}
     for i, tensor in enumerate(_lstm_tensors(model)):
         arrays[f"lstm_{i}"] = tensor.numpy().copy()
-    dummy = venv
+    venv = model.get_env()
     if hasattr(venv, "obs_rms"):  # VecNormalize
         arrays.update(norm_obs_mean=venv.obs_rms.mean, norm_obs_var=venv.obs_rms.var,
                       norm_obs_count=np.float64(venv.obs_rms.count), norm_ret_mean=venv.ret_rms.mean,
                       norm_ret_var=venv.ret_rms.var, norm_ret_count=np.float64(venv.ret_rms.count),
                       norm_returns=venv.returns)
-        dummy = venv.venv
-    arrays.update(_capture_env(dummy.envs[0]))
+        venv = venv.venv
+    arrays.update(_capture_env(venv.envs[0]))
     return arrays
 
 
-def restore(algorithm, venv, arrays: dict):
-    """Return the model of ``algorithm`` (the SB3 class) captured in ``arrays`` (from :func:`capture`),
-    training on ``venv``, which is built as the captured one was and is put into its captured state."""
+def restore(algorithm, env, arrays: dict):
+    """Return the model of ``algorithm`` (the SB3 class) captured in ``arrays`` (by :func:`capture`),
+    training on ``env``, which is built as the captured model's was and is put into its captured state."""
     import torch
 
-    dummy = venv
+    # force_reset=False keeps the captured last observation: training goes on in the same episode
+    model = algorithm.load(io.BytesIO(arrays["sb3_model"].tobytes()), env=env, device="cpu", force_reset=False)
+    venv = model.get_env()
     if hasattr(venv, "obs_rms"):
         venv.obs_rms.mean, venv.obs_rms.var = arrays["norm_obs_mean"].copy(), arrays["norm_obs_var"].copy()
         venv.obs_rms.count = float(arrays["norm_obs_count"])
         venv.ret_rms.mean, venv.ret_rms.var = arrays["norm_ret_mean"].copy(), arrays["norm_ret_var"].copy()
         venv.ret_rms.count = float(arrays["norm_ret_count"])
         venv.returns = arrays["norm_returns"].copy()
-        dummy = venv.venv
-    _restore_env(dummy.envs[0], arrays)
-    # force_reset=False keeps the captured last observation: training goes on in the same episode
-    model = algorithm.load(io.BytesIO(arrays["sb3_model"].tobytes()), env=venv, device="cpu", force_reset=False)
+        venv = venv.venv
+    _restore_env(venv.envs[0], arrays)
     for i, tensor in enumerate(_lstm_tensors(model)):
         tensor.copy_(torch.from_numpy(arrays[f"lstm_{i}"]))
+    # last: building the model drew from (and re-seeded) the global generators
     torch.set_rng_state(torch.from_numpy(arrays["rng_torch"].copy()))
-    rest = json.loads(str(arrays["rng_numpy_rest"]))
-    np.random.set_state(("MT19937", arrays["rng_numpy"].astype(np.uint32), *rest))
+    np.random.set_state(("MT19937", arrays["rng_numpy"].astype(np.uint32), *json.loads(str(arrays["rng_numpy_rest"]))))
     random.setstate(_tuples(json.loads(str(arrays["rng_python"]))))
     return model
 

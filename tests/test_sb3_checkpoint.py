@@ -36,18 +36,21 @@ def assert_same_run(a, b):
     assert np.array_equal(a.obs_mean, b.obs_mean) and np.array_equal(a.obs_std, b.obs_std)
 
 
-@pytest.mark.parametrize("task", ["MountainCarContinuous-v0", "Humanoid-v4"])
-@pytest.mark.parametrize("kind", ["ppo", "recurrent-ppo"])
-def test_a_resumed_run_equals_the_uninterrupted_one(kind, task, tmp_path):
-    """The model, the optimiser, VecNormalize, the LSTM states, the MuJoCo state in mid-episode and the
-    global random generators all carry over: the same parameters and curve as one run straight through
-    (which itself checkpoints without changing its course)."""
-    plain = train_sb3(kind, task, seed=3, protocol=PROTOCOL, options=TINY)
-    straight = train_sb3(kind, task, seed=3, protocol=PROTOCOL, options=TINY, checkpoint=tmp_path / "straight.npz")
+@pytest.mark.parametrize("kind, task, normalize", [
+    ("ppo", "MountainCarContinuous-v0", True), ("ppo", "Humanoid-v4", True),
+    ("recurrent-ppo", "MountainCarContinuous-v0", True), ("recurrent-ppo", "Humanoid-v4", True),
+    ("ppo", "HalfCheetah-v4", False)])
+def test_a_resumed_run_equals_the_uninterrupted_one(kind, task, normalize, tmp_path):
+    """The model, the optimiser, VecNormalize (or SB3's Monitor without it), the LSTM states, the
+    MuJoCo state in mid-episode and the global random generators all carry over: the same parameters
+    and curve as one run straight through (which itself checkpoints without changing its course)."""
+    options = {**TINY, "normalize": normalize}
+    plain = train_sb3(kind, task, seed=3, protocol=PROTOCOL, options=options)
+    straight = train_sb3(kind, task, seed=3, protocol=PROTOCOL, options=options, checkpoint=tmp_path / "straight.npz")
     path = tmp_path / "resumed.npz"
     with pytest.raises(Interrupted):
-        train_sb3(kind, task, seed=3, protocol=PROTOCOL, options=TINY, checkpoint=path, on_eval=interrupt_at(128))
-    resumed = train_sb3(kind, task, seed=3, protocol=PROTOCOL, options=TINY, checkpoint=path)
+        train_sb3(kind, task, seed=3, protocol=PROTOCOL, options=options, checkpoint=path, on_eval=interrupt_at(128))
+    resumed = train_sb3(kind, task, seed=3, protocol=PROTOCOL, options=options, checkpoint=path)
     assert_same_run(straight, plain)
     assert_same_run(resumed, plain)
     assert resumed.train_steps == plain.train_steps == 192
