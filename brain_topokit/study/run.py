@@ -40,6 +40,7 @@ from brain_topokit.study.grid import REFERENCE, Grid, Job, resolve
 #: parameters stay in :func:`snn.score`'s cache (``OUT/cache``).
 RECORD_MAX_PARAMS = 100_000
 
+
 @dataclass(frozen=True)
 class JobRecord:
     """What one job left: ``status`` ``done`` (with ``result`` and the policy's parameter count
