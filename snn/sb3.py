@@ -239,15 +239,19 @@ def train_sb3(kind: str, task, *, seed: int = 0, protocol: Protocol = Protocol()
         from stable_baselines3.common.vec_env import DummyVecEnv, VecNormalize
 
         env = normalizer = VecNormalize(DummyVecEnv([lambda: env]), gamma=options.get("gamma", 0.99))
-    model = build_model(kind, env, seed, options)
     config = sb3_config(kind, task, seed, protocol, given)
     chash, path = config_hash(config), Path(checkpoint) if checkpoint is not None else None
     eval_seeds = episode_seeds(seed, 2, 0, protocol.eval_episodes)
     curve, wall = [], 0.0
-    if path is not None and path.exists():
+    if path is not None and path.exists():  # resume: the checkpoint's model, not a fresh one
+        import torch
+
+        torch.set_num_threads(1)
         state = ckpt.load(path, chash)
-        model = sb3_state.restore(type(model), env, state)
+        model = sb3_state.restore(_algorithm(kind), env, state)
         curve, wall = [tuple(row) for row in state["curve"].tolist()], float(state["wall_s"])
+    else:
+        model = build_model(kind, env, seed, options)
     start = time.perf_counter()
 
     def evaluate():
