@@ -15,6 +15,8 @@ from importlib.resources import files
 import numpy as np
 import pytest
 
+import topokit
+
 from atlas.viewer import gui, scene, server, views
 from atlas.viewer.app import Viewer
 from brain_topokit.cli.main import main
@@ -468,6 +470,43 @@ def test_a_link_restores_hidden_regions_and_hemisphere(viewer):
     with pytest.raises(UnknownNameError, match="colouring"):
         gui.restore_view(viewer, w, share.from_query("color_by=rainbow"))
     viewer.set_hidden((), hemisphere="both")
+
+
+
+class _RecordedCamera:
+    """A tab's camera that records what the server sets (nothing reported yet: no size)."""
+
+    image_width = image_height = 0
+
+    def __init__(self):
+        object.__setattr__(self, "sets", [])
+
+    def __setattr__(self, name, value):
+        self.sets.append(name)
+        object.__setattr__(self, name, value)
+
+
+@pytest.mark.parametrize("source", ["net46", "given graph"])
+def test_a_tab_opened_from_a_link_keeps_the_pages_camera_until_a_preset_is_chosen(source):
+    # viser's page reads a link's camera from its URL; any pose the server sends as the tab connects
+    # could land after it (CI saw the tab end at the preset), so none is sent
+    viser_server = server.start_server(server.LOOPBACK, 0, quiet=True)
+    try:
+        cameras = {}
+        for page_camera in (False, True):
+            camera = cameras[page_camera] = _RecordedCamera()
+            tab = SimpleNamespace(scene=viser_server.scene, flush=viser_server.flush, camera=camera)
+            viewer = Viewer(viser_server, tab, page_camera=page_camera)
+            view = views.preset("net46") if source == "net46" else views.positioned(
+                topokit.from_numpy(np.array([[0, 1.0, 0], [0, 0, 2.0], [0.5, 0, 0]]), nodes=["AVA", "AVB", "PVC"]),
+                {"AVA": (0, 0, 0), "AVB": (10, 0, 0), "PVC": (5, 5, 0)})  # placed by hand: a new frame
+            viewer.show(view)
+        assert "position" in cameras[False].sets  # framed on connection, as before
+        assert cameras[True].sets == []
+        viewer.set_camera("dorsal")  # a chosen preset moves it
+        assert {"position", "look_at"} <= set(cameras[True].sets)
+    finally:
+        viser_server.stop()
 
 
 # -- a graph placed by hand ------------------------------------------------------------------------

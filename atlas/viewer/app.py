@@ -230,6 +230,10 @@ class Viewer:
         by brain division; default ``"role"`` (the only one for a graph placed by hand).
     camera : {"oblique", "dorsal", "lateral", "anterior"}, optional
         The camera preset; default ``"oblique"``.
+    page_camera : bool, optional
+        True leaves a tab's camera where its page opened it (a link's camera, which viser's page
+        reads from the URL) until a preset is chosen: nothing is framed on connection, so no
+        preset sent then can land after the link's pose. Default False.
     meshes : bool, optional
         Whether the region meshes are shown (they are built either way); default True.
     panel_px : int, optional
@@ -268,11 +272,12 @@ class Viewer:
     """
 
     def __init__(self, server, client=None, *, threshold: float = scene.DEFAULT_THRESHOLD, color_by: str = "role",
-                 camera: str = "oblique", meshes: bool = True, panel_px: int = PANEL_PX):
+                 camera: str = "oblique", page_camera: bool = False, meshes: bool = True, panel_px: int = PANEL_PX):
         check_options(threshold, color_by, camera)
         self.server, self.client = server, client
         self.api = server if client is None else client  # where the scene and the GUI go
         self.threshold, self.color_by, self.camera, self.panel_px = float(threshold), color_by, camera, panel_px
+        self._page_camera = bool(page_camera and client is not None)  # presets wait for a choice
         self.show_meshes, self.show_centroids, self.show_edges = bool(meshes), True, True
         self.hemisphere, self.hidden = "both", frozenset()
         self.view: View | None = None
@@ -297,7 +302,8 @@ class Viewer:
         self._add(self.api.scene.add_mesh_simple(
             "/brain", vertices, faces, color=OUTLINE_COLOR, opacity=OUTLINE_OPACITY, side="back",
             cast_shadow=False, receive_shadow=False))
-        self.set_camera(camera)
+        if not self._page_camera:
+            self.set_camera(camera)
 
     @classmethod
     def start(cls, host: str = LOOPBACK, port: int = 8080, *, quiet: bool = False, **options) -> "Viewer":
@@ -376,7 +382,8 @@ class Viewer:
             frame = self._outline if view.allen else self._positions
             if frame is not self._frame:  # a graph placed by hand, or back to the brain
                 self._frame = frame
-                self.set_camera(self.camera)
+                if not self._page_camera:
+                    self.set_camera(self.camera)
             self._redraw()
         self._notify()
         return time.perf_counter() - t0
@@ -697,7 +704,7 @@ class Viewer:
             When ``preset`` is not one of them.
         """
         check_choice("camera preset", preset, scene.CAMERA_PRESETS)
-        self.camera = preset
+        self.camera, self._page_camera = preset, False
         cameras = [self.client.camera] if self.client is not None else [
             self.server.initial_camera, *(c.camera for c in self.server.get_clients().values())]
         for camera in cameras:

@@ -312,14 +312,22 @@ def serve_tabs(server, options: dict, **gui_args) -> dict:
 
     def connect(client) -> None:
         query = share.page_query(client)
-        viewer = Viewer(server, client, **options)
+        try:
+            state, problem = (share.from_query(query) if query else {}), None
+        except TopokitError as exc:
+            state, problem = {}, exc
+        # a link's camera is already the page's (viser reads it from the URL): framing a preset now
+        # could land after it, and re-sending the pose is skipped when the tab has just reported it
+        viewer = Viewer(server, client, **options, page_camera="camera" in state)
         tabs[client.client_id] = viewer
         w = build_gui(viewer, **gui_args)
-        if query:
+        if state:
             try:
-                restore_view(viewer, w, share.from_query(query))
+                restore_view(viewer, w, {k: v for k, v in state.items() if k != "camera"})
             except TopokitError as exc:
-                w["status"].content += f"  \n**the link's view was not restored: {exc}**"
+                problem = exc
+        if problem is not None:
+            w["status"].content += f"  \n**the link's view was not restored: {problem}**"
 
     server.on_client_connect(connect)
     server.on_client_disconnect(lambda client: tabs.pop(client.client_id, None))
