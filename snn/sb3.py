@@ -29,6 +29,7 @@ from snn.train import ALGORITHM_VERSION, TrainResult, config_hash
 
 SB3_BASELINES = ("ppo", "recurrent-ppo")
 
+
 def _tuned(batch_size, n_steps, gamma, learning_rate, ent_coef, clip_range, n_epochs, gae_lambda, max_grad_norm,
            vf_coef) -> dict:
     """One of the zoo's tuned MuJoCo entries (its ``# Tuned`` block: two 256-unit ReLU layers each for
