@@ -110,14 +110,20 @@ def sb3_config(kind: str, task: Task, seed: int, protocol: Protocol, options: di
             "version": ALGORITHM_VERSION}
 
 
+def _torch_on_one_thread():
+    """torch, set to one CPU thread: every SB3 run here is a single-threaded job (two jobs share two cores)."""
+    import torch
+
+    torch.set_num_threads(1)
+    return torch
+
+
 def build_model(kind: str, env, seed: int, options: dict, policy=None):
     """The SB3 model of ``kind`` on ``env`` with ``options`` (the zoo's activation names made torch classes),
     torch on the CPU with one thread; ``policy`` defaults to ``MlpPolicy`` for PPO and
     :class:`~snn.recurrent_policy.SequenceLstmPolicy` for RecurrentPPO."""
     algorithm = _algorithm(kind)
-    import torch
-
-    torch.set_num_threads(1)
+    torch = _torch_on_one_thread()
     options = dict(options)
     if "policy_kwargs" in options:  # the zoo names activation functions; torch wants the class
         kwargs = dict(options["policy_kwargs"])
@@ -245,9 +251,7 @@ def train_sb3(kind: str, task, *, seed: int = 0, protocol: Protocol = Protocol()
     eval_seeds = episode_seeds(seed, 2, 0, protocol.eval_episodes)
     curve, wall = [], 0.0
     if path is not None and path.exists():  # resume: the checkpoint's model, not a fresh one
-        import torch
-
-        torch.set_num_threads(1)
+        _torch_on_one_thread()
         state = ckpt.load(path, chash)
         model = sb3_state.restore(_algorithm(kind), env, state)
         curve, wall = [tuple(row) for row in state["curve"].tolist()], float(state["wall_s"])
