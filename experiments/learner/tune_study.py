@@ -1,6 +1,6 @@
 """Fair tuning: every architecture gets the same optuna study (snn.tune.DEFAULT_SPACE, TPE + median
 pruning), the same number of trials and the same budget per trial, on tuning seeds 1000+.
-Usage: tune_study.py TASK N_TRIALS STEPS [ARCH ...]; results in tune_<task>.json, studies in tune.db."""
+Usage: tune_study.py TASK N_TRIALS STEPS [ARCH ...]; results in tune_<task><suffix>.json, studies in tune.db."""
 import json, sys
 sys.path.insert(0, __file__.rsplit("/", 1)[0])
 from common import HERE, graph, make_policy
@@ -24,6 +24,11 @@ if task.startswith("MountainCar"):   # sparse reward: a wider noise range; the d
              "top_fraction": [0.5, 1.0]}
     ENQUEUE = ({"step_size": 0.02, "noise": 0.3, "n_directions": 4, "top_fraction": 0.5},)
     SEEDS, SUFFIX = (1000, 1001), "-mc"
+if task.startswith("HumanoidStandup"):   # its default (Humanoid's nu 0.0075, N=b=4) is below DEFAULT_SPACE's noise
+    SPACE = {"step_size": (0.005, 0.2, "log"), "noise": (0.003, 0.1, "log"), "n_directions": [2, 4, 8],
+             "top_fraction": [0.5, 1.0]}
+    ENQUEUE = ({"step_size": 0.02, "noise": 0.0075, "n_directions": 4, "top_fraction": 1.0},)
+    SUFFIX = "-standup"
 n_params = make_policy("NET-46", task).n_params
 out = HERE / f"tune_{task}{SUFFIX}.json"
 results = json.loads(out.read_text()) if out.exists() else {}
