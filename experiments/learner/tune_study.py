@@ -27,7 +27,9 @@ if task.startswith("MountainCar"):   # sparse reward: a wider noise range; the d
 if task.startswith("HumanoidStandup"):   # its default (Humanoid's nu 0.0075, N=b=4) is below DEFAULT_SPACE's noise
     SPACE = {"step_size": (0.005, 0.2, "log"), "noise": (0.003, 0.1, "log"), "n_directions": [2, 4, 8],
              "top_fraction": [0.5, 1.0]}
-    ENQUEUE = ({"step_size": 0.02, "noise": 0.0075, "n_directions": 4, "top_fraction": 1.0},)
+    d = get_task(task).ars_for("snn")
+    ENQUEUE = ({"step_size": d.step_size, "noise": d.noise, "n_directions": d.n_directions,
+                "top_fraction": d.top_directions / d.n_directions},)
     SUFFIX = "-standup"
 n_params = make_policy("NET-46", task).n_params
 out = HERE / f"tune_{task}{SUFFIX}.json"
