@@ -112,7 +112,7 @@ def test_only_cells_trained_by_the_same_rule_are_tested(partial_study):
     # seeds 0-2 asked: NET-Rand has 2 done, MLP-ARS 2 (one failed); NET-46 is complete
     assert "Incomplete: 2 of 3 cells" in text and "NET-Rand on HalfCheetah-v4 (n=2)" in text
     assert "NET-46 on HalfCheetah-v4 (n=" not in text
-    assert "The 2 missing jobs: 2 would take about" in text
+    assert "The 2 missing jobs would take about" in text
 
 
 def test_remaining_core_hours_by_hand():
@@ -229,3 +229,23 @@ def test_claims_table_against_scipy(partial_study):
     low, high = sorted(claims.p_welch)
     holm = {low: min(1.0, 2 * low), high: min(1.0, max(2 * low, high))}
     assert claims.p_holm.tolist() == pytest.approx([holm[p] for p in claims.p_welch])
+
+
+@pytest.mark.parametrize("walls, expected", [
+    ([1800.0, 360.0], "The 9 missing jobs would take about 3.3 core-hours"),
+    ([np.nan, np.nan], "The 9 missing jobs are in cells with no finished job (not estimated)"),
+    ([1800.0, np.nan], "Of the 9 missing jobs, 6 would take about 3.0 core-hours at their cells' measured wall "
+                       "time per job; 3 are in cells with no finished job (not estimated)"),
+])
+def test_completeness_line_names_what_is_estimated(walls, expected):
+    import pandas as pd
+
+    from brain_topokit.study.report import completeness_line
+
+    frame = pd.DataFrame({"architecture": ["NET-46", "MLP-ARS", "NET-31"], "task": ["HalfCheetah-v4"] * 3,
+                          "n_seeds": [4, 7, 10], "wall_s_per_job": walls + [60.0]})
+    grid = paper_grid(seeds=10, tasks=["HalfCheetah"], architectures=["NET-46", "MLP-ARS", "NET-31"])
+    line = completeness_line(frame, grid)
+    assert line.startswith("**Incomplete: 2 of 3 cells** have fewer than 10 seeds: NET-46 on HalfCheetah-v4 "
+                           "(n=4); MLP-ARS on HalfCheetah-v4 (n=7). ")
+    assert expected in line

@@ -182,10 +182,13 @@ def completeness_line(frame, grid: Grid) -> str:
         return f"Every cell has all {len(grid.seeds)} seeds."
     cells = "; ".join(f"{row.architecture} on {row.task} (n={int(row.n_seeds)})" for row in short.itertuples())
     hours, estimated, unknown = remaining_core_hours(frame, len(grid.seeds))
-    costs = ([f"{estimated} would take about {hours:.1f} core-hours at their cells' measured wall time per job"]
-             if estimated else []) + ([f"{unknown} are in cells with no finished job (not estimated)"] if unknown else [])
+    cost = f"would take about {hours:.1f} core-hours at their cells' measured wall time per job"
+    not_estimated = "are in cells with no finished job (not estimated)"
+    costs = (f"The {estimated} missing jobs {cost}" if not unknown else
+             f"The {unknown} missing jobs {not_estimated}" if not estimated else
+             f"Of the {estimated + unknown} missing jobs, {estimated} {cost}; {unknown} {not_estimated}")
     return (f"**Incomplete: {len(short)} of {len(frame)} cells** have fewer than {len(grid.seeds)} seeds: {cells}. "
-            f"The {estimated + unknown} missing jobs: {'; '.join(costs)}. Running the same study command again continues them from the committed job records.")
+            f"{costs}. Running the same study command again continues them from the committed job records.")
 
 
 def table1_markdown(frame, grid: Grid) -> str:
