@@ -231,21 +231,24 @@ def test_claims_table_against_scipy(partial_study):
     assert claims.p_holm.tolist() == pytest.approx([holm[p] for p in claims.p_welch])
 
 
-@pytest.mark.parametrize("walls, expected", [
-    ([1800.0, 360.0], "The 9 missing jobs would take about 3.3 core-hours"),
-    ([np.nan, np.nan], "The 9 missing jobs are in cells with no finished job (not estimated)"),
-    ([1800.0, np.nan], "Of the 9 missing jobs, 6 would take about 3.0 core-hours at their cells' measured wall "
-                       "time per job; 3 are in cells with no finished job (not estimated)"),
+@pytest.mark.parametrize("n_seeds, walls, expected", [
+    ([4, 7], [1800.0, 360.0], "The 9 missing jobs would take about 3.3 core-hours"),
+    ([9, 10], [1800.0, 360.0], "The 1 missing job would take about 0.5 core-hours"),
+    ([4, 7], [np.nan, np.nan], "The 9 missing jobs are in cells with no finished job (not estimated)"),
+    ([9, 10], [np.nan, 360.0], "The 1 missing job is in a cell with no finished job (not estimated)"),
+    ([4, 7], [1800.0, np.nan], "Of the 9 missing jobs, 6 would take about 3.0 core-hours at their cells' measured "
+                               "wall time per job; 3 in cells with no finished job (not estimated)"),
 ])
-def test_completeness_line_names_what_is_estimated(walls, expected):
+def test_completeness_line_names_what_is_estimated(n_seeds, walls, expected):
     import pandas as pd
 
     from brain_topokit.study.report import completeness_line
 
     frame = pd.DataFrame({"architecture": ["NET-46", "MLP-ARS", "NET-31"], "task": ["HalfCheetah-v4"] * 3,
-                          "n_seeds": [4, 7, 10], "wall_s_per_job": walls + [60.0]})
+                          "n_seeds": n_seeds + [10], "wall_s_per_job": walls + [60.0]})
     grid = paper_grid(seeds=10, tasks=["HalfCheetah"], architectures=["NET-46", "MLP-ARS", "NET-31"])
     line = completeness_line(frame, grid)
-    assert line.startswith("**Incomplete: 2 of 3 cells** have fewer than 10 seeds: NET-46 on HalfCheetah-v4 "
-                           "(n=4); MLP-ARS on HalfCheetah-v4 (n=7). ")
+    short = len([n for n in n_seeds if n < 10])
+    assert line.startswith(f"**Incomplete: {short} of 3 cells** have fewer than 10 seeds: NET-46 on HalfCheetah-v4 "
+                           f"(n={n_seeds[0]})")
     assert expected in line

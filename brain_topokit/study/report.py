@@ -183,12 +183,16 @@ def completeness_line(frame, grid: Grid) -> str:
     cells = "; ".join(f"{row.architecture} on {row.task} (n={int(row.n_seeds)})" for row in short.itertuples())
     hours, estimated, unknown = remaining_core_hours(frame, len(grid.seeds))
     cost = f"would take about {hours:.1f} core-hours at their cells' measured wall time per job"
-    not_estimated = "are in cells with no finished job (not estimated)"
-    costs = (f"The {estimated} missing jobs {cost}" if not unknown else
-             f"The {unknown} missing jobs {not_estimated}" if not estimated else
-             f"Of the {estimated + unknown} missing jobs, {estimated} {cost}; {unknown} {not_estimated}")
+    not_estimated = f"in {'a cell' if unknown == 1 else 'cells'} with no finished job (not estimated)"
+    costs = (f"The {_jobs(estimated)} {cost}" if not unknown else
+             f"The {_jobs(unknown)} {'is' if unknown == 1 else 'are'} {not_estimated}" if not estimated else
+             f"Of the {_jobs(estimated + unknown)}, {estimated} {cost}; {unknown} {not_estimated}")
     return (f"**Incomplete: {len(short)} of {len(frame)} cells** have fewer than {len(grid.seeds)} seeds: {cells}. "
             f"{costs}. Running the same study command again continues them from the committed job records.")
+
+
+def _jobs(n: int) -> str:
+    return f"{n} missing job" + ("" if n == 1 else "s")
 
 
 def table1_markdown(frame, grid: Grid) -> str:
