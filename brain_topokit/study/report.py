@@ -184,9 +184,12 @@ def completeness_line(frame, grid: Grid) -> str:
     hours, estimated, unknown = remaining_core_hours(frame, len(grid.seeds))
     cost = f"would take about {hours:.1f} core-hours at their cells' measured wall time per job"
     not_estimated = f"in {'a cell' if unknown == 1 else 'cells'} with no finished job (not estimated)"
-    costs = (f"The {_jobs(estimated)} {cost}" if not unknown else
-             f"The {_jobs(unknown)} {'is' if unknown == 1 else 'are'} {not_estimated}" if not estimated else
-             f"Of the {_jobs(estimated + unknown)}, {estimated} {cost}; {unknown} {not_estimated}")
+    if not unknown:
+        costs = f"The {_jobs(estimated)} {cost}"
+    elif not estimated:
+        costs = f"The {_jobs(unknown)} {'is' if unknown == 1 else 'are'} {not_estimated}"
+    else:
+        costs = f"Of the {_jobs(estimated + unknown)}, {estimated} {cost}; {unknown} {not_estimated}"
     return (f"**Incomplete: {len(short)} of {len(frame)} cells** have fewer than {len(grid.seeds)} seeds: {cells}. "
             f"{costs}. Running the same study command again continues them from the committed job records.")
 
