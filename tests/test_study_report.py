@@ -252,3 +252,16 @@ def test_completeness_line_names_what_is_estimated(n_seeds, walls, expected):
     assert line.startswith(f"**Incomplete: {short} of 3 cells** have fewer than 10 seeds: NET-46 on HalfCheetah-v4 "
                            f"(n={n_seeds[0]})")
     assert expected in line
+
+
+def test_completeness_line_of_a_complete_study():
+    import pandas as pd
+
+    from brain_topokit.study.report import completeness_line
+
+    frame = pd.DataFrame({"architecture": ["NET-46", "MLP-ARS"], "task": ["HalfCheetah-v4"] * 2,
+                          "n_seeds": [10, 10], "wall_s_per_job": [60.0, 30.0]})
+    grid = paper_grid(seeds=10, tasks=["HalfCheetah"], architectures=["NET-46", "MLP-ARS"])
+    assert completeness_line(frame, grid) == "Every cell has all 10 seeds."
+    frame.loc[1, "n_seeds"] = 9
+    assert completeness_line(frame, grid).startswith("**Incomplete: 1 of 2 cells**")
