@@ -8,7 +8,7 @@ import platform
 import time
 from pathlib import Path
 
-from topokit.io import atomic_path
+from topokit.files import write_text_atomic
 
 RESULTS = Path(__file__).parent / "results"
 
@@ -32,7 +32,6 @@ def write_results(name: str, results: dict) -> Path:
     """Write ``bench/results/<name>.json`` atomically, with the machine description."""
     RESULTS.mkdir(exist_ok=True)
     path = RESULTS / f"{name}.json"
-    with atomic_path(path) as tmp:
-        tmp.write_text(json.dumps({"machine": machine(), **results}, indent=2, default=float))
+    write_text_atomic(path, json.dumps({"machine": machine(), **results}, indent=2, default=float))
     print(json.dumps(results, indent=2, default=float))
     return path

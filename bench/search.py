@@ -1,6 +1,6 @@
 """Benchmarks of the topology search (results: bench/results/search.json).
 
-- decision cost: simulated races (:func:`snn.race.race` on jobs drawn from known reward
+- decision cost: simulated races (:func:`snn.racing.race` on jobs drawn from known reward
   distributions), ``--races`` races of K = 20 candidates per scenario. Per seed, reward = mean +
   sd * (rho z_seed + sqrt(1 - rho^2) e), sd = 30% of the mean reward (the study's HalfCheetah spread),
   rho = 0.3 (a shared seed effect). Scenarios for the candidates' true means: N(1500, 250),
@@ -31,7 +31,7 @@ import time
 import numpy as np
 
 from bench._common import write_results
-from snn.race import race
+from snn.racing import race
 
 K = 20
 SCENARIOS = {"normal(1500, 250)": lambda rng: rng.normal(1500, 250, K),
@@ -148,7 +148,7 @@ def job_throughput(n_jobs: int = 16, steps: int = 400_000) -> dict:
     """Jobs per second of snn.score with 1 and 2 local processes and 2 Ray workers, side by side.
     A job is a tiny MountainCar run of ``steps`` (400k: ~3-4 s on one core here, so a pool's start-up
     is not the measurement; the study's real jobs take 10 s to minutes)."""
-    from snn.score import score
+    from snn.scoring import score
     from snn.tasks import ARSConfig, Protocol
     from topokit import LayeredGraph
 
@@ -170,7 +170,7 @@ def job_throughput(n_jobs: int = 16, steps: int = 400_000) -> dict:
 
     import ray
 
-    from snn.parallel import connect_ray
+    from snn.evaluator import connect_ray
 
     load_before = os.getloadavg()[0]  # other users of the CPUs make every ratio here smaller
     timed(jobs=2)  # warm the compile cache and the forkserver

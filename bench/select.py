@@ -22,7 +22,7 @@ def ceiling(lc, refs: dict, authors_links: set) -> dict:
     """Best Jaccard any community reaches with each reference, rules ignored (see module docstring)."""
     import numpy as np
 
-    from topokit.select import jaccard
+    from topokit.selection import jaccard
 
     names = np.asarray(lc.graph.nodes)
     src, dst = lc.links
@@ -46,7 +46,7 @@ def main(argv=None) -> dict:
     from atlas import presets
     from topokit.errors import ConstraintError
     from topokit.linkcomm import link_communities
-    from topokit.select import DEFAULT_HEIGHTS, RANKINGS, select
+    from topokit.selection import DEFAULT_HEIGHTS, RANKINGS, select
 
     p = argparse.ArgumentParser(prog="python -m bench.select", description=__doc__)
     p.add_argument("--heights", type=float, nargs="+", default=list(DEFAULT_HEIGHTS))

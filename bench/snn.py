@@ -83,7 +83,7 @@ def env_batch_name(task) -> str:
 
 
 def rollout_steps_per_s(policy, task, workers: int, batch: int, max_steps: int) -> float:
-    from snn.parallel import Evaluator
+    from snn.evaluator import Evaluator
 
     rng = np.random.default_rng(0)
     params = policy.init_params(0) + 0.03 * rng.standard_normal((batch, policy.n_params))
@@ -100,7 +100,7 @@ def training_run_steps_per_s(policy, task, raw: float, quick: bool) -> dict:
     episodes per iteration), 3 iterations, one evaluation episode at the start and the end: training env steps per wall second,
     everything included (rollouts, updates, normaliser), next to the raw ``env.step`` rate."""
     from snn.tasks import Protocol
-    from snn.train import train
+    from snn.training import train
 
     steps = 3 * 2 * task.ars_for("snn").n_directions * (1000 if not quick else 100)
     protocol = Protocol(steps=steps, eval_every=10 * steps, eval_episodes=1, max_episode_steps=1000 if not quick else 100)
@@ -135,7 +135,7 @@ def compare(graph, args) -> dict:
     count, all trained under the same budget by ARS with each family's task default (``Task.ars_for``)."""
     from topokit.netrand import net_rand
 
-    from snn.score import score
+    from snn.scoring import score
     from snn.tasks import Protocol
 
     entries = {"NET-46": graph, "NET-Rand": net_rand(graph, seed=0, name="NET-Rand"), "mlp": "mlp", "lstm": "lstm"}
@@ -153,9 +153,9 @@ def main(argv=None) -> int:
     from atlas.presets import net46
 
     from snn.policies import SNNPolicy
-    from snn.score import score
+    from snn.scoring import score
     from snn.tasks import Protocol, get_task
-    from snn.train import train
+    from snn.training import train
 
     ap = argparse.ArgumentParser(prog="python -m bench.snn")
     ap.add_argument("--quick", action="store_true", help="tiny learning budgets (smoke run)")

@@ -2,11 +2,12 @@
 
 from __future__ import annotations
 
+from functools import partial
 from pathlib import Path
 
 import numpy as np
 
-from topokit.io import atomic_path
+from topokit.files import write_atomic
 
 
 def markdown_table(frame, digits: int = 3) -> str:
@@ -27,7 +28,6 @@ def save_figure(fig, path: Path, dpi: int = 110) -> Path:
     """Write a matplotlib figure to ``path`` atomically and release it from pyplot (if pyplot made it)."""
     import matplotlib.pyplot as plt
 
-    with atomic_path(Path(path)) as tmp:
-        fig.savefig(tmp, dpi=dpi, bbox_inches="tight")
+    write_atomic(path, partial(fig.savefig, dpi=dpi, bbox_inches="tight"))
     plt.close(fig)
     return Path(path)

@@ -16,9 +16,10 @@ import argparse
 import sys
 import time
 from dataclasses import dataclass, field, replace
+from functools import partial
 from pathlib import Path
 
-from topokit.io import atomic_path
+from topokit.files import write_atomic, write_text_atomic
 
 from brain_topokit.cli.commands.select import run_selection
 from brain_topokit.cli.graphs import load_graph, uses_shipped_connectome
@@ -45,8 +46,7 @@ class PipelineRun:
 
     def csv(self, frame, name: str) -> str:
         """Write ``DIR/name`` (CSV, atomically) and return a Markdown link to it."""
-        with atomic_path(self.out / name) as tmp:
-            frame.to_csv(tmp, index=False)
+        write_atomic(self.out / name, partial(frame.to_csv, index=False))
         return f"[{name}]({name})"
 
     def table(self, frame, name: str) -> str:
@@ -58,9 +58,7 @@ class PipelineRun:
         head = ("# topokit pipeline report\n\nWang et al. 2024 (Front. Neurosci. 18:1325062), "
                 f"`topokit pipeline` with options `{options}`.\n")
         path = self.out / "report.md"
-        with atomic_path(path) as tmp:
-            tmp.write_text("\n".join([head, *self.sections]))
-        return path
+        return write_text_atomic(path, "\n".join([head, *self.sections]))
 
 
 # -- stages --------------------------------------------------------------------------------------
@@ -203,7 +201,7 @@ def stage_scores(run: PipelineRun) -> None:
     if run.args.score_steps <= 0:
         run.section("Reinforcement-learning scores", "Skipped (`--score-steps 0`).")
         return
-    from snn.score import score
+    from snn.scoring import score
     from snn.tasks import Protocol
 
     opt = {k: getattr(run.args, k) for k in ("score_task", "score_steps", "score_seeds", "score_eval_episodes")}

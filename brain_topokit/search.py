@@ -1,5 +1,5 @@
 """Topology search by reward (``topokit search``): race candidate topologies with seeds where they
-matter (:func:`snn.race.race_scores`, OCBA seed allocation with paired tests) and write what it decided.
+matter (:func:`snn.racing.race_scores`, OCBA seed allocation with paired tests) and write what it decided.
 
 Candidates are named LayeredGraphs (a ``topokit select`` folder, presets, files; see
 :mod:`brain_topokit.topologies`), optionally each with ``nulls`` degree-preserving NET-Rand
@@ -17,6 +17,7 @@ adjusted p), ``curves.csv`` (every learning curve), ``race.png`` and ``report.md
 from __future__ import annotations
 
 import json
+from functools import partial
 from pathlib import Path
 
 from brain_topokit.markdown import markdown_table, save_figure
@@ -54,14 +55,11 @@ def check_candidates(candidates: dict) -> None:
 
 def write_state(out: Path, result) -> None:
     """The contract files that change every round."""
-    from topokit.io import atomic_path
+    from topokit.files import write_atomic, write_text_atomic
 
-    with atomic_path(out / "ranking.csv") as tmp:
-        result.ranking().to_csv(tmp, index=False)
-    with atomic_path(out / "decision.json") as tmp:
-        tmp.write_text(json.dumps(result.decision(), indent=2))
-    with atomic_path(out / "rounds.csv") as tmp:
-        rounds_frame(result).to_csv(tmp, index=False)
+    write_atomic(out / "ranking.csv", partial(result.ranking().to_csv, index=False))
+    write_text_atomic(out / "decision.json", json.dumps(result.decision(), indent=2))
+    write_atomic(out / "rounds.csv", partial(rounds_frame(result).to_csv, index=False))
 
 
 def rounds_frame(result):
@@ -79,7 +77,7 @@ def run_search(candidates: dict, task: str, out, *, budget: int, confidence: flo
     """Race ``candidates`` on ``task`` and write the output contract into ``out``; returns the RaceResult."""
     import pandas as pd
 
-    from snn.race import race_scores
+    from snn.racing import race_scores
     from snn.tasks import Protocol
 
     check_candidates(candidates)
@@ -88,7 +86,7 @@ def run_search(candidates: dict, task: str, out, *, budget: int, confidence: flo
     out.mkdir(parents=True, exist_ok=True)
     result, runs = race_scores(candidates, task, budget=budget, confidence=confidence, min_seeds=min_seeds,
                                protocol=protocol, cache_dir=score_options.pop("cache_dir", out / "cache"),
-                               on_round=lambda partial: write_state(out, partial), **score_options)
+                               on_round=lambda state: write_state(out, state), **score_options)
     write_state(out, result)
     curves = pd.concat([r.to_frame().assign(candidate=name, seed=seed) for (name, seed), r in runs.items()],
                        ignore_index=True)

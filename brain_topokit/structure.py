@@ -22,6 +22,7 @@ after every chunk of jobs and read back, so a rerun (on any machine) trains only
 
 from __future__ import annotations
 
+from functools import partial
 from pathlib import Path
 
 import numpy as np
@@ -64,7 +65,7 @@ def shipped_topologies(select_top: int | None = None, nulls_per_topology: int = 
     """``{name: LayeredGraph}``: every default ``topokit.select`` candidate of the shipped connectome
     (or the first ``select_top``), NET-31/46/49, and ``nulls_per_topology`` degree-preserving nulls of each."""
     from atlas import presets
-    from topokit.select import select
+    from topokit.selection import select
 
     from brain_topokit.search import with_nulls
 
@@ -80,7 +81,7 @@ def settings(tasks, *, seeds: int, protocol, ars_overrides: dict, nulls: int, se
     from dataclasses import asdict, replace
 
     from snn.tasks import get_task
-    from snn.train import ALGORITHM_VERSION
+    from snn.training import ALGORITHM_VERSION
 
     return {"protocol": asdict(protocol), "seeds": seeds, "nulls_per_topology": nulls, "select_top": select_top,
             "ars_snn": {t: asdict(replace(get_task(t).ars_for("snn"), **ars_overrides)) for t in tasks},
@@ -119,16 +120,15 @@ def run(topologies: dict, tasks, out, *, seeds: int, protocol, chunk: int = 16, 
     topologies at a time; write ``OUT/features.csv`` once. Returns the rewards table."""
     import pandas as pd
 
-    from snn.score import score
-    from topokit.io import atomic_path
+    from snn.scoring import score
+    from topokit.files import write_atomic
 
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     feature_path = out / "features.csv"
     if not feature_path.is_file():
         frame = pd.DataFrame([{"topology": name, **features(lg)} for name, lg in topologies.items()])
-        with atomic_path(feature_path) as tmp:
-            frame.to_csv(tmp, index=False)
+        write_atomic(feature_path, partial(frame.to_csv, index=False))
     rewards = read_rewards(out / "rewards.csv")
     done = set(zip(rewards.topology, rewards.task, rewards.seed))
     names = list(topologies)
@@ -143,8 +143,7 @@ def run(topologies: dict, tasks, out, *, seeds: int, protocol, chunk: int = 16, 
                     if (name, task, seed) not in done]
             rewards = pd.concat([rewards, pd.DataFrame(rows)], ignore_index=True)
             done.update((r["topology"], task, r["seed"]) for r in rows)
-            with atomic_path(out / "rewards.csv") as tmp:
-                rewards.to_csv(tmp, index=False)
+            write_atomic(out / "rewards.csv", partial(rewards.to_csv, index=False))
     return rewards
 
 

@@ -7,7 +7,7 @@ max(r+, r-) are kept and
     theta <- theta + alpha / (b sigma_R) * sum_k (r+_k - r-_k) delta_k
 
 with sigma_R the std of the 2b returns used. Observation normalisation (the "V2") lives in
-:mod:`snn.normalize`; the training loop in :mod:`snn.train`. Directions and episode seeds of
+:mod:`snn.normalize`; the training loop in :mod:`snn.training`. Directions and episode seeds of
 iteration i derive from ``SeedSequence([seed, i])`` alone, so a resumed run replays the same bits.
 """
 

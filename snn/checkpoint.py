@@ -18,7 +18,7 @@ from pathlib import Path
 
 import numpy as np
 
-from topokit.io import atomic_path
+from topokit.files import atomic_path
 
 from snn.errors import CheckpointError
 

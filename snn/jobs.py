@@ -4,14 +4,14 @@ topology race.
 A job is one call ``fn(item)`` (one (graph, seed) training run); whole jobs travel, never single
 rollouts or steps. Backends (:data:`JOB_BACKENDS`):
 
-- ``local``: ``jobs=1`` runs them one after another in this process, ``jobs>1`` in that many worker
-  processes (forkserver);
+- ``processes``: this machine's processes: ``jobs=1`` runs them one after another in this process,
+  ``jobs>1`` in that many worker processes (forkserver);
 - ``ray``: every job is a Ray task asking for ``cpus_per_job`` CPUs, on the cluster of
   ``RAY_ADDRESS`` when that is set (``auto``: the ``ray start --head`` of this machine), else on a
-  new local Ray of its own bound to 127.0.0.1 (:func:`snn.parallel.connect_ray`).
+  new local Ray of its own bound to 127.0.0.1 (:func:`snn.evaluator.connect_ray`).
 
-:func:`run_jobs` yields ``(index, result, error)`` in completion order; ``error`` is None or a
-:class:`JobError` (the job raised, or its worker died). Ctrl-C / SIGTERM stop every worker; jobs that
+:func:`run_jobs` yields ``(index, result, failure)`` in completion order; ``failure`` is None or a
+:class:`JobFailure` (the job raised, or its worker died). Ctrl-C / SIGTERM stop every worker; jobs that
 checkpoint resume next time.
 """
 
@@ -23,11 +23,11 @@ from dataclasses import dataclass
 
 from topokit.validation import check_choice, check_number
 
-JOB_BACKENDS = ("local", "ray")
+JOB_BACKENDS = ("processes", "ray")
 
 
 @dataclass(frozen=True)
-class JobError:
+class JobFailure:
     """Why a job produced no result: the exception's type and message, and its traceback."""
 
     message: str
@@ -38,11 +38,11 @@ def _call(fn, item):
     try:
         return fn(item), None
     except Exception as exc:  # a job's failure is data; KeyboardInterrupt still stops everything
-        return None, JobError(f"{type(exc).__name__}: {exc}", traceback.format_exc())
+        return None, JobFailure(f"{type(exc).__name__}: {exc}", traceback.format_exc())
 
 
-def run_jobs(fn: Callable, items: Sequence, *, backend: str = "local", jobs: int = 1,
-             cpus_per_job: int = 1) -> Iterator[tuple[int, object, JobError | None]]:
+def run_jobs(fn: Callable, items: Sequence, *, backend: str = "processes", jobs: int = 1,
+             cpus_per_job: int = 1) -> Iterator[tuple[int, object, JobFailure | None]]:
     """Run ``fn(item)`` for every item, whole jobs each (see the module docstring).
 
     Parameters
@@ -52,8 +52,8 @@ def run_jobs(fn: Callable, items: Sequence, *, backend: str = "local", jobs: int
         (``jobs > 1`` or ``backend="ray"``), so that it pickles.
     items : sequence
         The jobs' arguments.
-    backend : {"local", "ray"}
-        Worker processes of this machine, or Ray tasks (:func:`snn.parallel.connect_ray`).
+    backend : {"processes", "ray"}
+        Worker processes of this machine, or Ray tasks (:func:`snn.evaluator.connect_ray`).
     jobs : int
         Local worker processes (1: in this process, one after another).
     cpus_per_job : int
@@ -62,15 +62,15 @@ def run_jobs(fn: Callable, items: Sequence, *, backend: str = "local", jobs: int
     Yields
     ------
     tuple
-        ``(index, result, error)`` in completion order: ``index`` into ``items``, ``result`` (None
-        when the job failed) and ``error`` (None or a :class:`JobError`).
+        ``(index, result, failure)`` in completion order: ``index`` into ``items``, ``result`` (None
+        when the job failed) and ``failure`` (None or a :class:`JobFailure`, a record of why).
 
     Examples
     --------
     >>> sorted(run_jobs(abs, [-2, 3]))
     [(0, 2, None), (1, 3, None)]
-    >>> index, result, error = next(run_jobs(int, ["x"]))
-    >>> result is None and error.message.startswith("ValueError")
+    >>> index, result, failure = next(run_jobs(int, ["x"]))
+    >>> result is None and failure.message.startswith("ValueError")
     True
     """
     check_choice("job backend", backend, JOB_BACKENDS)
@@ -91,7 +91,7 @@ def _pool(fn, items, n_procs: int):
     from concurrent.futures import ProcessPoolExecutor, as_completed
     from concurrent.futures.process import BrokenProcessPool
 
-    from snn.parallel import process_context
+    from snn.evaluator import process_context
 
     with ProcessPoolExecutor(n_procs, mp_context=process_context()) as pool:
         futures = {pool.submit(_call, fn, item): i for i, item in enumerate(items)}
@@ -100,7 +100,7 @@ def _pool(fn, items, n_procs: int):
                 try:
                     yield (futures[future], *future.result())
                 except BrokenProcessPool as exc:  # a worker died (e.g. a native crash)
-                    yield futures[future], None, JobError(f"worker process died ({exc})")
+                    yield futures[future], None, JobFailure(f"worker process died ({exc})")
         except BaseException:  # interrupted: stop the workers too
             for future in futures:
                 future.cancel()
@@ -110,7 +110,7 @@ def _pool(fn, items, n_procs: int):
 
 
 def _ray(fn, items, cpus_per_job: int):
-    from snn.parallel import connect_ray
+    from snn.evaluator import connect_ray
 
     ray = connect_ray()
     remote = ray.remote(num_cpus=cpus_per_job, max_retries=0)(_call)
@@ -122,7 +122,7 @@ def _ray(fn, items, cpus_per_job: int):
             try:
                 yield (refs[done[0]], *ray.get(done[0]))
             except ray.exceptions.RayError as exc:  # the task's worker died
-                yield refs[done[0]], None, JobError(f"Ray task failed ({type(exc).__name__}: {exc})")
+                yield refs[done[0]], None, JobFailure(f"Ray task failed ({type(exc).__name__}: {exc})")
     except BaseException:
         for ref in waiting:
             ray.cancel(ref, force=True)

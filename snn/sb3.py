@@ -7,7 +7,7 @@ normalisation; every task of the paper has an entry), else SB3's defaults; a cal
 override both. Torch on
 the CPU with one thread. RecurrentPPO runs sb3-contrib's LSTM policy with its gradient passes over
 whole sequences (:class:`snn.recurrent_policy.SequenceLstmPolicy`: the same equations, faster). Finished runs
-are cached by :func:`snn.score.score` like ARS runs, and an interrupted run resumes from its checkpoint
+are cached by :func:`snn.scoring.score` like ARS runs, and an interrupted run resumes from its checkpoint
 after its last evaluation (:mod:`snn.sb3_state`), bit for bit.
 """
 
@@ -25,7 +25,7 @@ from snn import checkpoint as ckpt
 from snn import sb3_state
 from snn.ars import episode_seeds
 from snn.tasks import Protocol, Task, get_task
-from snn.train import ALGORITHM_VERSION, TrainResult, config_hash
+from snn.training import ALGORITHM_VERSION, TrainResult, config_hash
 
 SB3_BASELINES = ("ppo", "recurrent-ppo")
 
@@ -165,7 +165,7 @@ def train_sb3(kind: str, task, *, seed: int = 0, protocol: Protocol = Protocol()
     The paper's other learning rules. Training runs in chunks of ``eval_every`` steps (rounded up
     to SB3's rollout length ``n_steps``), each followed by an evaluation of ``eval_episodes``
     deterministic episodes with the same seeds as ARS runs, so the curve fits in the same
-    :class:`~snn.score.ScoreTable`. rl-baselines3-zoo's hyperparameters for the task
+    :class:`~snn.scoring.ScoreTable`. rl-baselines3-zoo's hyperparameters for the task
     (:data:`ZOO_HYPERPARAMETERS`), torch on the CPU with one thread. Needs the optional extra ``brain-topokit[baselines]``.
 
     Parameters

@@ -6,7 +6,7 @@ steps (one update costs up to 2N x max_episode_steps, so N <= 5 for 1000-step ep
 HalfCheetah N=32, b=4, alpha=0.02, nu=0.03; Humanoid N=230, b=230, alpha=0.02, nu=0.0075 with the
 survival bonus (5 per step) subtracted during training only) left about 5 and fewer than 1 update
 in 300k steps. HalfCheetah has per-family defaults (:meth:`Task.ars_for`, keyed by
-``Policy.config()["kind"]``) chosen by :func:`snn.tune.tune` (docs/learner/findings.md);
+``Policy.config()["kind"]``) chosen by :func:`snn.tuning.tune` (docs/learner/findings.md);
 Humanoid keeps the paper's alpha/nu/shift with N=b=4 (not measured). HumanoidStandup and
 MountainCarContinuous are not in the ARS paper: HumanoidStandup uses Humanoid's step/noise with
 N=b=4 (no shift, it has no termination), MountainCarContinuous a small N=4, b=2 and a large

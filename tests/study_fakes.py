@@ -6,7 +6,7 @@ import zlib
 
 import numpy as np
 
-from snn.train import TrainResult
+from snn.training import TrainResult
 
 
 def fake_final(job) -> float:

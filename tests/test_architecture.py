@@ -9,7 +9,9 @@ import cost of ``import topokit`` and ``topokit --help`` counted in modules (not
 
 from __future__ import annotations
 
+import argparse
 import ast
+import re
 import subprocess
 import sys
 from pathlib import Path
@@ -118,3 +120,151 @@ def test_library_code_never_switches_the_matplotlib_backend():
                     and isinstance(node.func.value, ast.Name) and node.func.value.id == "matplotlib"):
                 offenders.append(str(path.relative_to(ROOT)))
     assert offenders == []
+
+
+def _lazy_maps() -> dict[str, dict[str, list[str]]]:
+    """``{package: {submodule: [names]}}`` of each ``lazy_loader.attach`` call in a package ``__init__``."""
+    maps = {}
+    for init in (p for pkg in OURS for p in SOURCES[pkg] if p.name == "__init__.py"):
+        for node in ast.walk(ast.parse(init.read_text())):
+            if isinstance(node, ast.Call) and getattr(node.func, "attr", "") == "attach":
+                attrs = next((k.value for k in node.keywords if k.arg == "submod_attrs"), None)
+                if attrs is not None:
+                    package = ".".join(init.relative_to(ROOT).parent.parts)
+                    maps[package] = ast.literal_eval(attrs)
+    return maps
+
+
+def test_no_lazily_exported_name_is_the_name_of_its_module():
+    """``snn.score`` the function and ``snn/score.py`` the module cannot both be reached: the lazy map
+    binds the function over the module (and lazy_loader < 0.6 binds the module over the function)."""
+    maps = _lazy_maps()
+    assert {"topokit", "snn", "atlas"} <= set(maps)
+    clashes = [f"{pkg}.{name}" for pkg, attrs in maps.items() for module, names in attrs.items()
+               for name in names if name == module or name in attrs]
+    assert clashes == []
+
+
+def _module_name(path: Path) -> str:
+    parts = path.relative_to(ROOT).with_suffix("").parts
+    return ".".join(parts[:-1] if parts[-1] == "__init__" else parts)
+
+
+def import_graph():
+    """Our modules and who imports whom (every import, function bodies included); ``from a import b``
+    points at the module ``a.b`` when there is one, else at ``a``."""
+    import networkx as nx
+
+    modules = {_module_name(p): p for p in EVERY_FILE}
+    graph = nx.DiGraph()
+    graph.add_nodes_from(modules)
+    for name, path in modules.items():
+        package = name if path.name == "__init__.py" else name.rpartition(".")[0]
+        for node in ast.walk(ast.parse(path.read_text())):
+            targets = []
+            if isinstance(node, ast.Import):
+                targets = [a.name for a in node.names]
+            elif isinstance(node, ast.ImportFrom):
+                base = node.module or ""
+                if node.level:
+                    anchor = package.split(".")[: len(package.split(".")) - node.level + 1]
+                    base = ".".join([*anchor, *([base] if base else [])])
+                targets = [f"{base}.{a.name}" if f"{base}.{a.name}" in modules else base for a in node.names]
+            graph.add_edges_from((name, t) for t in targets if t in modules and t != name)
+    return graph
+
+
+def test_no_package_has_an_import_circle():
+    import networkx as nx
+
+    graph = import_graph()
+    assert graph.has_edge("topokit.selection", "topokit.layered")  # the scanner sees what it should
+    circles = [sorted(c) for c in nx.strongly_connected_components(graph) if len(c) > 1]
+    assert circles == []
+
+
+def test_the_circle_check_can_fail(tmp_path, monkeypatch):
+    import networkx as nx
+
+    a, b = tmp_path / "topokit" / "a.py", tmp_path / "topokit" / "b.py"
+    a.parent.mkdir()
+    a.write_text("def f():\n    from topokit import b\n")
+    b.write_text("from .a import f\n")
+    monkeypatch.setattr(sys.modules[__name__], "ROOT", tmp_path)
+    monkeypatch.setattr(sys.modules[__name__], "EVERY_FILE", [a, b])
+    assert [sorted(c) for c in nx.strongly_connected_components(import_graph()) if len(c) > 1] == [["topokit.a", "topokit.b"]]
+
+
+DOTTED = re.compile(r"(?<![\w./-])(?:topokit|snn|atlas|brain_topokit)(?:\.[A-Za-z_]\w*)+")
+DOCUMENTED = [ROOT / "README.md", *sorted((ROOT / "docs").rglob("*.md")), *sorted((ROOT / "notebooks").glob("*.ipynb"))]
+
+
+def _resolves(dotted: str) -> bool:
+    """Whether ``a.b.c`` is reachable as written: the longest importable module prefix, then attributes."""
+    import importlib
+
+    parts = dotted.split(".")
+    for cut in range(len(parts), 0, -1):
+        try:
+            obj = importlib.import_module(".".join(parts[:cut]))
+        except ImportError:
+            continue
+        try:
+            for attr in parts[cut:]:
+                obj = getattr(obj, attr)
+        except AttributeError:
+            return False
+        return True
+    return False
+
+
+def documented_paths() -> dict[str, set[str]]:
+    """Every dotted ``topokit.*`` / ``snn.*`` / ``atlas.*`` / ``brain_topokit.*`` path written in the
+    README, the docs pages, the notebooks, the library's strings (docstrings and error messages) and
+    ``--help`` of every command, with where it was written."""
+    found: dict[str, set[str]] = {}
+
+    def scan(text: str, where: str) -> None:
+        for match in DOTTED.findall(text):
+            found.setdefault(match.rstrip("."), set()).add(where)
+
+    for path in DOCUMENTED:
+        if "study/jobs" not in str(path):
+            scan(path.read_text(), str(path.relative_to(ROOT)))
+    for path in EVERY_FILE:
+        for node in ast.walk(ast.parse(path.read_text())):
+            if isinstance(node, ast.Constant) and isinstance(node.value, str):
+                scan(node.value, str(path.relative_to(ROOT)))
+    return found
+
+
+def test_every_documented_module_attribute_path_works_as_written():
+    """``snn.tuning.DEFAULT_SPACE`` written in a docstring, a page or a message is reachable exactly as
+    written (an attribute of an importable module)."""
+    paths = documented_paths()
+    assert "snn.tuning.DEFAULT_SPACE" in paths and "topokit.link_communities" in paths
+    broken = {p: sorted(where)[:3] for p, where in paths.items() if not _resolves(p)}
+    assert broken == {}
+
+
+def test_the_documented_path_check_can_fail():
+    assert not _resolves("snn.tune.DEFAULT_SPACE") and not _resolves("topokit.no_such_module.x")
+    assert _resolves("snn.tuning.DEFAULT_SPACE") and _resolves("topokit.LayeredGraph.to_graph")
+
+
+def _help_texts(parser: argparse.ArgumentParser):
+    yield parser.format_help()
+    for action in parser._actions:
+        if isinstance(action, argparse._SubParsersAction):
+            for sub in action.choices.values():
+                yield from _help_texts(sub)
+
+
+def test_every_help_text_names_only_paths_that_work():
+    """``topokit COMMAND [SUBCOMMAND] --help`` of every command: each dotted path it prints resolves."""
+    from brain_topokit.cli.main import build_parser
+
+    texts = list(_help_texts(build_parser()))
+    assert len(texts) > 10 and any("snn.tuning.DEFAULT_SPACE" in t for t in texts)
+    broken = sorted({m.rstrip(".") for t in texts for m in DOTTED.findall(t) if not _resolves(m.rstrip("."))})
+    assert broken == []

@@ -176,12 +176,12 @@ API_CASES = {
 
 
 def _edited_record():
-    from topokit.io import read_record, write_record
+    from topokit.files import read_checked_json, write_checked_json
 
     with tempfile.TemporaryDirectory() as d:
-        path = write_record(Path(d) / "r.json", {"final": 34.53})
+        path = write_checked_json(Path(d) / "r.json", {"final": 34.53})
         path.write_text(path.read_text().replace("34.53", "534.53"))
-        read_record(path)
+        read_checked_json(path)
 
 
 @pytest.mark.parametrize("name", API_CASES)

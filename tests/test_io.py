@@ -129,7 +129,7 @@ def test_writers_leave_no_partial_file(tmp_path, monkeypatch):
 
 
 def test_atomic_path_keeps_the_suffix_and_leaves_nothing_when_writing_fails(tmp_path):
-    from topokit.io import atomic_path
+    from topokit.files import atomic_path
 
     target = tmp_path / "plot.png"
     with atomic_path(target) as tmp:

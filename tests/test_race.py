@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 from scipy import stats
 
-from snn.race import mean_ci, ocba_targets, paired_p, race, race_scores
+from snn.racing import mean_ci, ocba_targets, paired_p, race, race_scores
 from snn.tasks import ARSConfig, Protocol
 from topokit.errors import ConstraintError
 
@@ -143,7 +143,7 @@ def test_race_scores_builds_each_policy_once_and_matches_score(tmp_path, monkeyp
     """Every entry's policy is built (and calibrated) once per race, not once per round, and every job
     of the race is the job snn.score trains for that (entry, seed), the MLP sized by the first SNN entry
     throughout."""
-    scoring = importlib.import_module("snn.score")  # the module (snn.score is also the function)
+    scoring = importlib.import_module("snn.scoring")
 
     built = []
     real = scoring.build_policy

@@ -9,7 +9,7 @@ pytest.importorskip("stable_baselines3")
 pytest.importorskip("sb3_contrib")
 
 from snn.errors import CheckpointError  # noqa: E402
-from snn.score import score  # noqa: E402
+from snn.scoring import score  # noqa: E402
 from snn.sb3 import train_sb3  # noqa: E402
 from snn.tasks import Protocol  # noqa: E402
 from kill9 import kill_after_first_checkpoint  # noqa: E402
@@ -67,7 +67,7 @@ def test_a_checkpoint_of_another_configuration_is_refused(tmp_path):
 
 SCRIPT = textwrap.dedent("""
     import sys
-    from snn.score import score
+    from snn.scoring import score
     from snn.tasks import Protocol
     score(["ppo"], seeds=[0], protocol=Protocol(steps=3200, eval_every=64, eval_episodes=1,
           max_episode_steps=50), cache_dir=sys.argv[1], progress=False,

@@ -9,7 +9,7 @@ import scipy.sparse as sp
 
 from topokit import Graph
 from topokit.errors import ConstraintError, UnknownNameError
-from topokit.select import jaccard, select
+from topokit.selection import jaccard, select
 
 
 @dataclass

@@ -9,7 +9,7 @@ import pytest
 import atlas
 from atlas import presets
 from topokit.linkcomm import link_communities
-from topokit.select import DEFAULT_HEIGHTS, select
+from topokit.selection import DEFAULT_HEIGHTS, select
 
 LAYER = {"sensory": "input", "motor": "motor", "memory": "hidden", "other": "hidden"}
 

@@ -8,7 +8,7 @@ import pytest
 from snn.errors import FewUpdatesWarning
 from snn.policies import LinearPolicy
 from snn.tasks import DEFAULT_BUDGET, MIN_DEFAULT_UPDATES, TASKS, ARSConfig, Protocol, updates_within
-from snn.train import train
+from snn.training import train
 
 
 @pytest.mark.parametrize("name", sorted(TASKS))

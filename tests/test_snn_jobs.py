@@ -7,8 +7,8 @@ import numpy as np
 import pytest
 
 from snn.jobs import run_jobs
-from snn.parallel import connect_ray
-from snn.score import score
+from snn.evaluator import connect_ray
+from snn.scoring import score
 from snn.tasks import ARSConfig, Protocol
 from topokit import LayeredGraph
 from topokit.errors import ConstraintError, UnknownNameError

@@ -14,7 +14,7 @@ from brain_topokit.cli.main import main as topokit_main
 from topokit.errors import ConstraintError
 from topokit.layered import LayeredGraph
 
-from snn.score import score
+from snn.scoring import score
 from snn.tasks import ARSConfig, Protocol
 from kill9 import kill_after_first_checkpoint
 
@@ -88,7 +88,7 @@ def test_bad_entries():
 SCRIPT = textwrap.dedent("""
     import sys
     from tests.test_snn_score import small_graph, ARS
-    from snn.score import score
+    from snn.scoring import score
     from snn.tasks import Protocol
     score(small_graph(), seeds=[1], protocol=Protocol(steps=40000, eval_every=20000, eval_episodes=2), ars=ARS,
           cache_dir=sys.argv[1], progress=False)

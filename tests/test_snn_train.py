@@ -12,11 +12,11 @@ from topokit.layered import LayeredGraph
 
 from snn import checkpoint as ckpt
 from snn.errors import CheckpointError, SpecMismatchError
-from snn.parallel import Evaluator
+from snn.evaluator import Evaluator
 from snn.policies import LinearPolicy, SNNPolicy
 from snn.rollout import RolloutWorker
 from snn.tasks import ARSConfig, Protocol, Task, get_task
-from snn.train import train
+from snn.training import train
 
 
 class Tracking(gym.Env):
@@ -175,7 +175,7 @@ def _mc_batch(evaluator, policy):
 def test_process_backend_equals_local():
     task = get_task("MountainCarContinuous-v0")
     policy = SNNPolicy.from_graph(toy_graph(), *task.spaces())
-    with Evaluator(policy, task) as local, Evaluator(policy, task, workers=2, backend="process") as procs:
+    with Evaluator(policy, task) as local, Evaluator(policy, task, workers=2, backend="processes") as procs:
         a, b = _mc_batch(local, policy), _mc_batch(procs, policy)
     assert np.array_equal(a.returns, b.returns) and np.array_equal(a.obs_sum, b.obs_sum)
 
@@ -227,7 +227,7 @@ def test_connect_ray_joins_a_cluster_as_it_is_and_starts_its_own_loopback_one_ot
     import socket
 
     ray = pytest.importorskip("ray")
-    from snn.parallel import connect_ray
+    from snn.evaluator import connect_ray
 
     calls = []
     monkeypatch.setattr(ray, "is_initialized", lambda: False)

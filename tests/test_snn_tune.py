@@ -9,7 +9,7 @@ optuna = pytest.importorskip("optuna")
 from topokit.errors import ConstraintError, UnknownNameError
 
 from snn.tasks import ARSConfig, Protocol
-from snn.tune import check_storage, tune
+from snn.tuning import check_storage, tune
 
 SHORT = Protocol(steps=2000, eval_every=1000, eval_episodes=1, max_episode_steps=200)
 SPACE = {"step_size": (0.01, 0.1, "log"), "noise": [0.1, 0.3]}
@@ -91,7 +91,7 @@ def test_enqueued_points_run_first_and_unknown_ones_are_refused(tmp_path):
 
 def test_train_on_eval_sees_the_learning_curve_and_leaves_it_unchanged():
     from snn.policies import LinearPolicy
-    from snn.train import train
+    from snn.training import train
 
     seen = []
     args = dict(seed=3, ars=ARSConfig(4, 2, 0.02, 0.3), protocol=SHORT, progress=False)

@@ -81,7 +81,7 @@ def test_run_resumes_from_the_rewards_table(tmp_path, monkeypatch):
 
     import sys
 
-    monkeypatch.setattr(sys.modules["snn.score"], "score", no_training)
+    monkeypatch.setattr(sys.modules["snn.scoring"], "score", no_training)
     again = structure.run(topologies, ["MountainCarContinuous-v0"], tmp_path / "out", **kwargs)
     pd.testing.assert_frame_equal(again, first, check_dtype=False)
     assert (tmp_path / "out" / "features.csv").is_file()

@@ -94,14 +94,14 @@ def test_committed_records_are_read_back_and_another_algorithm_versions_are_reru
     import shutil
 
     from brain_topokit.study import run as run_module
-    from topokit.io import read_record, write_record
+    from topokit.files import read_checked_json, write_checked_json
 
     grid = paper_grid(architectures=["MLP-ARS"], **TINY)
     run_study(grid, tmp_path / "a", runner=fake_runner, progress=False)
     shutil.copytree(tmp_path / "a" / "jobs", tmp_path / "b" / "jobs")  # only the records travel, no cache
     stale = record_path(tmp_path / "b", grid, grid.jobs()[1])
-    data = read_record(stale)
-    write_record(stale, {**data, "algorithm_version": run_module.ALGORITHM_VERSION - 1})
+    data = read_checked_json(stale)
+    write_checked_json(stale, {**data, "algorithm_version": run_module.ALGORITHM_VERSION - 1})
     calls = []
     with pytest.warns(UserWarning, match="made by algorithm version .* moved to .*stale"):
         run = run_study(grid, tmp_path / "b", runner=counting_runner(calls), progress=False)
@@ -220,16 +220,16 @@ def test_committed_records_are_never_retrained_but_a_changed_default_is(tmp_path
 
 
 def test_a_record_whose_hash_does_not_match_its_content_is_refused(tmp_path):
-    from brain_topokit.study.run import read_record, write_record
+    from brain_topokit.study.run import read_job_record, write_job_record
 
     grid = paper_grid(architectures=["NET-46"], **TINY)
     run_study(grid, tmp_path, runner=fake_runner, progress=False)
     path = record_path(tmp_path, grid, grid.jobs()[0])
     data = json.loads(path.read_text())["record"]
     data["result"]["config"]["seed"] = 99  # content edited, the stored configuration hash left as it was
-    write_record(path, data)  # a valid checksum: only the configuration hash can tell
+    write_job_record(path, data)  # a valid checksum: only the configuration hash can tell
     with pytest.warns(UserWarning, match="configuration hash"):
-        assert read_record(path) is None
+        assert read_job_record(path) is None
     assert path.with_name(path.name + ".corrupt").exists() and not path.exists()
 
 

@@ -24,5 +24,5 @@ __getattr__, __dir__, __all__ = lazy_loader.attach(__name__, submod_attrs={
     "netrand": ["net_rand"],
     "nulls": ["NULL_MODELS", "null_graphs"],
     "roles": ["roles_from_table"],
-    "select": ["Rules", "Selection", "select"],  # topokit.select is the function
+    "selection": ["Rules", "Selection", "select"],
 })

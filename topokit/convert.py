@@ -320,13 +320,13 @@ def as_graph(obj, **kwargs) -> Graph:
     """Coerce a Graph, LayeredGraph, numpy array, scipy sparse matrix, networkx or igraph graph to a Graph.
 
     The one door every public entry point that takes a graph goes through: a :class:`Graph` comes
-    back as it is, a :class:`~topokit.LayeredGraph` as :meth:`~topokit.LayeredGraph.to_graph`, the
-    others through :func:`from_scipy`, :func:`from_networkx`, :func:`from_igraph` or
+    back as it is, any object with a ``to_graph()`` method (a :class:`~topokit.LayeredGraph`, a
+    user's own type) as what that returns, the others through :func:`from_scipy`, :func:`from_networkx`, :func:`from_igraph` or
     :func:`from_numpy`.
 
     Parameters
     ----------
-    obj : Graph, LayeredGraph, array_like, scipy.sparse matrix, networkx.Graph or igraph.Graph
+    obj : Graph, object with ``to_graph()``, array_like, scipy.sparse matrix, networkx.Graph or igraph.Graph
         The graph; a nested list or a numpy array is a square matrix, rows = sources.
     **kwargs
         Passed to the converter (e.g. ``nodes=``, ``name=``, ``weight=``); ignored for a Graph
@@ -352,12 +352,13 @@ def as_graph(obj, **kwargs) -> Graph:
     ...
     topokit.errors.InvalidGraphError: cannot make a graph from str; pass a topokit.Graph or LayeredGraph, ...
     """
-    from topokit.layered import LayeredGraph
-
     if isinstance(obj, Graph):
         return obj
-    if isinstance(obj, LayeredGraph):
-        return obj.to_graph()
+    if callable(getattr(obj, "to_graph", None)):
+        graph = obj.to_graph()
+        if not isinstance(graph, Graph):
+            raise InvalidGraphError(f"{type(obj).__name__}.to_graph() returned {type(graph).__name__}, not a topokit.Graph")
+        return graph
     if sp.issparse(obj):
         return from_scipy(obj, **kwargs)
     module = type(obj).__module__.split(".")[0]

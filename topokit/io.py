@@ -4,24 +4,20 @@ A *matrix CSV* has the node names as its first row and first column (the Oh 2014
 sources; an empty or 0 cell is no edge). An *edge-list CSV* has a header with ``source,target`` and
 optionally ``weight`` (and ``role`` columns are not read from it); every line is an edge, so a weight
 of 0 is refused rather than dropped. Files are UTF-8. :func:`read_graph` tells the two apart by
-their header. :func:`write_record` / :func:`read_record`: JSON records with a checksum of their
-content, for results the toolkit caches.
+their header. Every file is written atomically (:mod:`topokit.files`).
 """
 
 from __future__ import annotations
 
 import csv
-import hashlib
-import json
-import os
-from contextlib import contextmanager
 from pathlib import Path
 
 import numpy as np
 import scipy.sparse as sp
 
 from topokit.convert import from_networkx, to_networkx
-from topokit.errors import DamagedFileError, GraphFormatError, InvalidGraphError
+from topokit.errors import GraphFormatError, InvalidGraphError
+from topokit.files import atomic_path
 from topokit.graph import Graph
 
 EDGE_LIST_HEADER = ("source", "target", "weight")
@@ -157,45 +153,6 @@ def read_graph(path, *, directed: bool = True) -> Graph:
         f"{path} is neither a matrix CSV (node names as first row and first column) nor an edge list "
         "(header with 'source' and 'target' columns)"
     )
-
-
-def _digest(data) -> str:
-    return hashlib.sha256(json.dumps(data, sort_keys=True).encode()).hexdigest()
-
-
-def write_record(path, data: dict) -> Path:
-    """``data`` as JSON with the SHA-256 of its content, atomically (read it with :func:`read_record`)."""
-    with atomic_path(path) as tmp:
-        tmp.write_text(json.dumps({"sha256": _digest(data), "record": data}))
-    return Path(path)
-
-
-def read_record(path) -> dict:
-    """The record :func:`write_record` wrote at ``path``; :class:`DamagedFileError` if it cannot be read,
-    has no checksum or fails it (damaged or edited by hand). FileNotFoundError if there is none."""
-    text = Path(path).read_text()
-    try:
-        stored = json.loads(text)
-        data, digest = stored["record"], stored["sha256"]
-    except (ValueError, KeyError, TypeError) as exc:
-        raise DamagedFileError(f"{path} cannot be read as a record ({type(exc).__name__}: {exc})") from None
-    if _digest(data) != digest:
-        raise DamagedFileError(f"{path} fails its checksum (damaged or edited)")
-    return data
-
-
-@contextmanager
-def atomic_path(path) -> Path:
-    """``with atomic_path(path) as tmp: write(tmp)``: the file appears at ``path`` only when complete
-    (a temporary file next to it, moved into place; removed if writing fails). The temporary name
-    keeps the suffix, so writers that pick the format from it (``savefig``) still work."""
-    path = Path(path)
-    tmp = path.with_name(f".{path.stem}.{os.getpid()}.tmp{path.suffix}")
-    try:
-        yield tmp
-        os.replace(tmp, path)
-    finally:
-        tmp.unlink(missing_ok=True)
 
 
 def write_matrix_csv(graph: Graph, path) -> Path:

@@ -22,8 +22,8 @@ import numpy as np
 
 from topokit.errors import (ConstraintError, GraphFormatError, InvalidGraphError, LabelMismatchError, TopokitError,
                             UnknownNameError)
+from topokit.files import atomic_path
 from topokit.graph import Graph
-from topokit.io import atomic_path
 from topokit.validation import as_rng, check_choice, check_number
 
 LAYERS = ("input", "hidden", "motor")

@@ -13,7 +13,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from atlas.viewer import scene
-from topokit.io import atomic_path
+from topokit.files import write_text_atomic
 
 
 def scene_html(view, *, camera: str = "oblique", pose=None, color_by: str = "role",
@@ -93,6 +93,4 @@ def export_html(obj, path, **options) -> Path:
     text = scene_html(view, **options)
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    with atomic_path(path) as tmp:
-        Path(tmp).write_text(text, encoding="utf-8")
-    return path
+    return write_text_atomic(path, text)

@@ -18,7 +18,7 @@ import numpy as np
 
 from atlas.viewer.scene import BACKGROUND
 from topokit.errors import ConstraintError
-from topokit.io import atomic_path
+from topokit.files import atomic_path
 
 CHROMIUM_ARGS = ("--no-sandbox", "--disable-gpu", "--disable-background-networking", "--disable-component-update",
                  "--disable-sync", "--no-first-run", "--use-angle=swiftshader", "--enable-unsafe-swiftshader")

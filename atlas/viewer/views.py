@@ -26,7 +26,7 @@ from topokit.graph import Graph
 from topokit.io import read_graph
 from topokit.layered import LayeredGraph
 from topokit.linkcomm import link_communities
-from topokit.select import select
+from topokit.selection import select
 from topokit.validation import check_number
 
 from atlas import presets

@@ -50,10 +50,10 @@ def add_execution_arguments(p: argparse.ArgumentParser, cache_default: str = "$S
     from snn.jobs import JOB_BACKENDS
 
     g = p.add_argument_group("where jobs run")
-    g.add_argument("--jobs", type=int, default=1, help="training jobs in parallel processes (default 1; local backend)")
+    g.add_argument("--jobs", type=int, default=1, help="training jobs in parallel processes (default 1; processes backend)")
     g.add_argument("--workers", type=int, default=1, help="rollout processes per job (default 1)")
-    g.add_argument("--backend", default="local", choices=JOB_BACKENDS,
-                   help="local processes (default) or Ray tasks, whole jobs each (the cluster of RAY_ADDRESS, "
+    g.add_argument("--backend", default="processes", choices=JOB_BACKENDS,
+                   help="this machine's processes (default) or Ray tasks, whole jobs each (the cluster of RAY_ADDRESS, "
                    "RAY_ADDRESS=auto for `ray start --head` here, else a new local Ray on 127.0.0.1)")
     g.add_argument("--cache", type=Path, default=None, help=f"job cache folder (default {cache_default})")
     g.add_argument("--quiet", action="store_true", help="no progress bars")

@@ -25,7 +25,7 @@ from dataclasses import asdict, dataclass, fields, replace
 from functools import lru_cache
 
 from snn.tasks import TASKS, ARSConfig, Protocol, get_task
-from snn.train import config_hash
+from snn.training import config_hash
 from topokit.errors import ConstraintError, UnknownNameError
 from topokit.validation import check_choice, check_number
 
@@ -186,7 +186,7 @@ def _topology(name: str, netrand_seed: int):
 @lru_cache(maxsize=1)
 def _selection():
     from atlas.presets import shipped_connectome
-    from topokit.select import select
+    from topokit.selection import select
 
     return select(shipped_connectome()).candidates
 

@@ -12,17 +12,18 @@ from __future__ import annotations
 
 import warnings
 from dataclasses import dataclass
+from functools import partial
 from pathlib import Path
 
 import numpy as np
 
-from topokit.io import atomic_path
+from topokit.files import write_atomic, write_text_atomic
 
 from brain_topokit.markdown import markdown_table, save_figure
 from brain_topokit.study import stats
 from brain_topokit.study.grid import REFERENCE, Grid, describe, is_topology, paper_row, resolve, rule
 from brain_topokit.study.paper import CLAIMS, PAPER_N_SEEDS, PAPER_TASK_SPACES, paper_score, paper_task
-from brain_topokit.study.run import JobRecord, read_record, record_path
+from brain_topokit.study.run import JobRecord, read_job_record, record_path
 
 STEP_UNIT = 10_000  # the paper's figures count training steps in units of 10k
 
@@ -49,7 +50,7 @@ class StudyResults:
 
 def collect(grid: Grid, out) -> StudyResults:
     """Read every record of ``grid``'s jobs that exists in ``out``."""
-    found = (read_record(record_path(out, grid, job)) for job in grid.jobs())
+    found = (read_job_record(record_path(out, grid, job)) for job in grid.jobs())
     return StudyResults(grid, tuple(r for r in found if r is not None))
 
 
@@ -286,8 +287,7 @@ def motif_table(results: StudyResults, nulls: int = 1000, seed: int = 0):
 
 
 def _write_text(path: Path, text: str) -> None:
-    with atomic_path(path) as tmp:
-        tmp.write_text(text)
+    write_text_atomic(path, text)
 
 
 def versionsmarkdown_table(grid: Grid) -> str:
@@ -349,8 +349,7 @@ def write_report(grid: Grid, out, *, report_dir=None, nulls: int = 1000, motifs:
     frame = table1(results)
     claims = claims_table(frame)
     for name, table in (("table1.csv", frame), ("claims.csv", claims)):
-        with atomic_path(folder / name) as tmp:
-            table.to_csv(tmp, index=False)
+        write_atomic(folder / name, partial(table.to_csv, index=False))
     p = grid.protocol
     n_done = sum(r.status == "done" for r in results.records)
     parts = ["# Study report: Wang et al. 2024, Table 1 and Figures 5-7", "",

@@ -2,9 +2,9 @@
 
 Each finished or failed job leaves one record, ``OUT/jobs/<task>/<architecture>/seed<k>-<grid
 fingerprint>.json``, written atomically (temporary file, then ``os.replace``): ``status`` ``done``
-with the :class:`~snn.train.TrainResult` (curves; the final parameters of a policy of at most
+with the :class:`~snn.training.TrainResult` (curves; the final parameters of a policy of at most
 :data:`RECORD_MAX_PARAMS` numbers, else only their count, ``n_params``) and the hash of its
-configuration (``config_hash``: :func:`snn.train.config_hash` of ``result.config``, the key of
+configuration (``config_hash``: :func:`snn.training.config_hash` of ``result.config``, the key of
 :func:`snn.score`'s cache), or ``failed`` with the error and its traceback. Records are small JSON
 files meant to be committed (``docs/study/jobs``), so a study continues on another machine: a done
 record is reused only if its stored hash matches its content (else it is refused as ``*.corrupt``)
@@ -12,7 +12,7 @@ and, with the default runner, the configuration this code would train for the jo
 after a default changed, it is moved aside as ``*.stale`` and the job reruns). Running the study
 again skips done jobs without touching them, retries
 failed ones (``retry_failed``) and resumes an interrupted job from its checkpoint in ``OUT/cache``
-(see :mod:`snn.score`). A job that raises (a simulator error, a bad topology) is recorded and the
+(see :mod:`snn.scoring`). A job that raises (a simulator error, a bad topology) is recorded and the
 study goes on; a job that takes the process down (``kill -9``) leaves no record and is rerun next time.
 
 Backends: ``local`` runs ``jobs`` jobs at a time in worker processes (``jobs=1``: in this process);
@@ -30,7 +30,7 @@ from functools import lru_cache
 from pathlib import Path
 
 from snn.jobs import run_jobs
-from snn.train import ALGORITHM_VERSION, TrainResult, config_hash
+from snn.training import ALGORITHM_VERSION, TrainResult, config_hash
 
 
 from brain_topokit.study.grid import REFERENCE, Grid, Job, resolve
@@ -97,47 +97,43 @@ def record_path(out, grid: Grid, job: Job) -> Path:
     return Path(out) / "jobs" / job.task / safe / f"seed{job.seed}-{grid.fingerprint()}.json"
 
 
-def read_record(path: Path, expected_hash: str | None = None) -> JobRecord | None:
+def read_job_record(path: Path, expected_hash: str | None = None) -> JobRecord | None:
     """The record at ``path``, or None if there is none, it cannot be read, fails its checksum or its
     stored configuration hash does not match its result's configuration (then it is moved aside as
     ``*.corrupt``), or it is out of date: made by another algorithm version
-    (:data:`snn.train.ALGORITHM_VERSION`) or, when ``expected_hash`` is given, for another configuration
+    (:data:`snn.training.ALGORITHM_VERSION`) or, when ``expected_hash`` is given, for another configuration
     than the one the job has now (moved aside as ``*.stale``). Every None case warns (but a missing
     file) and the job is run again."""
-    import warnings
-
-    from topokit.io import read_record as read_checked
-
-    def move_aside(suffix: str, why: str) -> None:
-        warnings.warn(f"{path.name} {why}: moved to {path.name}{suffix} and that job runs again", stacklevel=3)
-        os.replace(path, path.with_name(path.name + suffix))
+    from topokit.files import move_aside, read_checked_json
 
     try:
-        data = read_checked(path)
+        data = read_checked_json(path)
         record = JobRecord.from_dict(data)
     except FileNotFoundError:
         return None
     except (ValueError, KeyError, TypeError) as exc:
-        move_aside(".corrupt", f"cannot be read ({exc})")
+        move_aside(path, f"cannot be read ({exc})")
         return None
     if record.result is not None and data.get("config_hash") != config_hash(record.result.config):
-        move_aside(".corrupt", "has a configuration hash that does not match its configuration")
+        move_aside(path, "has a configuration hash that does not match its configuration")
         return None
     if data.get("algorithm_version") != ALGORITHM_VERSION:
-        move_aside(".stale", f"was made by algorithm version {data.get('algorithm_version')}, this is {ALGORITHM_VERSION}")
+        move_aside(path, f"was made by algorithm version {data.get('algorithm_version')}, this is {ALGORITHM_VERSION}",
+                   suffix=".stale")
         return None
     if expected_hash is not None and record.status == "done" and data["config_hash"] != expected_hash:
-        move_aside(".stale", "was trained with another configuration than this job's now (a default or the code changed)")
+        move_aside(path, "was trained with another configuration than this job's now (a default or the code changed)",
+                   suffix=".stale")
         return None
     return record
 
 
-def write_record(path: Path, data: dict) -> None:
-    """``data`` with a checksum of its content (:func:`topokit.io.write_record`)."""
-    from topokit.io import write_record as write_checked
+def write_job_record(path: Path, data: dict) -> None:
+    """``data`` with a checksum of its content (:func:`topokit.files.write_checked_json`)."""
+    from topokit.files import write_checked_json
 
     path.parent.mkdir(parents=True, exist_ok=True)
-    write_checked(path, data)
+    write_checked_json(path, data)
 
 
 def score_arguments(grid: Grid, task: str, architecture: str, seeds) -> dict:
@@ -160,7 +156,7 @@ def _reference_params(task: str, netrand_seed: int) -> int:
 
 def job_hashes(grid: Grid, jobs) -> dict[Job, str]:
     """The configuration hash each of ``jobs`` trains under now (one policy built per task and architecture)."""
-    from snn.score import configurations
+    from snn.scoring import configurations
 
     by_cell: dict[tuple[str, str], list[Job]] = {}
     for job in jobs:
@@ -174,7 +170,7 @@ def job_hashes(grid: Grid, jobs) -> dict[Job, str]:
 
 def run_job(job: Job, grid: Grid, cache_dir, *, workers: int = 1, progress: bool = False) -> TrainResult:
     """Train one job with :func:`snn.score` (cached by its configuration hash, resumable)."""
-    from snn.score import score
+    from snn.scoring import score
 
     table = score(**score_arguments(grid, job.task, job.architecture, [job.seed]), workers=workers,
                   cache_dir=cache_dir, progress=progress)
@@ -193,7 +189,7 @@ def _execute(args) -> JobRecord:
     return JobRecord(job, "done", time.perf_counter() - start, result=result)
 
 
-def run_study(grid: Grid, out, *, backend: str = "local", jobs: int = 1, workers: int = 1, progress: bool = True,
+def run_study(grid: Grid, out, *, backend: str = "processes", jobs: int = 1, workers: int = 1, progress: bool = True,
               retry_failed: bool = True, runner=None) -> StudyRun:
     """Run every job of ``grid`` not yet done in ``out`` (see the module docstring) and return all records.
 
@@ -211,7 +207,7 @@ def run_study(grid: Grid, out, *, backend: str = "local", jobs: int = 1, workers
     records: dict[Job, JobRecord] = {}
     pending = []
     for job in grid.jobs():
-        rec = read_record(record_path(out, grid, job), expected.get(job))
+        rec = read_job_record(record_path(out, grid, job), expected.get(job))
         if rec is not None and (rec.status == "done" or not retry_failed):
             records[job] = rec
         else:
@@ -219,13 +215,13 @@ def run_study(grid: Grid, out, *, backend: str = "local", jobs: int = 1, workers
 
     def finish(rec: JobRecord, bar) -> None:
         records[rec.job] = rec
-        write_record(record_path(out, grid, rec.job), rec.to_dict(grid))
+        write_job_record(record_path(out, grid, rec.job), rec.to_dict(grid))
         if rec.status == "failed":
             bar.write(f"FAILED {rec.job.label}: {rec.error}")
         bar.update()
 
     with tqdm(total=len(grid.jobs()), initial=len(records), desc="study", unit="job", disable=not progress) as bar:
-        items = [(runner, job, grid, cache_dir, workers, progress and jobs == 1 and backend == "local")
+        items = [(runner, job, grid, cache_dir, workers, progress and jobs == 1 and backend == "processes")
                  for job in pending]
         for index, rec, error in run_jobs(_execute, items, backend=backend, jobs=jobs, cpus_per_job=workers):
             finish(rec if error is None else JobRecord(pending[index], "failed", 0.0,

@@ -23,7 +23,7 @@ import numpy as np
 
 import topokit
 from atlas.presets import net46
-from snn.score import score
+from snn.scoring import score
 
 HERE = Path(__file__).parent
 SEEDS = range(10)

@@ -7,7 +7,7 @@ import topokit
 from atlas.presets import net46
 from snn.policies import SNNPolicy, make_baseline
 from snn.tasks import ARSConfig, Protocol, get_task
-from snn.train import train
+from snn.training import train
 
 HERE = Path(__file__).parent
 _graphs = {}

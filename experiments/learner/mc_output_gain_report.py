@@ -2,7 +2,7 @@ import json, warnings
 warnings.filterwarnings("ignore")
 import numpy as np
 from atlas.presets import net46
-from snn.score import score
+from snn.scoring import score
 t = score({"NET-46": net46()}, "MountainCarContinuous-v0", seeds=range(10), cache_dir="experiments/learner/cache", progress=False,
           snn_options={"output_gain": 0.3})
 f = np.array([r.final_mean for r in t.results[0]])

@@ -1,7 +1,7 @@
 import warnings
 warnings.filterwarnings("ignore")
 from atlas.presets import net46
-from snn.score import score
+from snn.scoring import score
 g = net46()
 for gain in (1.0, 0.3, 0.15):
     t = score({"NET-46": g}, "MountainCarContinuous-v0", seeds=[1000, 1001, 1002, 1003], cache_dir="experiments/learner/cache",

@@ -1,11 +1,11 @@
-"""Fair tuning: every architecture gets the same optuna study (snn.tune.DEFAULT_SPACE, TPE + median
+"""Fair tuning: every architecture gets the same optuna study (snn.tuning.DEFAULT_SPACE, TPE + median
 pruning), the same number of trials and the same budget per trial, on tuning seeds 1000+.
 Usage: tune_study.py TASK N_TRIALS STEPS [ARCH ...]; results in tune_<task><suffix>.json, studies in tune.db."""
 import json, sys
 sys.path.insert(0, __file__.rsplit("/", 1)[0])
 from common import HERE, graph, make_policy
 from snn.tasks import Protocol, get_task
-from snn.tune import DEFAULT_SPACE, tune
+from snn.tuning import DEFAULT_SPACE, tune
 
 import os
 task, n_trials, steps = sys.argv[1], int(sys.argv[2]), int(sys.argv[3])

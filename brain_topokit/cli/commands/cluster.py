@@ -7,6 +7,8 @@ import json
 import sys
 from pathlib import Path
 
+from topokit.files import write_atomic
+
 from brain_topokit.cli.graphs import add_graph_arguments, load_graph
 
 HELP = "link communities: dendrogram, partition density, cuts, connectedness (CSV + PNG)"
@@ -52,13 +54,6 @@ def register(subparsers) -> None:
     p.set_defaults(run=run)
 
 
-def _write(path: Path, write) -> None:
-    from topokit.io import atomic_path
-
-    with atomic_path(path) as tmp:
-        write(tmp)
-
-
 def run(args) -> int:
     import pandas as pd
 
@@ -93,14 +88,14 @@ def run(args) -> int:
         "dendrogram.csv": pd.DataFrame(lc.dendrogram, columns=["cluster_a", "cluster_b", "height", "n_links"]),
     }
     for name, frame in tables.items():
-        _write(out / name, lambda p, f=frame, n=name: f.to_csv(p, index=n == "participation.csv", float_format="%.10g"))
+        write_atomic(out / name, lambda p, f=frame, n=name: f.to_csv(p, index=n == "participation.csv", float_format="%.10g"))
     summary = {
         "graph": repr(graph), "settings": lc.settings, "n_links": lc.n_links,
         "best_height": lc.best_height, "best_partition_density": lc.best_density,
         "cut_height": part.height, "partition_density": part.partition_density,
         "n_clusters": part.n_clusters, f"n_clusters_with_{args.min_links}_or_more_links": len(part.nontrivial(args.min_links)),
     }
-    _write(out / "summary.json", lambda p: p.write_text(json.dumps(summary, indent=2, default=float)))
+    write_atomic(out / "summary.json", lambda p: p.write_text(json.dumps(summary, indent=2, default=float)))
     if not args.no_plots:
         import matplotlib.pyplot as plt
 
@@ -114,7 +109,7 @@ def run(args) -> int:
         }
         for name, fig in figures.items():
             fig.tight_layout()
-            _write(out / name, lambda p, f=fig: f.savefig(p, dpi=120, format="png"))
+            write_atomic(out / name, lambda p, f=fig: f.savefig(p, dpi=120, format="png"))
             plt.close(fig)
     print(f"{part!r}; tables and plots in {out}")
     return 0

@@ -15,6 +15,8 @@ import re
 import sys
 from pathlib import Path
 
+from topokit.files import write_atomic
+
 from brain_topokit.cli.graphs import add_graph_arguments, load_graph, shipped_connectome, uses_shipped_connectome
 
 HELP = "3-node motif counts, z-scores, P and credible frequencies vs null graphs"
@@ -68,15 +70,6 @@ def slug(name: str) -> str:
     return re.sub(r"[^A-Za-z0-9._-]+", "_", name).strip("_") or "graph"
 
 
-def write_atomically(path: Path, write) -> Path:
-    """``write(tmp_path)``, then move it onto ``path``."""
-    from topokit.io import atomic_path
-
-    with atomic_path(path) as tmp:
-        write(tmp)
-    return path
-
-
 def run(args) -> int:
     from topokit.motifs.profile import compare_profiles, motif_profile
 
@@ -91,18 +84,18 @@ def run(args) -> int:
                                 seed=args.seed, p_convention=args.p_convention, progress=True)
         frame = profile.to_frame()
         path = out / f"motifs_{slug(graph.name)}.csv"
-        write_atomically(path, frame.to_csv)
+        write_atomic(path, frame.to_csv)
         print(f"\n{graph.name}  (wrote {path}; mixing: {profile.mixing.criterion}, "
               f"{'met' if profile.mixing.met else 'NOT met'})")
         print(frame.to_string(float_format=lambda v: f"{v:.4g}"))
         profiles.append(profile)
     if len(profiles) > 1:
         comparison = compare_profiles(profiles, what=args.plot)
-        write_atomically(out / "motifs_comparison.csv", comparison.to_frame().to_csv)
+        write_atomic(out / "motifs_comparison.csv", comparison.to_frame().to_csv)
         ax = comparison.plot()
     else:
         ax = profiles[0].plot(what=args.plot)
     png = out / "motifs.png"
-    write_atomically(png, lambda tmp: ax.figure.savefig(tmp, format="png", dpi=150, bbox_inches="tight"))
+    write_atomic(png, lambda tmp: ax.figure.savefig(tmp, format="png", dpi=150, bbox_inches="tight"))
     print(f"\nwrote {png}", file=sys.stderr)
     return 0

@@ -1,6 +1,6 @@
 """``topokit score GRAPH... --task --seeds --steps``: train spiking networks on the given topologies
 (and baselines) with ARS and print a score table (mean +- std of the final evaluation over seeds,
-AUC, steps/s). Finished jobs are cached and unfinished ones resume (see :mod:`snn.score`).
+AUC, steps/s). Finished jobs are cached and unfinished ones resume (see :mod:`snn.scoring`).
 
 GRAPH is a preset name (net31, net46, net49, net46-authors, netrand = NET-Rand of NET-46), an
 ARS baseline (linear, mlp, lstm), an SB3 baseline (ppo, recurrent-ppo), a LayeredGraph file (.json /
@@ -9,6 +9,7 @@ ARS baseline (linear, mlp, lstm), an SB3 baseline (ppo, recurrent-ppo), a Layere
 
 from __future__ import annotations
 
+from functools import partial
 from pathlib import Path
 
 from brain_topokit.cli.training import (add_ars_arguments, add_execution_arguments, add_protocol_arguments,
@@ -43,7 +44,7 @@ def register(subparsers) -> None:
 
 def run(args) -> int:
     from brain_topokit.cli.checks import at_least, output_file
-    from snn.score import score
+    from snn.scoring import score
 
     check_training_arguments(args)
     for flag in ("--seeds", "--unfolds"):
@@ -59,11 +60,10 @@ def run(args) -> int:
     frame = table.to_frame()
     print(frame.to_string(index=False, float_format=lambda x: f"{x:.2f}"))
     if args.out is not None:
-        from topokit.io import atomic_path
+        from topokit.files import write_atomic
 
         for data, path in ((frame, args.out), (table.curves(), args.out.with_name(args.out.stem + "_curves.csv"))):
-            with atomic_path(path) as tmp:
-                data.to_csv(tmp, index=False)
+            write_atomic(path, partial(data.to_csv, index=False))
     if args.plot is not None:
         import matplotlib.pyplot as plt
 

@@ -20,7 +20,7 @@ def add_selection_arguments(p: argparse.ArgumentParser) -> None:
     from topokit.linkcomm.dendrogram import LINKAGES
     from topokit.linkcomm.links import MODES
     from topokit.linkcomm.similarity import DIAGONALS
-    from topokit.select import DEFAULT_HEIGHTS, RANKINGS, Rules
+    from topokit.selection import DEFAULT_HEIGHTS, RANKINGS, Rules
 
     g = p.add_argument_group("link communities")
     g.add_argument("--heights", type=float, nargs="+", default=list(DEFAULT_HEIGHTS), help="cut heights to scan")
@@ -29,7 +29,7 @@ def add_selection_arguments(p: argparse.ArgumentParser) -> None:
     g.add_argument("--linkage", choices=LINKAGES)
     g.add_argument("--mode", choices=MODES)
     g.add_argument("--diagonal", choices=DIAGONALS)
-    r = p.add_argument_group("rules (paper defaults, topokit.select.Rules)")
+    r = p.add_argument_group("rules (paper defaults, topokit.selection.Rules)")
     paper = Rules()
     r.add_argument("--n-nodes", type=float, nargs=2, default=paper.n_nodes, metavar=("LO", "HI"))
     r.add_argument("--connectedness", type=float, nargs=2, default=paper.connectedness, metavar=("LO", "HI"))
@@ -67,7 +67,7 @@ def require_roles(graph) -> None:
 
 
 def run_selection(args, graph, link_communities=None, progress: bool = True):
-    from topokit.select import select
+    from topokit.selection import select
 
     return select(graph, heights=args.heights, rules=rules_from(args), rank=args.rank, top=args.top,
                   link_communities=link_communities, settings=args.settings, linkage=args.linkage, mode=args.mode,

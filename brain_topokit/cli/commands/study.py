@@ -29,6 +29,8 @@ HELP = "reproduce the paper's experiments (Table 1, Figures 5-7) as a resumable 
 
 
 def register(subparsers) -> None:
+    from snn.jobs import JOB_BACKENDS
+
     from brain_topokit.study.grid import DEFAULT_SELECT_TOP, GYM_VERSIONS, PAPER_ARCHITECTURES, PAPER_TASKS
 
     p = subparsers.add_parser("study", help=HELP,
@@ -53,9 +55,9 @@ def register(subparsers) -> None:
     q.add_argument("--netrand-seed", type=int, default=0, help="seed of the NET-Rand topology (default 0)")
     add_ars_arguments(q)
     q.add_argument("--out", type=Path, default=Path("results/study"), help="study folder (default results/study)")
-    q.add_argument("--backend", default="local", choices=("local", "ray"),
-                   help="local: --jobs worker processes; ray: every job a Ray task ($RAY_ADDRESS for a cluster)")
-    q.add_argument("--jobs", type=int, default=1, help="jobs in parallel with the local backend (default 1)")
+    q.add_argument("--backend", default="processes", choices=JOB_BACKENDS,
+                   help="processes: --jobs worker processes of this machine; ray: every job a Ray task ($RAY_ADDRESS for a cluster)")
+    q.add_argument("--jobs", type=int, default=1, help="jobs in parallel with the processes backend (default 1)")
     q.add_argument("--workers", type=int, default=1, help="rollout worker processes per job (default 1)")
     q.add_argument("--report-dir", type=Path, default=None, help="where report.md and its figures go (default OUT/report)")
     q.add_argument("--report-only", action="store_true", help="do not train: rewrite the report from finished jobs")

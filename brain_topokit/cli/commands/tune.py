@@ -1,11 +1,11 @@
 """``topokit tune GRAPH --task --trials --steps --storage``: tune the ARS setting (and policy options)
 of one topology or baseline on one task, or PPO's options (``ppo``, ``recurrent-ppo``), with optuna
-(:func:`snn.tune.tune`: TPE, median pruning on the learning curve), resumable from the SQLite file
+(:func:`snn.tuning.tune`: TPE, median pruning on the learning curve), resumable from the SQLite file
 given by ``--storage``. Tune on seeds you will not report (default 1000); compare families only with
 the same trials, steps and seeds.
 
     topokit tune net46 --task HalfCheetah-v4 --trials 20 --steps 300000 --storage tune.db
-    topokit tune ppo --task HalfCheetah-v4 --trials 20 --steps 300000 --storage tune.db   # snn.tune.SB3_SPACE
+    topokit tune ppo --task HalfCheetah-v4 --trials 20 --steps 300000 --storage tune.db   # snn.tuning.SB3_SPACE
 """
 
 from __future__ import annotations
@@ -29,8 +29,8 @@ def register(subparsers) -> None:
     p.add_argument("--steps", type=int, default=300_000, help="training steps per trial and seed (default 300k)")
     p.add_argument("--seeds", type=int, nargs="+", default=[1000], help="training seeds of every trial (default 1000)")
     p.add_argument("--space", type=Path, default=None, help="JSON search space {name: [low, high] | [low, high, "
-                   "\"log\"] | {\"choices\": [...]}} (default snn.tune.DEFAULT_SPACE; for ppo and recurrent-ppo "
-                   "snn.tune.SB3_SPACE)")
+                   "\"log\"] | {\"choices\": [...]}} (default snn.tuning.DEFAULT_SPACE; for ppo and recurrent-ppo "
+                   "snn.tuning.SB3_SPACE)")
     p.add_argument("--metric", default="final", choices=("final", "auc"), help="trial value (default final reward)")
     p.add_argument("--storage", type=Path, required=True, help="optuna SQLite file; an existing study resumes")
     p.add_argument("--study-name", default=None, help="study name inside the storage (default from graph and task)")
@@ -53,7 +53,7 @@ def read_space(path: Path) -> dict:
 
 
 def run(args) -> int:
-    from snn.tune import tune
+    from snn.tuning import tune
 
     from brain_topokit.cli.checks import at_least, output_file
     from brain_topokit.topologies import resolve

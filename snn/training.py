@@ -31,7 +31,7 @@ from snn import checkpoint as ckpt
 from snn.ars import ARS, episode_seeds
 from snn.hillclimb import HillClimb
 from snn.normalize import ObsStats
-from snn.parallel import Evaluator
+from snn.evaluator import Evaluator
 from snn.errors import FewUpdatesWarning
 from snn.tasks import WARN_UPDATES, ARSConfig, Protocol, get_task, updates_within
 
@@ -201,7 +201,7 @@ def config_hash(config: dict) -> str:
 
 
 def train(policy, task, *, seed: int = 0, protocol: Protocol = Protocol(), ars: ARSConfig | None = None,
-          optimizer: str = "ars", workers: int = 1, backend: str = "local", checkpoint=None,
+          optimizer: str = "ars", workers: int = 1, backend: str = "processes", checkpoint=None,
           progress: bool = True, evaluator: Evaluator | None = None, env_factory=None,
           stop_after: int | None = None, on_eval=None) -> TrainResult:
     """Train a policy on a task with ARS V2-t (or the hill-climber) under the paper's protocol.
@@ -228,7 +228,7 @@ def train(policy, task, *, seed: int = 0, protocol: Protocol = Protocol(), ars: 
         :class:`~snn.ars.ARS` or the authors' :class:`~snn.hillclimb.HillClimb`.
     workers : int, default 1
         Rollout workers (processes when > 1).
-    backend : {'local', 'process', 'ray'}, default 'local'
+    backend : {'processes', 'ray'}, default 'processes'
         Where rollouts run (:class:`Evaluator`).
     checkpoint : str or os.PathLike, optional
         A checkpoint file, written atomically after every iteration and, if it exists, resumed from.

@@ -248,7 +248,7 @@ def tune(policy, task, *, n_trials: int, steps: int, seeds=(1000,), space: dict 
     """
     import optuna
 
-    from snn.train import train
+    from snn.training import train
 
     from snn.sb3 import SB3_BASELINES, sb3_options, sb3_parameters, train_sb3
 
@@ -257,7 +257,7 @@ def tune(policy, task, *, n_trials: int, steps: int, seeds=(1000,), space: dict 
     space = dict((SB3_SPACE if sb3 else DEFAULT_SPACE) if space is None else space)
     if not space:
         raise ConstraintError("the search space is empty: give at least one parameter to tune "
-                              f"(e.g. snn.tune.DEFAULT_SPACE = {DEFAULT_SPACE})")
+                              f"(e.g. snn.tuning.DEFAULT_SPACE = {DEFAULT_SPACE})")
     if metric not in ("final", "auc"):
         raise UnknownNameError("tuning metric", metric, ("final", "auc"))
     if n_trials < 1:

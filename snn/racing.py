@@ -449,8 +449,8 @@ def race_scores(entries: dict, task, *, budget: int, confidence: float = 0.95, m
                 baseline_params=None, **run_options):
     """Race trained networks: :func:`race` with every job a :func:`snn.score` job.
 
-    Every entry's policy is built once (:func:`snn.score.prepare`), and each round's jobs go through
-    :func:`snn.score.run_planned`, cached by their configuration: a killed race resumes and a larger
+    Every entry's policy is built once (:func:`snn.scoring.prepare`), and each round's jobs go through
+    :func:`snn.scoring.run_planned`, cached by their configuration: a killed race resumes and a larger
     budget reuses every finished job.
 
     Parameters
@@ -487,7 +487,7 @@ def race_scores(entries: dict, task, *, budget: int, confidence: float = 0.95, m
     >>> result.winner in ("linear", "mlp"), len(runs) == sum(map(len, result.rewards.values()))
     (True, True)
     """
-    from snn.score import prepare, run_planned
+    from snn.scoring import prepare, run_planned
     from snn.tasks import Protocol
 
     protocol = protocol or Protocol()

@@ -43,14 +43,15 @@ robust to the choice of cut; then more input + motor regions, then links), ``"co
 from __future__ import annotations
 
 from dataclasses import dataclass, field, fields, replace
+from functools import partial
 from pathlib import Path
 
 import numpy as np
 
 from topokit.convert import as_graph
 from topokit.errors import ConstraintError, UnknownNameError
+from topokit.files import write_atomic
 from topokit.graph import Graph
-from topokit.io import atomic_path
 from topokit.layered import LayeredGraph
 from topokit.validation import check_choice, check_number
 
@@ -387,8 +388,8 @@ class Selection:
         """
         folder = Path(folder)
         folder.mkdir(parents=True, exist_ok=True)
-        _write_csv(self.to_frame(), folder / "summary.csv")
-        _write_csv(self.report_frame(), folder / "rules.csv")
+        write_atomic(folder / "summary.csv", partial(self.to_frame().to_csv, index=False))
+        write_atomic(folder / "rules.csv", partial(self.report_frame().to_csv, index=False))
         for c in self.candidates:
             for suffix in formats:
                 c.layered.save(folder / f"{c.layered.name}{suffix}")
@@ -400,11 +401,6 @@ class Selection:
         return f"Selection({len(self.candidates)} candidates over heights {list(self.heights)}, ranked by {self.ranking})"
 
 
-def _write_csv(frame, path: Path) -> None:
-    with atomic_path(path) as tmp:
-        frame.to_csv(tmp, index=False)
-
-
 def save_drawing(layered: LayeredGraph, path, title: str | None = None) -> Path:
     """Draw ``layered`` (Figure 3 style) to a PNG, atomically (a bare Figure: no pyplot, no backend)."""
     from matplotlib.figure import Figure
@@ -412,9 +408,7 @@ def save_drawing(layered: LayeredGraph, path, title: str | None = None) -> Path:
     path = Path(path)
     fig = Figure(figsize=(10, 5.5))
     layered.plot(ax=fig.subplots(), title=title)
-    with atomic_path(path) as tmp:
-        fig.savefig(tmp, dpi=110, bbox_inches="tight")
-    return path
+    return write_atomic(path, partial(fig.savefig, dpi=110, bbox_inches="tight"))
 
 
 def _loopless(edges: set) -> set:

@@ -1,13 +1,13 @@
 """Score topologies by reward: ``snn.score(graphs, task=..., seeds=..., steps=...)``.
 
-Every (entry x seed) is one training job (:func:`snn.train.train`). An entry is a LayeredGraph
+Every (entry x seed) is one training job (:func:`snn.training.train`). An entry is a LayeredGraph
 (an SNN policy on it), an ARS baseline name (``linear``, ``mlp``, ``lstm``; MLP/LSTM sized to the
 parameter count of the first SNN entry) or an SB3 baseline (``ppo``, ``recurrent-ppo``, see
 :mod:`snn.sb3`; optional extra). Jobs run in ``jobs`` worker processes, each writes a
 checkpoint after every iteration (an SB3 job: after every evaluation) and its result as JSON once
 finished, both atomically, in ``cache_dir`` under the hash of the job's full configuration. Running
 the same call again reads finished jobs from the cache and resumes unfinished ones from their
-checkpoints, so nothing is lost after a ``kill -9``. A result record carries the SHA-256 of its content (:func:`topokit.io.write_record`).
+checkpoints, so nothing is lost after a ``kill -9``. A result record carries the SHA-256 of its content (:func:`topokit.files.write_checked_json`).
 A damaged checkpoint, or a result file that is damaged, edited or has no checksum, is moved aside
 (``*.corrupt``) with a warning and that job is rerun from scratch. Jobs run through :mod:`snn.jobs` (worker
 processes or Ray tasks, whole jobs each).
@@ -25,21 +25,21 @@ from pathlib import Path
 import numpy as np
 
 from topokit.errors import ConstraintError
-from topokit.io import read_record, write_record
+from topokit.files import move_aside, read_checked_json, write_checked_json
 from topokit.layered import LayeredGraph
 
 from snn.errors import CheckpointError, ScoreError
 from snn.policies import BASELINES, SNNPolicy, make_baseline
 from snn.sb3 import SB3_BASELINES, sb3_config, train_sb3
 from snn.tasks import Protocol, get_task
-from snn.train import TrainResult, config_hash, run_config, train
+from snn.training import TrainResult, config_hash, run_config, train
 
 DEFAULT_CACHE = Path(os.environ.get("SNN_CACHE", Path.home() / ".cache" / "topokit" / "score"))
 
 
 @dataclass(frozen=True)
 class ScoreTable:
-    """Results of a scoring run (frozen): one :class:`~snn.train.TrainResult` per (entry, seed).
+    """Results of a scoring run (frozen): one :class:`~snn.training.TrainResult` per (entry, seed).
 
     Parameters
     ----------
@@ -234,31 +234,26 @@ def _run_job(job) -> dict:
     try:
         result = run()
     except CheckpointError as exc:
-        _move_aside(Path(ckpt_path), exc.problem)
+        move_aside(ckpt_path, f"is damaged ({exc.problem})", then="that job restarts")
         result = run()
-    write_record(result_path, result.to_dict())
+    write_checked_json(result_path, result.to_dict())
     Path(ckpt_path).unlink(missing_ok=True)
     return result.to_dict()
-
-
-def _move_aside(path: Path, problem: str) -> None:
-    warnings.warn(f"{problem}; moved to {path.name}.corrupt and restarting that job", stacklevel=3)
-    os.replace(path, path.with_name(path.name + ".corrupt"))
 
 
 def _read_cached(path: Path):
     if not path.exists():
         return None
     try:
-        return TrainResult.from_dict(read_record(path))
+        return TrainResult.from_dict(read_checked_json(path))
     except (ValueError, KeyError, TypeError) as exc:  # DamagedFileError is a ValueError
-        _move_aside(path, f"cached result {path.name} is damaged: {exc}")
+        move_aside(path, f"(a cached result) is damaged: {exc}", then="that job restarts")
         return None
 
 
 def score(graphs, task: str = "MountainCarContinuous-v0", seeds=10, steps: int | None = None, *,
           protocol: Protocol | None = None, ars=None, optimizer: str = "ars", jobs: int = 1, workers: int = 1,
-          backend: str = "local", cache_dir=None, progress: bool = True, snn_options: dict | None = None,
+          backend: str = "processes", cache_dir=None, progress: bool = True, snn_options: dict | None = None,
           baseline_params: int | None = None) -> ScoreTable:
     """Score topologies by reward: train every entry on a task for every seed and tabulate.
 
@@ -289,10 +284,10 @@ def score(graphs, task: str = "MountainCarContinuous-v0", seeds=10, steps: int |
     optimizer : {'ars', 'hillclimb'}, default 'ars'
         The optimiser of the ARS entries.
     jobs : int, default 1
-        Jobs run at a time with ``backend="local"`` (worker processes when > 1).
+        Jobs run at a time with ``backend="processes"`` (worker processes when > 1).
     workers : int, default 1
         Rollout processes per job.
-    backend : {'local', 'ray'}, default 'local'
+    backend : {'processes', 'ray'}, default 'processes'
         Where the jobs run (:mod:`snn.jobs`; ``ray``: one Ray task per job).
     cache_dir : str or os.PathLike, optional
         Folder of results and checkpoints. Default: ``$SNN_CACHE`` or ``~/.cache/topokit/score``.
@@ -307,7 +302,7 @@ def score(graphs, task: str = "MountainCarContinuous-v0", seeds=10, steps: int |
     Returns
     -------
     ScoreTable
-        One :class:`~snn.train.TrainResult` per (entry, seed).
+        One :class:`~snn.training.TrainResult` per (entry, seed).
 
     Raises
     ------
@@ -362,7 +357,7 @@ def configurations(graphs, task, seeds, steps=None, *, protocol=None, ars=None, 
     """Return the configuration of every job a :func:`score` call with these arguments trains.
 
     What :attr:`TrainResult.config` of each job will be, and what its cache key hashes
-    (:func:`snn.train.config_hash`); nothing is trained or read.
+    (:func:`snn.training.config_hash`); nothing is trained or read.
 
     Parameters
     ----------
@@ -438,7 +433,7 @@ def prepare(graphs, task, *, ars=None, snn_options=None, baseline_params=None) -
     return tuple(out)
 
 
-def run_planned(prepared, task, seeds: dict, *, protocol=None, optimizer="ars", jobs=1, workers=1, backend="local",
+def run_planned(prepared, task, seeds: dict, *, protocol=None, optimizer="ars", jobs=1, workers=1, backend="processes",
                 cache_dir=None, progress=True, snn_options=None) -> dict:
     """Train the ``prepared`` entries (:func:`prepare`) on ``seeds[name]`` each (entries not in
     ``seeds`` get none), reading finished jobs from the cache; returns ``{(name, seed): TrainResult}``.

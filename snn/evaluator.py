@@ -1,4 +1,5 @@
-"""Where rollouts run: in-process, in worker processes, or in Ray actors.
+"""Where rollouts run (:data:`ROLLOUT_BACKENDS`): this machine's processes (one worker: this process)
+or Ray actors.
 
 Every backend runs the same :class:`~snn.rollout.RolloutWorker`. A batch of B episodes is split
 into contiguous chunks, one per worker, and each worker plays its whole chunk in lockstep and
@@ -19,10 +20,10 @@ from topokit.validation import check_choice, check_number
 
 from snn.rollout import EpisodeBatch, RolloutWorker, check_seeds
 
-BACKENDS = ("local", "process", "ray")
+ROLLOUT_BACKENDS = ("processes", "ray")
 
 
-PRELOAD = ("snn.score",)  # what a training job imports: numpy, numba, gymnasium, the policies, ARS
+PRELOAD = ("snn.scoring",)  # what a training job imports: numpy, numba, gymnasium, the policies, ARS
 
 
 def process_context():
@@ -91,7 +92,7 @@ def _run_in_process(args):
 
 
 class Evaluator:
-    """Plays batches of episodes with one backend: in this process, worker processes or Ray actors.
+    """Plays batches of episodes with one backend: this machine's processes or Ray actors.
 
     Every backend runs the same :class:`~snn.rollout.RolloutWorker`. A batch of B episodes is split
     into contiguous chunks, one per worker, each played whole and answered in one message (never
@@ -106,11 +107,11 @@ class Evaluator:
     task : Task or str
         The task.
     workers : int, default 1
-        Worker processes or Ray actors (>= 1); ``backend="local"`` with ``workers > 1`` uses
-        processes.
-    backend : {'local', 'process', 'ray'}, default 'local'
+        Worker processes or Ray actors (>= 1); ``backend="processes"`` with one worker plays in this
+        process.
+    backend : {'processes', 'ray'}, default 'processes'
         Where the rollouts run (``ray``: the cluster of ``RAY_ADDRESS``, else a local Ray, see
-        :func:`snn.parallel.connect_ray`).
+        :func:`snn.evaluator.connect_ray`).
     env_factory : callable, optional
         ``env_factory() -> gymnasium.Env`` replacing ``task.make``; it must pickle for processes.
 
@@ -133,15 +134,14 @@ class Evaluator:
     ([20, 20, 20, 20], 'closed')
     """
 
-    def __init__(self, policy, task, *, workers: int = 1, backend: str = "local", env_factory=None):
-        check_choice("backend", backend, BACKENDS)
+    def __init__(self, policy, task, *, workers: int = 1, backend: str = "processes", env_factory=None):
+        check_choice("rollout backend", backend, ROLLOUT_BACKENDS)
         check_number("workers", workers, low=1, integer=True)
-        if backend == "local" and workers > 1:
-            backend = "process"
         self.backend, self.workers = backend, workers
-        if backend == "local":
+        self._inline = backend == "processes" and workers == 1
+        if self._inline:
             self._local = RolloutWorker(policy, task, env_factory)
-        elif backend == "process":
+        elif backend == "processes":
             RolloutWorker(policy, task, env_factory).close()  # fail fast, in this process, on bad specs
             self._pool = process_context().Pool(workers, initializer=_init_process, initargs=(policy, task, env_factory))
         else:
@@ -176,12 +176,12 @@ class Evaluator:
         topokit.errors.ConstraintError
             Not one integer seed per parameter row.
         """
-        if self.backend == "local":
+        if self._inline:
             return self._local.run(params, seeds, mean, std, max_steps=max_steps, reward_shift=reward_shift)
         params, seeds = check_seeds(params, seeds)
         chunks = [c for c in np.array_split(np.arange(len(params)), self.workers) if len(c)]
         jobs = [(params[c], seeds[c], mean, std, max_steps, reward_shift) for c in chunks]
-        if self.backend == "process":
+        if self.backend == "processes":
             return EpisodeBatch.concat(self._pool.map(_run_in_process, jobs, chunksize=1))
         import ray
 
@@ -193,9 +193,9 @@ class Evaluator:
         """Stop the workers and close their environments (a second call does nothing)."""
         if self.backend == "closed":
             return
-        if self.backend == "local":
+        if self._inline:
             self._local.close()
-        elif self.backend == "process":
+        elif self.backend == "processes":
             self._pool.close()
             self._pool.join()
         else:
