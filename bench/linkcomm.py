@@ -3,7 +3,7 @@
 Targets (issue 3): the full ipsilateral connectome, complete dendrogram + partition density at every
 height, <= 2 s single / <= 10 s average linkage, <= 1 GB, in every mode; a random graph of 100,000
 nodes and 1,000,000 edges, single linkage + D in <= 60 s and <= 8 GB. Each run is a fresh process
-(time and peak RSS of that process); the baseline (bench/_ahn_reference.py) runs on the same links.
+(time and peak RSS of that process); the baseline (tests/support/ahn_reference.py, the tests' oracle) runs on the same links.
 On the large graph the baseline runs on a 10,000-node, 100,000-edge graph of the same mean degree
 (ours is timed there too, for the ratio). ``--part paper`` tabulates the clusters at height 0.8
 under each setting against Wang et al. 2024's "71 clusters in < 10, 30-60 and > 100 nodes".
@@ -66,7 +66,7 @@ def measure(spec: dict) -> dict:
         lc = link_communities(graph, mode=spec["mode"], linkage=spec["linkage"])
         extra = {"n_links": lc.n_links, "best_height": lc.best_height, "levels": len(lc.levels[0])}
     else:
-        from bench._ahn_reference import link_clustering
+        from tests.support.ahn_reference import link_clustering
 
         links = select_links(graph, spec["mode"])
         curve = link_clustering(links.sources, links.targets, links.weights, spec["mode"], spec["linkage"])

@@ -1,7 +1,7 @@
 """Sphinx configuration of the brain-topokit documentation (``make docs`` -> docs/_build/html).
 
 The build runs offline. Docstrings are numpydoc (the ``numpydoc`` extension renders their sections;
-tests/test_docstrings.py validates them). Links to other projects' documentation (numpy, scipy,
+tests/project/test_docstrings.py validates them). Links to other projects' documentation (numpy, scipy,
 networkx, igraph, gymnasium, pandas, matplotlib, Python) go through intersphinx, whose inventories
 are not downloaded: ``intersphinx_mapping`` points at the small ``docs/_inventories/<project>.inv``
 files that ``tools/build_intersphinx_inventories.py`` writes (with sphobjinv) from its table of the

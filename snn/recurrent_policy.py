@@ -7,7 +7,7 @@ whenever any sequence of the minibatch starts an episode (with 1000-step episode
 of HalfCheetah and HumanoidStandup). :class:`SequenceLstmPolicy` applies those resets to the initial
 states, ``(h0, c0) <- (1 - start_0) (h0, c0)``, and runs the whole sequences in one ``nn.LSTM`` call:
 the same equations, with the same outputs and input gradients, and weight gradients that differ only
-in summation order (relative 1e-7, ``tests/test_recurrent_policy.py``); a start later in a sequence
+in summation order (relative 1e-7, ``tests/snn/test_recurrent_policy.py``); a start later in a sequence
 (never made by the buffer) falls back to the library's loop. Measured: ``python -m bench.sb3``.
 """
 

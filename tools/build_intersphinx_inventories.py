@@ -10,8 +10,8 @@ link to numpy.org.
 
 To link a new external object: add a row to ``OBJECTS`` (its name, ``domain:role``, and its page
 on the project's site), run ``python tools/build_intersphinx_inventories.py``, and commit the
-changed ``.inv`` file; tests/test_docs.py checks that the committed files are what this script
-writes. Written with sphobjinv (the ``docs`` extra).
+changed ``.inv`` file; tests/project/test_doc_inventories.py checks that the committed files are what
+this script writes. Written with sphobjinv (the ``docs`` extra).
 """
 
 from __future__ import annotations

@@ -20,12 +20,13 @@ from urllib.parse import unquote, urlsplit
 import nbformat
 import pytest
 
+from tests.support.paths import ROOT
+
 pytestmark = [pytest.mark.slow, pytest.mark.timeout(900)]
 pytest.importorskip("sphinx", reason="needs the docs extra: pip install -e '.[docs]'")
 pytest.importorskip("myst_nb", reason="needs the docs extra: pip install -e '.[docs]'")
 pytest.importorskip("pydata_sphinx_theme", reason="needs the docs extra: pip install -e '.[docs]'")
 
-ROOT = Path(__file__).parents[1]
 DOCS = ROOT / "docs"
 TUTORIALS = sorted(p.stem for p in (ROOT / "notebooks").glob("*.ipynb"))
 

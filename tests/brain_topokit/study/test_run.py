@@ -13,7 +13,9 @@ import pytest
 
 from brain_topokit.study.grid import paper_grid
 from brain_topokit.study.run import record_path, run_study
-from study_fakes import fake_final, fake_result, fake_runner
+from tests.support import study_fakes
+from tests.support.paths import ROOT
+from tests.support.study_fakes import fake_final, fake_result, fake_runner
 
 TINY = dict(seeds=2, steps=400, eval_every=200, eval_episodes=2, max_episode_steps=100,
             tasks=["MountainCarContinuous"])
@@ -141,10 +143,10 @@ def test_killed_study_resumes_without_redoing_finished_jobs(tmp_path):
     script = tmp_path / "study_script.py"
     script.write_text(textwrap.dedent(f"""
         import os, signal, sys
-        sys.path.insert(0, {str(Path(__file__).parent)!r})
+        sys.path.insert(0, {str(ROOT)!r})
         from brain_topokit.study.grid import paper_grid
         from brain_topokit.study.run import run_study
-        from study_fakes import fake_result
+        from tests.support.study_fakes import fake_result
 
         def runner(job, grid, cache_dir, *, workers=1, progress=False):
             with open({str(log)!r}, "a") as fh:
@@ -236,8 +238,6 @@ def test_a_record_whose_hash_does_not_match_its_content_is_refused(tmp_path):
 def test_ray_backend_runs_jobs_and_records_failures(tmp_path):
     ray = pytest.importorskip("ray")
     from ray import cloudpickle
-
-    import study_fakes
 
     cloudpickle.register_pickle_by_value(study_fakes)  # Ray workers need not find the tests folder
     grid = paper_grid(architectures=["NET-46", "MLP-ARS"], **TINY)

@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-from pathlib import Path
-
 import numpy as np
 import pytest
 from hypothesis import HealthCheck, given, settings
@@ -13,7 +11,8 @@ from hypothesis.extra.numpy import arrays
 from topokit import Graph, read_graph, to_numpy, write_edge_list_csv, write_graphml, write_matrix_csv
 from topokit.errors import GraphFormatError, InvalidGraphError
 
-SHARED = Path(__file__).resolve().parents[2] / "shared" / "data"
+from tests.support.paths import SHARED
+
 
 
 def write(tmp_path, name, text):

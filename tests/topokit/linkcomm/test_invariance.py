@@ -1,6 +1,6 @@
 """Same graph, same answer: link communities under node permutations and BLAS thread counts, the
 canonical link of a reciprocal pair in linkcomm mode, and the max-D tie rules against the heap-based
-reference implementation of Ahn et al.'s algorithm (bench/_ahn_reference.py)."""
+reference implementation of Ahn et al.'s algorithm (tests/support/ahn_reference.py)."""
 
 from __future__ import annotations
 
@@ -129,7 +129,7 @@ def _reference_best(curve, rule):
 
 
 def test_max_density_cut_matches_the_heap_reference_under_both_tie_rules():
-    from bench._ahn_reference import link_clustering
+    from tests.support.ahn_reference import link_clustering
 
     rng = np.random.default_rng(7)
     differ = checked = 0

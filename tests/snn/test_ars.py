@@ -55,11 +55,15 @@ def test_antithetic_pairs_share_episode_seeds():
     assert np.allclose(params[:4], -params[4:])
 
 
-def test_bad_ars_config():
-    with pytest.raises(ConstraintError):
-        ars.check_config(ARSConfig(n_directions=4, top_directions=5))
-    with pytest.raises(ConstraintError):
-        ars.check_config(ARSConfig(noise=0.0))
+@pytest.mark.parametrize("fields, named", [
+    (dict(n_directions=4, top_directions=5), "top_directions"), (dict(noise=0.0), "noise"),
+    (dict(n_directions=0), "n_directions"), (dict(step_size=float("nan")), "step_size"),
+    (dict(noise=float("inf")), "noise"), (dict(n_directions=2.5), "n_directions"), (dict(step_size="0.1"), "step_size"),
+])
+def test_a_bad_ars_config_cannot_be_made(fields, named):
+    """--directions 0 once failed inside every job (ZeroDivisionError), --step-size nan trained to 0.00."""
+    with pytest.raises(ConstraintError, match=f"^{named} must be"):
+        ARSConfig(**fields)
 
 
 def test_observation_stats_match_numpy():

@@ -17,7 +17,8 @@ import atlas
 from atlas.connectome import DATA
 from topokit.errors import ConstraintError, UnknownNameError
 
-SHARED = Path(__file__).resolve().parents[2] / "shared" / "data"
+from tests.support.paths import ROOT, SHARED
+
 needs_shared = pytest.mark.skipif(not (SHARED / "oh2014").is_dir(), reason="../shared/data is not here")
 
 
@@ -260,8 +261,7 @@ def test_build_script_reproduces_the_shipped_files(tmp_path):
     import sys
 
     pytest.importorskip("fast_simplification")
-    root = Path(__file__).resolve().parents[1]
-    subprocess.run([sys.executable, str(root / "tools" / "build_atlas_data.py"), "--shared", str(SHARED),
+    subprocess.run([sys.executable, str(ROOT / "tools" / "build_atlas_data.py"), "--shared", str(SHARED),
                     "--out", str(tmp_path)], check=True, capture_output=True)
     shipped = Path(str(DATA))
     # atlas/data/elegans comes from another script (tools/build_elegans_data.py, from the cect wheel)

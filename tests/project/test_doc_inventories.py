@@ -1,7 +1,7 @@
 """The docs' offline intersphinx inventories (docs/_inventories, written by
 tools/build_intersphinx_inventories.py): the committed files are what the script writes, every
 entry expands to an absolute https URL under its project's documentation. The built HTML's links are checked in
-tests/test_docs.py (docs/conf.py's ``intersphinx_mapping`` is built from the script's ``PROJECTS``)."""
+tests/project/test_docs.py (docs/conf.py's ``intersphinx_mapping`` is built from the script's ``PROJECTS``)."""
 
 import importlib.util
 import zlib
@@ -9,9 +9,10 @@ from pathlib import Path
 
 import pytest
 
+from tests.support.paths import ROOT
+
 soi = pytest.importorskip("sphobjinv", reason="needs sphobjinv (the docs and test extras)")
 
-ROOT = Path(__file__).parents[1]
 SCRIPT = ROOT / "tools" / "build_intersphinx_inventories.py"
 
 

@@ -18,7 +18,8 @@ from pathlib import Path
 
 import pytest
 
-ROOT = Path(__file__).resolve().parents[1]
+from tests.support.paths import ROOT
+
 OURS = ("topokit", "atlas", "snn", "brain_topokit")
 ALLOWED = {"topokit": {"topokit"}, "atlas": {"atlas", "topokit"}, "snn": {"snn", "topokit"},
            "brain_topokit": set(OURS)}

@@ -9,14 +9,15 @@ import sys
 import time
 from pathlib import Path
 
+from tests.support.paths import ROOT
+
 
 def kill_after_first_checkpoint(script: str, cache: Path, timeout: float = 90.0, settle: float = 0.3) -> None:
-    """Run ``python -c script cache`` from the repository root (``tests/`` importable, as under pytest)
+    """Run ``python -c script cache`` from the repository root (``tests.*`` importable, as under pytest)
     until a ``*.ckpt.npz`` appears in ``cache``, wait ``settle`` seconds, then SIGKILL it; assert it was
     killed in mid-job."""
-    tests = Path(__file__).resolve().parent
-    env = {**os.environ, "PYTHONPATH": os.pathsep.join(filter(None, [str(tests), os.environ.get("PYTHONPATH")]))}
-    proc = subprocess.Popen([sys.executable, "-c", script, str(cache)], cwd=tests.parent, env=env,
+    env = {**os.environ, "PYTHONPATH": os.pathsep.join(filter(None, [str(ROOT), os.environ.get("PYTHONPATH")]))}
+    proc = subprocess.Popen([sys.executable, "-c", script, str(cache)], cwd=ROOT, env=env,
                             stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     deadline = time.time() + timeout
     while time.time() < deadline and not list(cache.glob("*.ckpt.npz")):

@@ -1,9 +1,9 @@
 """A straightforward heap-based implementation of Ahn, Bagrow & Lehmann's (2010) link clustering.
 
-This is the baseline of bench/linkcomm.py, not part of the package: dicts of neighbours, a Python
-loop over every pair of links sharing a node, a heap of (1 - similarity, pair), union of clusters as
-Python sets and the partition density updated cluster by cluster at every level, as in Ahn's
-reference code. Average linkage is the textbook sparse UPGMA: a heap of cluster-pair summed
+The oracle of tests/topokit/linkcomm/test_invariance.py and the baseline of bench/linkcomm.py, not
+part of the package: dicts of neighbours, a Python loop over every pair of links sharing a node, a
+heap of (1 - similarity, pair), union of clusters as Python sets and the partition density updated
+cluster by cluster at every level, as in Ahn's reference code. Average linkage is the textbook sparse UPGMA: a heap of cluster-pair summed
 similarities with lazy deletion. It reproduces the similarity of each mode of topokit.linkcomm
 (undirected, directed facing profiles, linkcomm) from dictionaries, one pair at a time.
 """

@@ -12,7 +12,7 @@ from snn.errors import CheckpointError  # noqa: E402
 from snn.scoring import score  # noqa: E402
 from snn.sb3 import train_sb3  # noqa: E402
 from snn.tasks import Protocol  # noqa: E402
-from kill9 import kill_after_first_checkpoint  # noqa: E402
+from tests.support.kill9 import kill_after_first_checkpoint  # noqa: E402
 
 # episodes of at most 50 steps in chunks of 64: every checkpoint falls in mid-episode
 PROTOCOL = Protocol(steps=192, eval_every=64, eval_episodes=1, max_episode_steps=50)

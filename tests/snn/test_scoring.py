@@ -5,7 +5,6 @@ import subprocess
 import sys
 import textwrap
 import time
-from pathlib import Path
 
 import numpy as np
 import pytest
@@ -16,7 +15,8 @@ from topokit.layered import LayeredGraph
 
 from snn.scoring import score
 from snn.tasks import ARSConfig, Protocol
-from kill9 import kill_after_first_checkpoint
+from tests.support.kill9 import kill_after_first_checkpoint
+from tests.support.paths import ROOT
 
 ARS = ARSConfig(2, 1, 0.02, 0.3)            # 4 MountainCar episodes (<= 4k steps) per iteration
 PROTOCOL = Protocol(steps=3000, eval_every=3000, eval_episodes=2)
@@ -87,7 +87,7 @@ def test_bad_entries():
 
 SCRIPT = textwrap.dedent("""
     import sys
-    from tests.test_snn_score import small_graph, ARS
+    from tests.snn.test_scoring import small_graph, ARS
     from snn.scoring import score
     from snn.tasks import Protocol
     score(small_graph(), seeds=[1], protocol=Protocol(steps=40000, eval_every=20000, eval_episodes=2), ars=ARS,
@@ -111,7 +111,7 @@ def test_sigterm_stops_parallel_jobs_and_keeps_checkpoints(tmp_path):
     cache = tmp_path / "cache"
     proc = subprocess.Popen([sys.executable, "-m", "brain_topokit.cli.main", "score", "linear", "--seeds", "2",
                              "--steps", "1000000", "--eval-every", "1000000", "--eval-episodes", "1", "--jobs", "2",
-                             "--cache", str(cache), "--quiet"], cwd=Path(__file__).resolve().parents[1],
+                             "--cache", str(cache), "--quiet"], cwd=ROOT,
                             stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
     deadline = time.time() + 120
     while time.time() < deadline and len(list(cache.glob("*.ckpt.npz"))) < 2:

@@ -1,0 +1,1 @@
+"""Tests of the topokit command (brain_topokit.cli)."""

@@ -1,0 +1,1 @@
+"""Project-wide checks: architecture, documentation, docstrings, notebooks."""
