@@ -11,7 +11,8 @@ with seed k, so the ablation averages over the family, not over one lucky draw:
 
 Usage: python experiments/learner/ablations.py [TASK ...]  (default HalfCheetah-v4 MountainCarContinuous-v0)
 Jobs go through snn.score's cache (experiments/learner/cache, not committed: resumable after a kill);
-each finished (task, variant, seed) is appended to ablations/<task>.jsonl (committed) and skipped on rerun.
+each finished (task, variant, seed) is appended to results/ablations/<task>.jsonl (committed) and
+skipped on rerun. tools/learner_report.py turns these into docs/learner/report.md.
 """
 from __future__ import annotations
 
@@ -25,7 +26,9 @@ import topokit
 from atlas.presets import net46
 from snn.scoring import score
 
-HERE = Path(__file__).parent
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from common import CACHE, results_path  # noqa: E402
+
 SEEDS = range(10)
 VARIANTS = {
     "NET-46": lambda g, k: g,
@@ -37,7 +40,7 @@ VARIANTS = {
 
 
 def results_path(task: str) -> Path:
-    return HERE / "ablations" / f"{task}.jsonl"
+    return results_path("ablations") / f"{task}.jsonl"
 
 
 def finished(task: str) -> set[tuple[str, int]]:
@@ -52,13 +55,13 @@ def main(tasks):
     for task in tasks:
         done = finished(task)
         path = results_path(task)
-        path.parent.mkdir(exist_ok=True)
+        path.parent.mkdir(parents=True, exist_ok=True)
         for seed in SEEDS:  # seed-major: after any interruption every variant has about as many seeds
             for variant, make in VARIANTS.items():
                 if (variant, seed) in done:
                     continue
                 graph = make(reference, seed)
-                table = score({variant: graph}, task, seeds=[seed], cache_dir=HERE / "cache", progress=False)
+                table = score({variant: graph}, task, seeds=[seed], cache_dir=CACHE, progress=False)
                 result = table.results[0][0]
                 record = {"task": task, "variant": variant, "seed": seed, "graph": graph.name,
                           "n_edges": graph.n_edges, "n_params": len(result.theta), "ars": result.config["ars"],

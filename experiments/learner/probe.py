@@ -1,10 +1,13 @@
 """(a) Is the SNN's action a nonlinear function of the observation? Linear-fit R^2 of the action on the
 observation, under initial policies and under random parameter perturbations of the size ARS uses;
-motor spike rates; gate saturation; rank of the action (n_motor bottleneck)."""
+motor spike rates; gate saturation; rank of the action (n_motor bottleneck).
+
+    python experiments/learner/probe.py      # writes results/probe.json (no training; seconds)"""
 import json, sys
-sys.path.insert(0, __file__.rsplit("/", 1)[0])
+from pathlib import Path
+sys.path.insert(0, str(Path(__file__).resolve().parent))
 import numpy as np
-from common import make_policy, HERE
+from common import make_policy, results_path
 from snn.policies import SNNController
 
 def probe(arch="NET-46", task="HalfCheetah-v4", copies=64, steps=40, scale=0.5, **kw):
@@ -55,4 +58,5 @@ if __name__ == "__main__":
     for arch in ("NET-46", "mlp", "linear"):
         for scale in (0.0, 0.03, 0.3):
             o = probe(arch, scale=scale); o["scale"] = scale; res.append(o); print(json.dumps(o))
-    json.dump(res, open(HERE / "probe.json", "w"), indent=1)
+    results_path("probe.json").parent.mkdir(parents=True, exist_ok=True)
+    results_path("probe.json").write_text(json.dumps(res, indent=1))

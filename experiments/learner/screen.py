@@ -1,7 +1,12 @@
-"""Screening of learner variants: HalfCheetah-v4, $STEPS (default 150k) steps, seeds 1000-1002, 2 eval episodes every STEPS/6.
-Usage: screen.py OUT.jsonl VARIANT [VARIANT ...]  (names in VARIANTS)"""
-import sys
-sys.path.insert(0, __file__.rsplit("/", 1)[0])
+"""Screening of learner variants: HalfCheetah-v4, --steps (default 150k) steps, seeds 1000-1002, 2 eval episodes every steps/6.
+
+    python experiments/learner/screen.py OUT.jsonl VARIANT [VARIANT ...] [--steps S]
+
+VARIANT: a name in VARIANTS or names joined by "+" (kw merged, last ARS wins). OUT is a file in the
+results folder (results/screen1.jsonl ...); a (variant, steps, seed) already there is skipped."""
+import argparse, sys
+from pathlib import Path
+sys.path.insert(0, str(Path(__file__).resolve().parent))
 from common import run
 from snn.tasks import ARSConfig
 
@@ -45,13 +50,20 @@ def variant(name):
         kw = {**kw, **k}
     return arch, ars, kw
 
-if __name__ == "__main__":
-    out, names = sys.argv[1], sys.argv[2:]
+def main(argv=None):
+    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p.add_argument("out", help="results file, relative to the results folder")
+    p.add_argument("variants", nargs="+", metavar="VARIANT", help=", ".join(VARIANTS))
+    p.add_argument("--steps", type=int, default=150_000)
+    a = p.parse_args(argv)
+    out, names, steps = a.out, a.variants, a.steps
     task = "HalfCheetah-v4"
-    import os
-    steps = int(os.environ.get("STEPS", 150_000))
     for name in names:
         arch, ars, kw = variant(name)
         for seed in (1000, 1001, 1002):
             r = run(name, arch, task, seed, steps, ars, eval_episodes=2, eval_every=steps // 6, out=out, **kw)
             print(name, seed, round(r["final"], 1), round(r["auc"], 1), r["iters"], round(r["wall"], 1), flush=True)
+
+
+if __name__ == "__main__":
+    main()

@@ -1,11 +1,16 @@
-"""Mean ± std (ddof 1) of final and AUC per tag of a results .jsonl file."""
+"""Mean ± std (ddof 1) of final and AUC per tag of a results .jsonl file, as a markdown table.
+
+    python experiments/learner/summarize.py screen3.jsonl [final.jsonl ...]   # a name in results/, or any path"""
 import json, sys, collections
+from pathlib import Path
 import numpy as np
-for path in sys.argv[1:]:
+RESULTS = Path(__file__).resolve().parent / "results"
+for name in sys.argv[1:]:
+    path = RESULTS / name if not Path(name).exists() and (RESULTS / name).exists() else Path(name)
     rows = collections.defaultdict(list)
     for line in open(path):
         r = json.loads(line); rows[(r["tag"], r["task"], r["steps"])].append(r)
-    print(f"## {path}")
+    print(f"## {name}")
     print("| setting | task | steps | seeds | final mean ± std | AUC mean ± std | updates |")
     print("|---|---|---|---|---|---|---|")
     for (tag, task, steps), rs in rows.items():

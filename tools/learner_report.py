@@ -1,8 +1,10 @@
 """Write docs/learner/report.md (issue 12): tuning history and parameter importances (optuna), the
 chosen defaults, the report runs, the ablations with effect sizes and confidence intervals, learning
-curves. Reads only committed files: tune.db, final.jsonl, ablations/*.jsonl, bench/results/snn.json.
+curves. Reads only committed files: experiments/learner/results/ (tune.db, final.jsonl,
+ablations/*.jsonl) and bench/results/snn*.json. The fANOVA importances need scikit-learn (optuna's
+FanovaImportanceEvaluator imports it).
 
-    python experiments/learner/report.py            # from the repository root, with the package installed
+    python tools/learner_report.py            # from the repository root, with the package installed
 """
 from __future__ import annotations
 
@@ -14,10 +16,10 @@ from pathlib import Path
 
 import numpy as np
 
-HERE = Path(__file__).parent
-ROOT = HERE.parents[1]
+ROOT = Path(__file__).resolve().parents[1]
+RESULTS = ROOT / "experiments" / "learner" / "results"
 DOCS = ROOT / "docs" / "learner"
-COMMAND = "python experiments/learner/report.py"
+COMMAND = "python tools/learner_report.py"
 ABLATION_ORDER = ("NET-46", "shuffled", "degree", "uniform", "dense")
 ABLATION_TEXT = {
     "NET-46": "NET-46 (the paper's model, every connectome edge among its 46 regions)",
@@ -71,9 +73,9 @@ def tuning_section() -> list[str]:
     import optuna
 
     optuna.logging.set_verbosity(optuna.logging.WARNING)
-    storage = f"sqlite:///{HERE / 'tune.db'}"
+    storage = f"sqlite:///{RESULTS / 'tune.db'}"
     parts = ["## Tuning history (optuna)", "",
-             "Studies in `experiments/learner/tune.db` (TPE, sampler seed 0, median pruning on the learning curve; "
+             "Studies in `experiments/learner/results/tune.db` (TPE, sampler seed 0, median pruning on the learning curve; "
              "every architecture of a round got the same space, trials and budget per trial; tuning seeds 1000+, "
              "never the report seeds 0-9; see `docs/learner/findings.md` for the spaces). Importance: optuna's "
              "fANOVA (`optuna.importance.get_param_importances`, evaluator seed 0) over the completed trials. **With 3-8 completed "
@@ -109,13 +111,13 @@ def defaults_section() -> list[str]:
                          f"{updates_within(a, 300_000, task.max_episode_steps):.1f}"])
     return ["## Chosen defaults (`snn.tasks`, per task and policy family)", "",
             _table(["task", "family", "N", "b", "step size α", "noise ν", "reward shift", "updates in 300k steps"], rows), "",
-            "Updates = 300k / (2 N × the episode limit): at least 30 everywhere (`tests/test_snn_defaults.py`); "
+            "Updates = 300k / (2 N × the episode limit): at least 30 everywhere (`tests/snn/test_defaults.py`); "
             "`snn.train` warns (`FewUpdatesWarning`) below 10.", ""]
 
 
 def report_runs_section() -> list[str]:
     runs = defaultdict(list)
-    for r in _lines(HERE / "final.jsonl"):
+    for r in _lines(RESULTS / "final.jsonl"):
         runs[r["task"], r["tag"], r["arch"]].append(r)
     rows = []
     for (task, tag, arch), rs in sorted(runs.items()):
@@ -124,7 +126,7 @@ def report_runs_section() -> list[str]:
         rows.append([task, f"`{tag}`", arch, f"N={a['n_directions']}, b={a['top_directions']}, α={a['step_size']:.3g}, ν={a['noise']:.3g}",
                      len(finals), f"{finals.mean():.1f} ± {finals.std(ddof=1):.1f}", f"{finals.std(ddof=1) / abs(finals.mean()):.2f}",
                      f"{(finals >= 90).sum()}/{len(finals)}" if task.startswith("Mountain") else ""])
-    return ["## Report runs (the paper's protocol, seeds 0-9; `experiments/learner/final.jsonl`)", "",
+    return ["## Report runs (the paper's protocol, seeds 0-9; `experiments/learner/results/final.jsonl`)", "",
             "300k steps, 10 noise-free evaluation episodes every 10k, score = the last evaluation; mean ± sample "
             "std over seeds. The NET-Rand rows predate the shared rewiring engine (its bits changed since; the "
             "ablations below use the current one).", "",
@@ -134,7 +136,7 @@ def report_runs_section() -> list[str]:
 def ablation_section(task: str, figure_name: str) -> list[str]:
     from statsmodels.stats.multitest import multipletests
 
-    records = _lines(HERE / "ablations" / f"{task}.jsonl")
+    records = _lines(RESULTS / "ablations" / f"{task}.jsonl")
     if not records:
         return [f"### {task}", "", "No ablation run yet (`python experiments/learner/ablations.py " + task + "`).", ""]
     by_variant = defaultdict(dict)
@@ -241,7 +243,7 @@ def main() -> int:
         parts += ablation_section(task, f"ablations_{task}.png")
     parts += throughput_section()
     (DOCS / "report.md").write_text("\n".join(parts) + "\n")
-    print(DOCS / "report.md")
+    print((DOCS / "report.md").relative_to(ROOT))
     return 0
 
 
