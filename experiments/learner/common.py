@@ -30,12 +30,6 @@ def tune_storage() -> str:
     return f"sqlite:///{results_path('tune.db')}"
 
 
-def tuned_ars(results_file: str, arch: str) -> ARSConfig:
-    """The best ARS setting of ``arch`` in a ``tune_study.py`` result file (e.g. tune_HalfCheetah-v4-r2.json)."""
-    a = json.loads(results_path(results_file).read_text())[arch]["ars"]
-    return ARSConfig(a["n_directions"], a["top_directions"], a["step_size"], a["noise"])
-
-
 def graph(name):
     if name not in _graphs:
         g = net46()
