@@ -17,20 +17,14 @@ import atlas
 from atlas.connectome import DATA
 from topokit.errors import ConstraintError, UnknownNameError
 
-from tests.support.paths import ROOT, SHARED
-
-needs_shared = pytest.mark.skipif(not (SHARED / "oh2014").is_dir(), reason="../shared/data is not here")
+from tests.support.paths import ROOT
 
 
-@pytest.fixture(scope="module")
-def ipsi():
-    return atlas.load_connectome("ipsi")
 
-
-def test_213_regions_in_matrix_order(ipsi):
+def test_213_regions_in_matrix_order(connectome):
     table = atlas.regions()
-    assert len(table) == 213 == ipsi.graph.n_nodes
-    assert list(table.acronym) == list(ipsi.graph.nodes)
+    assert len(table) == 213 == connectome.graph.n_nodes
+    assert list(table.acronym) == list(connectome.graph.nodes)
     assert list(table.acronym) == sorted(table.acronym)  # the published matrices are sorted
     assert table.structure_id.is_unique and table.acronym.is_unique
 
@@ -42,9 +36,9 @@ def test_division_counts_match_the_structure_table():
     assert atlas.regions().division.value_counts().to_dict() == expected
 
 
-def test_nonzero_cell_counts(ipsi):
-    assert ipsi.graph.adjacency.nnz == 16_954  # diagonal included
-    assert ipsi.graph.n_self_loops > 0
+def test_nonzero_cell_counts(connectome):
+    assert connectome.graph.adjacency.nnz == 16_954  # diagonal included
+    assert connectome.graph.n_self_loops > 0
     assert atlas.load_connectome("contra").graph.adjacency.nnz == 15_868
     assert atlas.load_connectome("ipsi", self_loops=False).graph.n_self_loops == 0
 
@@ -55,15 +49,15 @@ def test_pvalue_rule_counts_match_oh2014():
     assert atlas.load_connectome("both", "pvalue", alpha=0.05).graph.n_edges == 3_123 + 2_451
 
 
-def test_weight_rule_is_a_threshold(ipsi):
-    w = ipsi.graph.adjacency.toarray()
+def test_weight_rule_is_a_threshold(connectome):
+    w = connectome.graph.adjacency.toarray()
     for threshold in (0.01, 0.1, 1.0):
         strong = atlas.load_connectome("ipsi", "weight", min_weight=threshold).graph
         assert strong.n_edges == int((w >= threshold).sum())
 
 
-def test_rows_are_sources(ipsi):
-    g = ipsi.graph
+def test_rows_are_sources(connectome):
+    g = connectome.graph
     assert g.weight("CP", "SNr") > 0  # the striatonigral projection
     assert g.weight("SNr", "CP") == 0  # SNr does not project back to the striatum
 
@@ -77,11 +71,10 @@ def test_pvalues_absent_exactly_where_weight_is_zero():
         assert ((present >= 0) & (present <= 1)).all()
 
 
-@needs_shared
-def test_shipped_matrices_equal_the_raw_csvs():
+def test_shipped_matrices_equal_the_raw_csvs(shared_data):
     for side in ("ipsi", "contra"):
-        w = pd.read_csv(SHARED / "oh2014" / f"W_{side}.csv", index_col=0)
-        p = pd.read_csv(SHARED / "oh2014" / f"PValue_{side}.csv", index_col=0)
+        w = pd.read_csv(shared_data / "oh2014" / f"W_{side}.csv", index_col=0)
+        p = pd.read_csv(shared_data / "oh2014" / f"PValue_{side}.csv", index_col=0)
         c = atlas.load_connectome(side)
         assert list(w.index) == list(c.graph.nodes)
         np.testing.assert_array_equal(c.graph.adjacency.toarray(), w.to_numpy())
@@ -102,20 +95,20 @@ def test_both_hemispheres_graph():
     assert both.pvalues.shape == (213, 426)
 
 
-def test_subgraph_by_acronyms(ipsi):
-    sub = ipsi.subgraph(["SNr", "CP", "MOp"])
+def test_subgraph_by_acronyms(connectome):
+    sub = connectome.subgraph(["SNr", "CP", "MOp"])
     assert sub.graph.nodes == ("SNr", "CP", "MOp")
     assert list(sub.regions.acronym) == ["SNr", "CP", "MOp"]
-    full = ipsi.graph.adjacency.toarray()
-    i = [ipsi.graph.index(a) for a in ("SNr", "CP", "MOp")]
+    full = connectome.graph.adjacency.toarray()
+    i = [connectome.graph.index(a) for a in ("SNr", "CP", "MOp")]
     np.testing.assert_array_equal(sub.graph.adjacency.toarray(), full[np.ix_(i, i)])
-    np.testing.assert_array_equal(sub.pvalues, ipsi.pvalues[np.ix_(i, i)])
+    np.testing.assert_array_equal(sub.pvalues, connectome.pvalues[np.ix_(i, i)])
     assert sub.graph.roles == ("memory", "memory", "motor")
 
 
-def test_unknown_acronym_suggests_case_insensitive_match_first(ipsi):
+def test_unknown_acronym_suggests_case_insensitive_match_first(connectome):
     with pytest.raises(UnknownNameError, match=r"'MOP'; did you mean 'MOp'") as info:
-        ipsi.subgraph(["MOP"])
+        connectome.subgraph(["MOP"])
     assert info.value.suggestions[0] == "MOp"
     with pytest.raises(UnknownNameError, match="'VISp'"):
         atlas.resolve_acronyms(["visp"])
@@ -215,11 +208,10 @@ def test_brain_outline_encloses_every_region():
         atlas.brain_outline("rigth")
 
 
-@needs_shared
-def test_decimated_meshes_stay_close_to_the_originals():
+def test_decimated_meshes_stay_close_to_the_originals(shared_data):
     import trimesh
 
-    folder = SHARED / "ccf" / "meshes"
+    folder = shared_data / "ccf" / "meshes"
     index = pd.read_csv(folder / "index.csv").set_index("structure_id")
     table = atlas.mesh_table()
     for sid in (672, 382, 423, 126, 997):  # CP, CA1, CA2 (the worst volume change), PVp (obj), root
@@ -245,23 +237,22 @@ def test_both_hemispheres_subgraph_keeps_the_left_copies():
     np.testing.assert_array_equal(sub.pvalues, both.pvalues[np.ix_(i[:2], i)])
 
 
-def test_edge_table(ipsi):
-    frame = ipsi.to_frame()
+def test_edge_table(connectome):
+    frame = connectome.to_frame()
     assert len(frame) == 16_954
     assert frame.p_value.notna().all()  # every edge has a measured p-value
     row = frame[(frame.source == "CP") & (frame.target == "SNr")].iloc[0]
-    assert row.weight == ipsi.graph.weight("CP", "SNr") and row.source_role == "memory"
+    assert row.weight == connectome.graph.weight("CP", "SNr") and row.source_role == "memory"
     assert (frame.p_value < 0.05).sum() == 3_123
 
 
-@needs_shared
-def test_build_script_reproduces_the_shipped_files(tmp_path):
+def test_build_script_reproduces_the_shipped_files(tmp_path, shared_data):
     """Provenance: the maintainer script rebuilds atlas/data byte for byte from ../shared/data."""
     import subprocess
     import sys
 
     pytest.importorskip("fast_simplification")
-    subprocess.run([sys.executable, str(ROOT / "tools" / "build_atlas_data.py"), "--shared", str(SHARED),
+    subprocess.run([sys.executable, str(ROOT / "tools" / "build_atlas_data.py"), "--shared", str(shared_data),
                     "--out", str(tmp_path)], check=True, capture_output=True)
     shipped = Path(str(DATA))
     # atlas/data/elegans comes from another script (tools/build_elegans_data.py, from the cect wheel)

@@ -1,8 +1,5 @@
 """NET-31/46/49 presets against the authors' tables and the raw Oh 2014 matrix, read independently."""
 
-import csv
-from importlib.resources import files
-
 import numpy as np
 import pytest
 
@@ -10,17 +7,7 @@ from atlas import presets
 from topokit import Graph
 from topokit.errors import ConstraintError, LabelMismatchError, UnknownNameError
 
-DATA = files("atlas") / "data"
-
-
-def raw_matrix():
-    with (DATA / "oh2014_connectome.npz").open("rb") as fh, np.load(fh, allow_pickle=False) as npz:
-        return npz["W_ipsi"], [str(a) for a in npz["acronyms"]]
-
-
-def raw_table(n):
-    with (DATA / "bt_snn" / f"Circuit-{n}_regions.csv").open() as fh:
-        return list(csv.DictReader(fh))
+from tests.support.data import bt_snn_rows
 
 
 @pytest.mark.parametrize("n, counts", [(31, (6, 23, 2)), (46, (8, 36, 2)), (49, (10, 37, 2))])
@@ -29,7 +16,7 @@ def test_layers_match_the_paper_and_the_authors_table(n, counts):
     s = lg.summary()
     assert (s["n_input"], s["n_hidden"], s["n_motor"]) == counts == tuple(
         presets.PAPER_COUNTS[f"NET-{n}"][k] for k in ("n_input", "n_hidden", "n_motor"))
-    rows = raw_table(n)
+    rows = bt_snn_rows(f"Circuit-{n}_regions.csv")
     assert lg.nodes == tuple(r["acronym"] for r in rows)
     for r, layer in zip(rows, lg.layers):
         expected = "motor" if r["output"] == "1" else "input" if r["input"] == "1" else "hidden"
@@ -41,8 +28,8 @@ def test_layers_match_the_paper_and_the_authors_table(n, counts):
 
 
 @pytest.mark.parametrize("n, n_off_diagonal", [(31, 448), (46, 872), (49, 1021)])
-def test_connectome_edges_are_every_nonzero_cell_among_the_regions(n, n_off_diagonal):
-    w, acronyms = raw_matrix()
+def test_connectome_edges_are_every_nonzero_cell_among_the_regions(n, n_off_diagonal, oh2014_ipsi):
+    w, acronyms = oh2014_ipsi
     lg = presets.preset(f"NET-{n}", seed=3)
     idx = [acronyms.index(a) for a in lg.nodes]
     sub = w[np.ix_(idx, idx)].copy()
@@ -53,10 +40,9 @@ def test_connectome_edges_are_every_nonzero_cell_among_the_regions(n, n_off_diag
     assert lg.n_excitatory == round(0.7 * n_off_diagonal)
 
 
-def test_authors_net46_is_the_published_720_edges():
-    w, acronyms = raw_matrix()
-    with (DATA / "bt_snn" / "Halfcheetah_46_edges.csv").open() as fh:
-        rows = list(csv.DictReader(fh))
+def test_authors_net46_is_the_published_720_edges(oh2014_ipsi):
+    w, acronyms = oh2014_ipsi
+    rows = bt_snn_rows("Halfcheetah_46_edges.csv")
     lg = presets.net46(edges="authors")
     assert lg.n_edges == 720 == len(rows) and (lg.n_excitatory, lg.n_inhibitory) == (515, 205)
     got = {(lg.nodes[s], lg.nodes[t]): (x, int(g)) for s, t, x, g in zip(lg.sources, lg.targets, lg.weights, lg.signs)}
@@ -68,12 +54,10 @@ def test_authors_net46_is_the_published_720_edges():
     assert presets.net46(edges="authors", self_loops=False).n_edges == 720 - 16
 
 
-def test_authors_trained_net46_is_the_optimized_file_topology():
-    w, acronyms = raw_matrix()
-    with (DATA / "bt_snn" / "Halfcheetah_46-optimized_edges.csv").open() as fh:
-        rows = list(csv.DictReader(fh))
-    with (DATA / "bt_snn" / "Halfcheetah_46_edges.csv").open() as fh:
-        initial = {(r["src_region"], r["dst_region"]) for r in csv.DictReader(fh)}
+def test_authors_trained_net46_is_the_optimized_file_topology(oh2014_ipsi):
+    w, acronyms = oh2014_ipsi
+    rows = bt_snn_rows("Halfcheetah_46-optimized_edges.csv")
+    initial = {(r["src_region"], r["dst_region"]) for r in bt_snn_rows("Halfcheetah_46_edges.csv")}
     lg = presets.net46(edges="authors_trained")
     got = {(lg.nodes[s], lg.nodes[t]): (x, int(g)) for s, t, x, g in zip(lg.sources, lg.targets, lg.weights, lg.signs)}
     assert set(got) == {(r["src_region"], r["dst_region"]) for r in rows} and initial < set(got)
@@ -113,8 +97,8 @@ def test_compare_to_paper_table():
         trained.paper_n_edges, trained.paper_n_excitatory, trained.paper_n_inhibitory)
 
 
-def test_bad_input_names_the_problem():
-    w, acronyms = raw_matrix()
+def test_bad_input_names_the_problem(oh2014_ipsi):
+    w, acronyms = oh2014_ipsi
     keep = [i for i, a in enumerate(acronyms) if a != "MGd"]
     user = Graph(w[np.ix_(keep, keep)], nodes=[acronyms[i] for i in keep], name="mine")
     with pytest.raises(UnknownNameError, match="NET-31 region.*'MGd'"):

@@ -8,16 +8,15 @@ import pandas as pd
 import pytest
 
 from brain_topokit.cli.main import main
-from topokit import LayeredGraph
+
+from tests.support.graphs import SIX_LAYERS, two_path_layered
 
 TINY = ["--task", "MountainCarContinuous-v0", "--steps", "2000", "--eval-every", "2000", "--eval-episodes", "1",
         "--directions", "2", "--top-directions", "1", "--quiet"]
 
 
-def small(tmp_path, name="small", layers=("input", "input", "hidden", "hidden", "motor", "motor")):
-    lg = LayeredGraph(tuple("abcdef"), layers, [0, 1, 2, 3, 2], [2, 3, 4, 5, 5], [1.0, 0.5, 2.0, 0.3, 1.0],
-                      [1, -1, 1, 1, -1], name=name)
-    return str(lg.save(tmp_path / f"{name}.json"))
+def small(tmp_path, name="small", layers=SIX_LAYERS):
+    return str(two_path_layered(name, layers=layers).save(tmp_path / f"{name}.json"))
 
 
 def test_output_contract(tmp_path, capsys):

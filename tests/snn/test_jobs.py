@@ -10,7 +10,6 @@ from snn.jobs import run_jobs
 from snn.evaluator import connect_ray
 from snn.scoring import score
 from snn.tasks import ARSConfig, Protocol
-from topokit import LayeredGraph
 from topokit.errors import ConstraintError, UnknownNameError
 
 PROTOCOL = Protocol(steps=3000, eval_every=1500, eval_episodes=1)
@@ -21,11 +20,6 @@ def _square(x):
     if x == 3:
         raise ValueError("three is not allowed")
     return x * x
-
-
-def graph():
-    return LayeredGraph(("a", "b", "c", "d"), ("input", "input", "hidden", "motor"), [0, 1, 2, 0], [2, 2, 3, 3],
-                        [1.0, 0.5, 2.0, 0.3], [1, -1, 1, 1], name="small")
 
 
 @pytest.mark.parametrize("jobs", [1, 2])
@@ -43,9 +37,9 @@ def test_bad_backend_and_counts():
         list(run_jobs(_square, [1], jobs=0))
 
 
-def test_ray_jobs_give_the_process_backends_table(tmp_path):
+def test_ray_jobs_give_the_process_backends_table(tmp_path, small_layered):
     ray = pytest.importorskip("ray")
-    entries = {"small": graph(), "linear": "linear"}
+    entries = {"small": small_layered, "linear": "linear"}
     kwargs = dict(seeds=2, protocol=PROTOCOL, ars=ARS, progress=False)
     local = score(entries, cache_dir=tmp_path / "local", jobs=2, **kwargs)
     try:

@@ -15,6 +15,8 @@ from snn.racing import mean_ci, ocba_targets, paired_p, race, race_scores
 from snn.tasks import ARSConfig, Protocol
 from topokit.errors import ConstraintError
 
+from tests.support.graphs import two_path_layered
+
 
 def simulated(means, sd, seed=0, calls=None):
     """evaluate({name: seeds}) of candidates with known mean rewards: reward = mean + sd * noise, one
@@ -132,13 +134,6 @@ def test_bad_input():
             race(ev, ["a", "b"], steps_per_job=1, budget=100, confidence=bad)
 
 
-def small_graph(name, weight=1.0):
-    from topokit import LayeredGraph
-
-    return LayeredGraph(tuple("abcdef"), ("input", "input", "hidden", "hidden", "motor", "motor"), [0, 1, 2, 3, 2],
-                        [2, 3, 4, 5, 5], [weight, 0.5, 2.0, 0.3, 1.0], [1, -1, 1, 1, -1], name=name)
-
-
 def test_race_scores_builds_each_policy_once_and_matches_score(tmp_path, monkeypatch):
     """Every entry's policy is built (and calibrated) once per race, not once per round, and every job
     of the race is the job snn.score trains for that (entry, seed), the MLP sized by the first SNN entry
@@ -148,7 +143,7 @@ def test_race_scores_builds_each_policy_once_and_matches_score(tmp_path, monkeyp
     built = []
     real = scoring.build_policy
     monkeypatch.setattr(scoring, "build_policy", lambda entry, *a: built.append(getattr(entry, "name", entry)) or real(entry, *a))
-    entries = {"g1": small_graph("g1"), "g2": small_graph("g2", 3.0), "mlp": "mlp"}
+    entries = {"g1": two_path_layered("g1"), "g2": two_path_layered("g2", 3.0), "mlp": "mlp"}
     options = dict(protocol=Protocol(steps=4000, eval_every=4000, eval_episodes=1), ars=ARSConfig(1, 1, 0.02, 0.3),
                    progress=False)
     result, runs = race_scores(entries, "MountainCarContinuous-v0", budget=48_000, rounds=3,

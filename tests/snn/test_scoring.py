@@ -11,10 +11,10 @@ import pytest
 
 from brain_topokit.cli.main import main as topokit_main
 from topokit.errors import ConstraintError
-from topokit.layered import LayeredGraph
 
 from snn.scoring import score
 from snn.tasks import ARSConfig, Protocol
+from tests.support import graphs
 from tests.support.kill9 import kill_after_first_checkpoint
 from tests.support.paths import ROOT
 
@@ -22,13 +22,8 @@ ARS = ARSConfig(2, 1, 0.02, 0.3)            # 4 MountainCar episodes (<= 4k step
 PROTOCOL = Protocol(steps=3000, eval_every=3000, eval_episodes=2)
 
 
-def small_graph(name="small"):
-    return LayeredGraph(("a", "b", "c", "d"), ("input", "input", "hidden", "motor"), [0, 1, 2, 0], [2, 2, 3, 3],
-                        [1.0, 0.5, 2.0, 0.3], [1, -1, 1, 1], name=name)
-
-
-def test_score_table_and_cache(tmp_path):
-    table = score({"small": small_graph(), "linear": "linear"}, seeds=2, protocol=PROTOCOL, ars=ARS,
+def test_score_table_and_cache(tmp_path, small_layered):
+    table = score({"small": small_layered, "linear": "linear"}, seeds=2, protocol=PROTOCOL, ars=ARS,
                   cache_dir=tmp_path, progress=False)
     frame = table.to_frame()
     assert frame.graph.tolist() == ["small", "linear"] and frame.n_seeds.tolist() == [2, 2]
@@ -36,7 +31,7 @@ def test_score_table_and_cache(tmp_path):
     expected = per_seed.groupby("graph", sort=False).final_mean.agg(["mean", "std"])
     assert np.allclose(frame.final_mean, expected["mean"]) and np.allclose(frame.final_std, expected["std"] * np.sqrt(1 / 2))
     assert len(list(tmp_path.glob("*.json"))) == 4 and not list(tmp_path.glob("*.ckpt.npz"))
-    again = score({"small": small_graph(), "linear": "linear"}, seeds=2, protocol=PROTOCOL, ars=ARS,
+    again = score({"small": small_layered, "linear": "linear"}, seeds=2, protocol=PROTOCOL, ars=ARS,
                   cache_dir=tmp_path, progress=False)
     assert again.results[0][1].wall_s == table.results[0][1].wall_s  # read from the cache, not rerun
     assert set(table.curves().columns) >= {"graph", "seed", "step", "eval_mean"}
@@ -45,35 +40,35 @@ def test_score_table_and_cache(tmp_path):
     table.plot()
 
 
-def test_damaged_cached_result_is_moved_aside_and_rerun(tmp_path):
-    first = score(small_graph(), seeds=[5], protocol=PROTOCOL, ars=ARS, cache_dir=tmp_path, progress=False)
+def test_damaged_cached_result_is_moved_aside_and_rerun(tmp_path, small_layered):
+    first = score(small_layered, seeds=[5], protocol=PROTOCOL, ars=ARS, cache_dir=tmp_path, progress=False)
     (path,) = tmp_path.glob("*.json")
     path.write_text("{ truncated")
     with pytest.warns(UserWarning, match="damaged"):
-        second = score(small_graph(), seeds=[5], protocol=PROTOCOL, ars=ARS, cache_dir=tmp_path, progress=False)
+        second = score(small_layered, seeds=[5], protocol=PROTOCOL, ars=ARS, cache_dir=tmp_path, progress=False)
     assert np.array_equal(first.results[0][0].theta, second.results[0][0].theta)
     assert list(tmp_path.glob("*.corrupt"))
     # a damaged checkpoint of an unfinished job: moved aside, the job restarts from scratch
     path.unlink()
     path.with_name(path.stem + ".ckpt.npz").write_bytes(b"PK\x03\x04 garbage")
     with pytest.warns(UserWarning, match="cannot be read") as caught:
-        third = score(small_graph(), seeds=[5], protocol=PROTOCOL, ars=ARS, cache_dir=tmp_path, progress=False)
+        third = score(small_layered, seeds=[5], protocol=PROTOCOL, ars=ARS, cache_dir=tmp_path, progress=False)
     assert np.array_equal(first.results[0][0].theta, third.results[0][0].theta)
     assert list(tmp_path.glob("*.ckpt.npz.corrupt"))
     message = next(str(w.message) for w in caught if "cannot be read" in str(w.message))
     assert "moved to" in message and "delete" not in message  # one instruction, the one that happened
 
 
-def test_an_edited_cached_result_fails_its_checksum_and_is_rerun(tmp_path):
+def test_an_edited_cached_result_fails_its_checksum_and_is_rerun(tmp_path, small_layered):
     import json
 
-    first = score(small_graph(), seeds=[5], protocol=PROTOCOL, ars=ARS, cache_dir=tmp_path, progress=False)
+    first = score(small_layered, seeds=[5], protocol=PROTOCOL, ars=ARS, cache_dir=tmp_path, progress=False)
     (path,) = tmp_path.glob("*.json")
     stored = json.loads(path.read_text())
     stored["record"]["eval_mean"][-1] += 500.0  # a hand edit of the final score
     path.write_text(json.dumps(stored))
     with pytest.warns(UserWarning, match="fails its checksum"):
-        second = score(small_graph(), seeds=[5], protocol=PROTOCOL, ars=ARS, cache_dir=tmp_path, progress=False)
+        second = score(small_layered, seeds=[5], protocol=PROTOCOL, ars=ARS, cache_dir=tmp_path, progress=False)
     assert second.results[0][0].final_mean == first.results[0][0].final_mean
     assert list(tmp_path.glob("*.json.corrupt"))
 
@@ -82,25 +77,26 @@ def test_bad_entries():
     with pytest.raises(ConstraintError, match="baseline"):
         score(["transformer"], seeds=1, protocol=PROTOCOL, progress=False)
     with pytest.raises(ConstraintError, match="distinct names"):
-        score([small_graph("x"), small_graph("x")], seeds=1, protocol=PROTOCOL, progress=False)
+        score([graphs.small_layered("x"), graphs.small_layered("x")], seeds=1, protocol=PROTOCOL, progress=False)
 
 
 SCRIPT = textwrap.dedent("""
     import sys
-    from tests.snn.test_scoring import small_graph, ARS
+    from tests.snn.test_scoring import ARS
+    from tests.support.graphs import small_layered
     from snn.scoring import score
     from snn.tasks import Protocol
-    score(small_graph(), seeds=[1], protocol=Protocol(steps=40000, eval_every=20000, eval_episodes=2), ars=ARS,
+    score(small_layered(), seeds=[1], protocol=Protocol(steps=40000, eval_every=20000, eval_episodes=2), ars=ARS,
           cache_dir=sys.argv[1], progress=False)
 """)
 
 
-def test_resume_after_kill_9_equals_uninterrupted(tmp_path):
+def test_resume_after_kill_9_equals_uninterrupted(tmp_path, small_layered):
     protocol = Protocol(steps=40000, eval_every=20000, eval_episodes=2)
     killed, clean = tmp_path / "killed", tmp_path / "clean"
     kill_after_first_checkpoint(SCRIPT, killed)
-    resumed = score(small_graph(), seeds=[1], protocol=protocol, ars=ARS, cache_dir=killed, progress=False)
-    fresh = score(small_graph(), seeds=[1], protocol=protocol, ars=ARS, cache_dir=clean, progress=False)
+    resumed = score(small_layered, seeds=[1], protocol=protocol, ars=ARS, cache_dir=killed, progress=False)
+    fresh = score(small_layered, seeds=[1], protocol=protocol, ars=ARS, cache_dir=clean, progress=False)
     a, b = resumed.results[0][0], fresh.results[0][0]
     assert np.array_equal(a.theta, b.theta) and np.array_equal(a.eval_mean, b.eval_mean)
     assert a.iterations == b.iterations
@@ -128,7 +124,7 @@ def test_sigterm_stops_parallel_jobs_and_keeps_checkpoints(tmp_path):
 
 def test_cli_score_writes_table(tmp_path, capsys):
     graph = tmp_path / "g.json"
-    small_graph("mine").save(graph)
+    graphs.small_layered("mine").save(graph)
     out = tmp_path / "table.csv"
     rc = topokit_main(["score", str(graph), "linear", "--seeds", "1", "--steps", "2000", "--eval-episodes", "1",
                        "--cache", str(tmp_path / "cache"), "--out", str(out), "--quiet"])
@@ -149,7 +145,7 @@ def test_pipeline_scoring_stage(tmp_path):
 
     args = argparse.Namespace(score_task="MountainCarContinuous-v0", score_steps=1500, score_seeds=1,
                               score_eval_episodes=1)
-    run = PipelineRun(tmp_path, args, data={"references": {"NET-46": small_graph("NET-46")}})
+    run = PipelineRun(tmp_path, args, data={"references": {"NET-46": graphs.small_layered("NET-46")}})
     stage_scores(run)
     assert (tmp_path / "scores.csv").exists() and (tmp_path / "scores.png").exists()
     assert "Reinforcement-learning scores" in run.sections[0] and "mlp" in run.sections[0]
@@ -197,8 +193,8 @@ def test_ppo_takes_the_zoos_tuned_hyperparameters_under_the_callers(tmp_path):
     assert not np.allclose(run.obs_mean, 0) and np.all(run.obs_std > 0)  # the normaliser's statistics
 
 
-def test_parallel_jobs_equal_serial_jobs(tmp_path):
-    entries = {"small": small_graph(), "linear": "linear"}
+def test_parallel_jobs_equal_serial_jobs(tmp_path, small_layered):
+    entries = {"small": small_layered, "linear": "linear"}
     serial = score(entries, seeds=[0, 1], protocol=PROTOCOL, ars=ARS, cache_dir=tmp_path / "a", progress=False)
     parallel = score(entries, seeds=[0, 1], protocol=PROTOCOL, ars=ARS, cache_dir=tmp_path / "b", jobs=2,
                      progress=False)

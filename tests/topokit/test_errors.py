@@ -7,7 +7,6 @@ import numpy as np
 import pytest
 import scipy.sparse as sp
 
-import atlas
 from topokit import Graph, from_numpy, read_graph
 from topokit.errors import (
     EmptyGraphError,
@@ -56,9 +55,9 @@ def test_label_count_mismatch():
         Graph(np.eye(3), roles=("motor",) * 4)
 
 
-def test_unknown_region_acronym_suggests_close_names():
+def test_unknown_region_acronym_suggests_close_names(connectome):
     with pytest.raises(UnknownNameError) as info:
-        atlas.load_connectome().subgraph(["CP", "SNR"])
+        connectome.subgraph(["CP", "SNR"])
     message = str(info.value)
     assert message.startswith("unknown region acronym 'SNR'; did you mean 'SNr'")
     assert "213 region acronyms are known" in message

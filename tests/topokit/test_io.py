@@ -11,8 +11,6 @@ from hypothesis.extra.numpy import arrays
 from topokit import Graph, read_graph, to_numpy, write_edge_list_csv, write_graphml, write_matrix_csv
 from topokit.errors import GraphFormatError, InvalidGraphError
 
-from tests.support.paths import SHARED
-
 
 
 def write(tmp_path, name, text):
@@ -40,9 +38,8 @@ def test_hand_written_edge_lists(tmp_path):
     assert tsv.weight("x", "y") == 3.0
 
 
-@pytest.mark.skipif(not (SHARED / "oh2014").is_dir(), reason="../shared/data is not here")
-def test_reads_the_published_oh2014_matrix():
-    g = read_graph(SHARED / "oh2014" / "W_ipsi.csv")
+def test_reads_the_published_oh2014_matrix(shared_data):
+    g = read_graph(shared_data / "oh2014" / "W_ipsi.csv")
     assert g.n_nodes == 213 and g.n_edges == 16_954
     assert g.weight("CP", "SNr") > 0 == g.weight("SNr", "CP")
 

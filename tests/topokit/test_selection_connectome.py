@@ -1,8 +1,6 @@
 """topokit.select on the shipped connectome: every candidate re-checked from the raw matrix and the
 role table, the rule report adds up, and the overlap with the paper's NET-31/46/49 reached so far."""
 
-from importlib.resources import files
-
 import numpy as np
 import pytest
 
@@ -15,16 +13,15 @@ LAYER = {"sensory": "input", "motor": "motor", "memory": "hidden", "other": "hid
 
 
 @pytest.fixture(scope="module")
-def shipped():
-    graph = atlas.load_connectome().graph
+def shipped(connectome):
+    graph = connectome.graph
     lc = link_communities(graph, "wang2024")
     return graph, lc, select(graph, link_communities=lc)
 
 
 @pytest.fixture(scope="module")
-def raw():
-    with (files("atlas") / "data" / "oh2014_connectome.npz").open("rb") as fh, np.load(fh, allow_pickle=False) as npz:
-        w, names = npz["W_ipsi"], [str(a) for a in npz["acronyms"]]
+def raw(oh2014_ipsi):
+    w, names = oh2014_ipsi
     table = atlas.regions()
     return w, names, dict(zip(table.acronym, table.role))
 

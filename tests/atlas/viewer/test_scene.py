@@ -4,9 +4,6 @@ Ground truth comes from outside the viewer: hand-computed cases, a naive loop ov
 shipped files read directly (the connectome npz with numpy, the paper's region lists with csv).
 """
 
-import csv
-from importlib.resources import files
-
 import numpy as np
 import pytest
 from hypothesis import given, settings
@@ -16,17 +13,7 @@ from atlas import regions
 from atlas.viewer import scene, views
 from topokit.errors import ConstraintError, InvalidGraphError, UnknownNameError
 
-DATA = files("atlas") / "data"
-
-
-def _w_ipsi():
-    with (DATA / "oh2014_connectome.npz").open("rb") as fh, np.load(fh) as npz:
-        return npz["W_ipsi"], list(npz["acronyms"])
-
-
-def _csv_rows(name):
-    with (DATA / "bt_snn" / name).open("r", newline="") as fh:
-        return list(csv.DictReader(fh))
+from tests.support.data import bt_snn_rows
 
 
 # -- coordinates ------------------------------------------------------------------------------------
@@ -231,8 +218,8 @@ def test_search_regions():
 
 
 # -- views --------------------------------------------------------------------------------------------
-def test_connectome_view_matches_the_shipped_matrix():
-    w, acronyms = _w_ipsi()
+def test_connectome_view_matches_the_shipped_matrix(oh2014_ipsi):
+    w, acronyms = oh2014_ipsi
     v = views.connectome()
     assert v.nodes == tuple(acronyms) and v.n_nodes == 213
     off_diagonal = np.count_nonzero(w) - np.count_nonzero(np.diag(w))
@@ -248,11 +235,11 @@ def test_signed_views_say_where_their_signs_come_from():
     assert "authors' NET-46 file" in views.preset("net46-authors").signs_legend
 
 
-def test_preset_views_match_the_paper_tables():
-    w, acronyms = _w_ipsi()
+def test_preset_views_match_the_paper_tables(oh2014_ipsi):
+    w, acronyms = oh2014_ipsi
     for name, file in (("net31", "Circuit-31_regions.csv"), ("net46", "Circuit-46_regions.csv"),
                        ("net49", "Circuit-49_regions.csv")):
-        listed = [r["acronym"] for r in _csv_rows(file)]
+        listed = [r["acronym"] for r in bt_snn_rows(file)]
         v = views.preset(name)
         assert sorted(v.nodes) == sorted(listed)
         idx = [acronyms.index(a) for a in v.nodes]
@@ -261,7 +248,7 @@ def test_preset_views_match_the_paper_tables():
 
 
 def test_authors_net46_view_has_their_edges_and_signs():
-    rows = _csv_rows("Halfcheetah_46_edges.csv")
+    rows = bt_snn_rows("Halfcheetah_46_edges.csv")
     v = views.preset("net46-authors")
     assert v.n_edges == len(rows) == 720
     ours = {(v.nodes[s], v.nodes[t]): int(g) for s, t, g in zip(v.sources, v.targets, v.signs)}

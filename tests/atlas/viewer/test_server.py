@@ -10,7 +10,6 @@ import sys
 import threading
 import time
 from types import SimpleNamespace
-from importlib.resources import files
 
 import numpy as np
 import pytest
@@ -22,15 +21,12 @@ from atlas.viewer.app import Viewer
 from brain_topokit.cli.main import main
 from topokit.errors import ConstraintError, InvalidGraphError, UnknownNameError
 
-
-def _w_ipsi():
-    with (files("atlas") / "data" / "oh2014_connectome.npz").open("rb") as fh, np.load(fh) as npz:
-        return npz["W_ipsi"], list(npz["acronyms"])
+from tests.support import data
 
 
 def _drawable(nodes, threshold=scene.DEFAULT_THRESHOLD):
     """Off-diagonal cells >= threshold among these regions: what the viewer should draw."""
-    w, acronyms = _w_ipsi()
+    w, acronyms = data.oh2014_ipsi()
     idx = [acronyms.index(a) for a in nodes]
     sub = w[np.ix_(idx, idx)].copy()
     np.fill_diagonal(sub, 0)

@@ -348,9 +348,8 @@ def test_reciprocal_pairs_per_mode():
         assert link_communities(W, mode="undirected", combine=combine).weights.tolist() == [w01, 2.0]
 
 
-def test_connectome_link_counts_and_trivial_max_density_cut():
-    atlas = pytest.importorskip("atlas")
-    g = atlas.load_connectome().graph
+def test_connectome_link_counts_and_trivial_max_density_cut(connectome):
+    g = connectome.graph
     lc = link_communities(g, mode="undirected")
     assert lc.n_links == 13295
     n = 213
@@ -433,12 +432,11 @@ def test_sparse_node_matrices_stay_sparse():
             assert len(link_similarities(select_links(Graph(W), mode)))
 
 
-def test_wang2024_cut_against_the_published_figure():
+def test_wang2024_cut_against_the_published_figure(connectome):
     """Wang et al. 2024: 71 clusters at height 0.8, node counts concentrated in < 10, 30-60 and > 100.
     The closest setting found reaches 81 (clusters of >= 2 links, as linkcomm counts them); the
     tolerance below states that gap rather than hiding it."""
-    atlas = pytest.importorskip("atlas")
-    part = link_communities(atlas.load_connectome().graph, settings="wang2024").cut(0.8)
+    part = link_communities(connectome.graph, settings="wang2024").cut(0.8)
     nodes = part.node_counts[part.nontrivial(2)]
     assert abs(len(nodes) - 71) <= 12
     small, middle, large = (nodes < 10).sum(), ((nodes >= 30) & (nodes <= 60)).sum(), (nodes > 100).sum()
