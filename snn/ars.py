@@ -15,17 +15,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from topokit.errors import ConstraintError
-
 from snn.tasks import ARSConfig
-
-
-def check_config(config: ARSConfig) -> None:
-    if config.n_directions < 1 or not 1 <= config.top_directions <= config.n_directions:
-        raise ConstraintError(f"ARS needs n_directions >= 1 and 1 <= top_directions <= n_directions, got "
-                              f"N={config.n_directions}, b={config.top_directions}")
-    if config.step_size <= 0 or config.noise <= 0:
-        raise ConstraintError(f"ARS step size and noise must be > 0, got {config.step_size}, {config.noise}")
 
 
 def directions(seed: int, iteration: int, n: int, n_params: int) -> np.ndarray:
@@ -58,7 +48,6 @@ def update(theta, deltas, r_plus, r_minus, config: ARSConfig) -> tuple[np.ndarra
 
 def maximize(objective, theta0, config: ARSConfig, iterations: int, seed: int = 0) -> np.ndarray:
     """ARS on a plain function: ``objective(params (2N, P)) -> returns (2N,)`` (no normalisation)."""
-    check_config(config)
     theta = np.array(theta0, np.float64)
     for it in range(iterations):
         deltas = directions(seed, it, config.n_directions, theta.size)
@@ -88,11 +77,6 @@ class ARS:
         N, b, step size alpha and noise nu.
     seed : int
         Seed of the directions and episode seeds.
-
-    Raises
-    ------
-    topokit.errors.ConstraintError
-        ``n_directions < 1``, ``top_directions`` outside [1, N], or a step size or noise <= 0.
 
     See Also
     --------
@@ -124,8 +108,7 @@ class ARS:
     name = "ars"
 
     def __init__(self, config: ARSConfig, seed: int):
-        check_config(config)
-        self.config, self.seed = config, int(seed)
+            self.config, self.seed = config, int(seed)
 
     def propose(self, theta, iteration: int):
         """Draw the 2N perturbed parameter vectors of one iteration and their episode seeds.

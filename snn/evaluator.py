@@ -12,11 +12,12 @@ from __future__ import annotations
 
 import multiprocessing as mp
 import os
+from numbers import Integral
 
 import numpy as np
 
 from topokit.errors import ConstraintError
-from topokit.validation import check_choice, check_number
+from topokit.validation import Interval, Options, validate_params
 
 from snn.rollout import EpisodeBatch, RolloutWorker, check_seeds
 
@@ -134,9 +135,8 @@ class Evaluator:
     ([20, 20, 20, 20], 'closed')
     """
 
+    @validate_params(workers=Interval(Integral, 1), backend=Options(ROLLOUT_BACKENDS, "rollout backend"))
     def __init__(self, policy, task, *, workers: int = 1, backend: str = "processes", env_factory=None):
-        check_choice("rollout backend", backend, ROLLOUT_BACKENDS)
-        check_number("workers", workers, low=1, integer=True)
         self.backend, self.workers = backend, workers
         self._inline = backend == "processes" and workers == 1
         if self._inline:

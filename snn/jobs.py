@@ -20,8 +20,9 @@ from __future__ import annotations
 import traceback
 from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass
+from numbers import Integral
 
-from topokit.validation import check_choice, check_number
+from topokit.validation import Interval, Options, validate_params
 
 JOB_BACKENDS = ("processes", "ray")
 
@@ -41,6 +42,8 @@ def _call(fn, item):
         return None, JobFailure(f"{type(exc).__name__}: {exc}", traceback.format_exc())
 
 
+@validate_params(backend=Options(JOB_BACKENDS, "job backend"), jobs=Interval(Integral, 1),
+                 cpus_per_job=Interval(Integral, 1))
 def run_jobs(fn: Callable, items: Sequence, *, backend: str = "processes", jobs: int = 1,
              cpus_per_job: int = 1) -> Iterator[tuple[int, object, JobFailure | None]]:
     """Run ``fn(item)`` for every item, whole jobs each (see the module docstring).
@@ -73,9 +76,6 @@ def run_jobs(fn: Callable, items: Sequence, *, backend: str = "processes", jobs:
     >>> result is None and failure.message.startswith("ValueError")
     True
     """
-    check_choice("job backend", backend, JOB_BACKENDS)
-    check_number("jobs", jobs, low=1, integer=True)
-    check_number("cpus_per_job", cpus_per_job, low=1, integer=True)
     if not items:
         return
     if backend == "ray":

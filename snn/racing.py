@@ -44,11 +44,12 @@ from __future__ import annotations
 import math
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
+from numbers import Integral, Real
 
 import numpy as np
 
 from topokit.errors import ConstraintError
-from topokit.validation import check_number
+from topokit.validation import InstanceOf, Interval, validate_params
 
 TEST = ("one-sided paired t-test of the leader vs each candidate on their shared seeds, Holm-corrected over the "
         "candidates, alpha = (1 - confidence) / planned rounds; OCBA allocation of the seeds")
@@ -344,6 +345,12 @@ def _allocate(means: dict, have: dict, jobs: int, cap: int) -> dict:
     return {n: k for n, k in new.items() if k > 0}
 
 
+#: What :func:`race` and :func:`race_scores` declare of the race's own arguments.
+RACE_PARAMETERS = dict(confidence=Interval(Real, 0, 1, closed="neither"), budget=Interval(Integral, 0),
+                       min_seeds=Interval(Integral, 2), rounds=Interval(Integral, 1, none_ok=True))
+
+
+@validate_params(steps_per_job=Interval(Integral, 1), **RACE_PARAMETERS)
 def race(evaluate: Callable, names: Sequence[str], *, steps_per_job: int, budget: int, confidence: float = 0.95,
          min_seeds: int = 2, rounds: int | None = None, seeds: Sequence[int] | None = None,
          on_round=None) -> RaceResult:
@@ -392,12 +399,7 @@ def race(evaluate: Callable, names: Sequence[str], *, steps_per_job: int, budget
     if len(set(names)) != len(names):
         dup = sorted({n for n in names if names.count(n) > 1})
         raise ConstraintError(f"candidate names must be distinct; repeated: {dup}")
-    check_number("confidence", confidence, low=0, high=1, low_inclusive=False, high_inclusive=False)
-    check_number("steps_per_job", steps_per_job, low=1, integer=True)
-    check_number("budget", budget, low=0, integer=True)
-    check_number("min_seeds", min_seeds, low=2, integer=True)
     planned = max(2, 2 * math.ceil(math.log2(len(names)))) if rounds is None else rounds
-    check_number("rounds", planned, low=1, integer=True)
     first = len(names) * min_seeds * steps_per_job
     if budget < first:
         raise ConstraintError(f"a budget of {budget} environment steps is smaller than one round: {len(names)} "
@@ -444,6 +446,7 @@ def _outcome(names, seeds, rewards, rounds, survivors, alpha, confidence, steps_
                       all(p < alpha for p in final.values()), float(confidence), int(steps_per_job))
 
 
+@validate_params(protocol=InstanceOf("snn.tasks:Protocol", "a Protocol", none_ok=True), **RACE_PARAMETERS)
 def race_scores(entries: dict, task, *, budget: int, confidence: float = 0.95, min_seeds: int = 2,
                 rounds: int | None = None, seeds=None, protocol=None, on_round=None, ars=None, snn_options=None,
                 baseline_params=None, **run_options):

@@ -17,9 +17,9 @@ from __future__ import annotations
 
 import json
 import os
-import warnings
 from dataclasses import dataclass, replace
 from functools import partial
+from numbers import Integral
 from pathlib import Path
 
 import numpy as np
@@ -27,12 +27,14 @@ import numpy as np
 from topokit.errors import ConstraintError
 from topokit.files import move_aside, read_checked_json, write_checked_json
 from topokit.layered import LayeredGraph
+from topokit.validation import Boolean, InstanceOf, Interval, Options, Seeds, validate_params
 
 from snn.errors import CheckpointError, ScoreError
 from snn.policies import BASELINES, SNNPolicy, make_baseline
 from snn.sb3 import SB3_BASELINES, sb3_config, train_sb3
-from snn.tasks import Protocol, get_task
-from snn.training import TrainResult, config_hash, run_config, train
+from snn.jobs import JOB_BACKENDS
+from snn.tasks import ARSOverrides, Protocol, get_task
+from snn.training import OPTIMIZERS, TrainResult, config_hash, run_config, train
 
 DEFAULT_CACHE = Path(os.environ.get("SNN_CACHE", Path.home() / ".cache" / "topokit" / "score"))
 
@@ -197,6 +199,11 @@ class ScoreTable:
 def _entries(graphs) -> list[tuple[str, object]]:
     if isinstance(graphs, (LayeredGraph, str)):
         graphs = [graphs]
+    if not isinstance(graphs, (list, tuple, dict)):
+        raise ConstraintError(f"graphs must be a LayeredGraph, a baseline name, or a list or dict of them, got "
+                              f"{type(graphs).__name__}")
+    if not graphs:
+        raise ConstraintError("graphs is empty: give at least one LayeredGraph or baseline name")
     items = list(graphs.items()) if isinstance(graphs, dict) else [(None, g) for g in graphs]
     out = []
     for name, g in items:
@@ -251,6 +258,16 @@ def _read_cached(path: Path):
         return None
 
 
+#: What :func:`score`, :func:`snn.race_scores` and the CLI's training commands declare of their arguments.
+SCORE_PARAMETERS = dict(seeds=Seeds(), steps=Interval(Integral, 1, none_ok=True),
+                        protocol=InstanceOf(Protocol, "a Protocol", example=Protocol, none_ok=True), ars=ARSOverrides(),
+                        optimizer=Options(OPTIMIZERS, "optimizer"), jobs=Interval(Integral, 1),
+                        workers=Interval(Integral, 1), backend=Options(JOB_BACKENDS, "job backend"), progress=Boolean(),
+                        snn_options=InstanceOf(dict, "a dict of SNNPolicy.from_graph keywords", none_ok=True),
+                        baseline_params=Interval(Integral, 1, none_ok=True))
+
+
+@validate_params(**SCORE_PARAMETERS)
 def score(graphs, task: str = "MountainCarContinuous-v0", seeds=10, steps: int | None = None, *,
           protocol: Protocol | None = None, ars=None, optimizer: str = "ars", jobs: int = 1, workers: int = 1,
           backend: str = "processes", cache_dir=None, progress: bool = True, snn_options: dict | None = None,
@@ -343,7 +360,6 @@ def score(graphs, task: str = "MountainCarContinuous-v0", seeds=10, steps: int |
     recurrent-ppo); load graphs with LayeredGraph.load or atlas.presets
     """
     task_obj = get_task(task)
-    seeds = _seeds(seeds)
     prepared = prepare(graphs, task_obj, ars=ars, snn_options=snn_options, baseline_params=baseline_params)
     results = run_planned(prepared, task_obj, {e.name: seeds for e in prepared}, protocol=_protocol(protocol, steps),
                           optimizer=optimizer, jobs=jobs, workers=workers, backend=backend, cache_dir=cache_dir,
@@ -352,6 +368,8 @@ def score(graphs, task: str = "MountainCarContinuous-v0", seeds=10, steps: int |
     return ScoreTable(task=task_obj.name, names=tuple(e.name for e in prepared), seeds=seeds, results=table)
 
 
+@validate_params(**{k: SCORE_PARAMETERS[k] for k in ("seeds", "steps", "protocol", "ars", "optimizer", "snn_options",
+                                                     "baseline_params")})
 def configurations(graphs, task, seeds, steps=None, *, protocol=None, ars=None, optimizer="ars", snn_options=None,
                    baseline_params=None) -> dict[tuple[str, int], dict]:
     """Return the configuration of every job a :func:`score` call with these arguments trains.
@@ -373,7 +391,7 @@ def configurations(graphs, task, seeds, steps=None, *, protocol=None, ars=None, 
     protocol, snn_options = _protocol(protocol, steps), dict(snn_options or {})
     prepared = prepare(graphs, task_obj, ars=ars, snn_options=snn_options, baseline_params=baseline_params)
     return {(e.name, seed): job_config(e, task_obj, seed, protocol, optimizer, snn_options)
-            for e in prepared for seed in _seeds(seeds)}
+            for e in prepared for seed in seeds}
 
 
 def job_config(entry, task, seed: int, protocol: Protocol, optimizer: str, snn_options: dict) -> dict:
@@ -381,15 +399,6 @@ def job_config(entry, task, seed: int, protocol: Protocol, optimizer: str, snn_o
     if entry.policy is None:
         return sb3_config(entry.given, task, seed, protocol, snn_options.get("sb3"))
     return run_config(entry.policy, task, seed, protocol, entry.ars, optimizer)
-
-
-def _seeds(seeds) -> tuple[int, ...]:
-    seeds = tuple(range(seeds)) if isinstance(seeds, int) else tuple(int(s) for s in seeds)
-    if not seeds:
-        raise ConstraintError("give at least one seed")
-    if len(set(seeds)) != len(seeds):
-        raise ConstraintError(f"seeds must be distinct, got {list(seeds)}")
-    return seeds
 
 
 def _protocol(protocol, steps) -> Protocol:

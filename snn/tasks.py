@@ -2,7 +2,7 @@
 
 Defaults learn in their budget: every default gives at least 30 ARS updates within the paper's 300k
 steps (one update costs up to 2N x max_episode_steps, so N <= 5 for 1000-step episodes;
-``tests/test_snn_defaults.py``). The ARS paper's V2-t settings (Mania, Guy & Recht 2018, Table 9:
+``tests/snn/test_defaults.py``). The ARS paper's V2-t settings (Mania, Guy & Recht 2018, Table 9:
 HalfCheetah N=32, b=4, alpha=0.02, nu=0.03; Humanoid N=230, b=230, alpha=0.02, nu=0.0075 with the
 survival bonus (5 per step) subtracted during training only) left about 5 and fewer than 1 update
 in 300k steps. HalfCheetah has per-family defaults (:meth:`Task.ars_for`, keyed by
@@ -29,6 +29,7 @@ from contextlib import contextmanager
 from dataclasses import asdict, dataclass, field
 
 from topokit.errors import ConstraintError, UnknownNameError
+from topokit.validation import Constraint, check_number
 
 from snn.encoding import check_box
 
@@ -78,6 +79,38 @@ class ARSConfig:
     step_size: float = 0.02
     noise: float = 0.03
     reward_shift: float = 0.0
+
+    def __post_init__(self):
+        check_number("n_directions", self.n_directions, low=1, integer=True)
+        check_number("top_directions", self.top_directions, low=1, high=self.n_directions, integer=True)
+        check_number("step_size", self.step_size, low=0, low_inclusive=False)
+        check_number("noise", self.noise, low=0, low_inclusive=False)
+        check_number("reward_shift", self.reward_shift)
+
+
+class ARSOverrides(Constraint):
+    """An :class:`ARSConfig`, or a dict of some of its fields (overriding each entry's family default),
+    each field checked as :class:`ARSConfig` checks it; None for the defaults."""
+
+    none_ok = True
+
+    def check(self, name, value):
+        if isinstance(value, ARSConfig):
+            return value
+        if not isinstance(value, dict):
+            raise ConstraintError(f"{name} must be an ARSConfig or a dict of its fields, got {type(value).__name__}")
+        known = [f for f in ARSConfig.__dataclass_fields__]
+        for key in value:
+            if key not in known:
+                raise UnknownNameError(f"field of {name}", key, known)
+        ARSConfig(**{**asdict(ARSConfig(n_directions=10**6, top_directions=1)), **value})  # each field's own check
+        return value
+
+    def valid(self):
+        return {"noise": 0.1}
+
+    def invalid(self):
+        return [3, {"no_such_field": 1}, {"n_directions": 0}, {"step_size": float("nan")}]
 
 
 #: every default ARS setting gives at least this many updates within DEFAULT_BUDGET steps
@@ -143,6 +176,8 @@ class Protocol:
     max_episode_steps: int = 1000
 
     def __post_init__(self):
+        for name, value in asdict(self).items():
+            check_number(f"Protocol {name}", value, integer=True)
         small = {k: v for k, v in asdict(self).items() if v < 1}
         if small:
             raise ConstraintError(f"every Protocol field must be >= 1 (a zero budget, interval or episode length "

@@ -20,19 +20,22 @@ import json
 import time
 import warnings
 from dataclasses import asdict, dataclass, field
+from numbers import Integral
 from pathlib import Path
 
 import numpy as np
 
 
-from topokit.validation import check_choice
+from topokit.validation import Boolean, InstanceOf, Interval, Options, validate_params
 
 from snn import checkpoint as ckpt
 from snn.ars import ARS, episode_seeds
 from snn.hillclimb import HillClimb
 from snn.normalize import ObsStats
-from snn.evaluator import Evaluator
+from snn.evaluator import ROLLOUT_BACKENDS, Evaluator
 from snn.errors import FewUpdatesWarning
+from snn.policies.base import Policy
+from snn.policies.baselines import LinearPolicy
 from snn.tasks import WARN_UPDATES, ARSConfig, Protocol, get_task, updates_within
 
 OPTIMIZERS = {"ars": ARS, "hillclimb": HillClimb}
@@ -200,6 +203,12 @@ def config_hash(config: dict) -> str:
     return hashlib.sha256(json.dumps(config, sort_keys=True).encode()).hexdigest()[:20]
 
 
+@validate_params(policy=InstanceOf(Policy, "a Policy (e.g. SNNPolicy.from_graph(layered, obs_dim, act_dim))",
+                                   example=lambda: LinearPolicy(2, 1)),
+                 seed=Interval(Integral, 0), protocol=InstanceOf(Protocol, "a Protocol", example=Protocol),
+                 ars=InstanceOf(ARSConfig, "an ARSConfig", none_ok=True), optimizer=Options(OPTIMIZERS, "optimizer"),
+                 workers=Interval(Integral, 1), backend=Options(ROLLOUT_BACKENDS, "rollout backend"),
+                 progress=Boolean(), stop_after=Interval(Integral, 1, none_ok=True))
 def train(policy, task, *, seed: int = 0, protocol: Protocol = Protocol(), ars: ARSConfig | None = None,
           optimizer: str = "ars", workers: int = 1, backend: str = "processes", checkpoint=None,
           progress: bool = True, evaluator: Evaluator | None = None, env_factory=None,
@@ -306,7 +315,6 @@ def train(policy, task, *, seed: int = 0, protocol: Protocol = Protocol(), ars: 
             f"{protocol.steps} steps allow only {n_updates:.1f} ARS updates on {task.name} (each takes up to 2N x "
             f"episode length = 2 x {ars.n_directions} x {max_steps} steps); it will barely learn: give more "
             f"steps or a smaller n_directions"), stacklevel=2)
-    check_choice("optimizer", optimizer, OPTIMIZERS)
     opt = OPTIMIZERS[optimizer](ars, seed)
     config = run_config(policy, task, seed, protocol, ars, optimizer)
     chash = config_hash(config)

@@ -29,10 +29,12 @@ import inspect
 import math
 import sqlite3
 from dataclasses import replace
+from numbers import Integral
 from pathlib import Path
 
 from topokit.errors import ConstraintError, UnknownNameError
 from topokit.layered import LayeredGraph
+from topokit.validation import Boolean, InstanceOf, Interval, Options, Seeds, validate_params
 
 from snn.tasks import ARSConfig, Protocol, get_task
 
@@ -146,6 +148,13 @@ def _suggest_one(trial, name, dist):
     raise ConstraintError(f"tuning parameter {name!r}: unsupported distribution {dist!r}")
 
 
+@validate_params(n_trials=Interval(Integral, 1), steps=Interval(Integral, 1), seeds=Seeds(count_ok=False),
+                 space=InstanceOf(dict, "a dict {parameter: range}", none_ok=True),
+                 ars=InstanceOf(ARSConfig, "an ARSConfig", none_ok=True),
+                 policy_kwargs=InstanceOf(dict, "a dict of fixed options", none_ok=True),
+                 protocol=InstanceOf(Protocol, "a Protocol", none_ok=True), metric=Options(("final", "auc"), "tuning metric"),
+                 prune=Boolean(), sampler_seed=Interval(Integral, 0), startup_trials=Interval(Integral, 0),
+                 progress=Boolean())
 def tune(policy, task, *, n_trials: int, steps: int, seeds=(1000,), space: dict | None = None,
          storage: str | None = None, study_name: str | None = None, ars: ARSConfig | None = None,
          policy_kwargs: dict | None = None, protocol: Protocol | None = None, metric: str = "final",
@@ -258,13 +267,7 @@ def tune(policy, task, *, n_trials: int, steps: int, seeds=(1000,), space: dict 
     if not space:
         raise ConstraintError("the search space is empty: give at least one parameter to tune "
                               f"(e.g. snn.tuning.DEFAULT_SPACE = {DEFAULT_SPACE})")
-    if metric not in ("final", "auc"):
-        raise UnknownNameError("tuning metric", metric, ("final", "auc"))
-    if n_trials < 1:
-        raise ConstraintError(f"n_trials must be >= 1, got {n_trials}")
-    seeds = [int(s) for s in seeds]
-    if not seeds:
-        raise ConstraintError("tune needs at least one training seed per trial")
+    seeds = list(seeds)
     if sb3 and ars is not None:
         raise ConstraintError(f"ars sets the ARS learner; {policy!r} is trained by SB3: give its options in space "
                               "(tuned) or policy_kwargs (fixed)")

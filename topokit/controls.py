@@ -15,17 +15,13 @@ from __future__ import annotations
 
 import numpy as np
 
-from topokit.errors import InvalidGraphError
-from topokit.layered import LayeredGraph, check_layered, draw_signs
-from topokit.validation import as_rng
+from topokit.layered import LayeredGraph, draw_signs
+from topokit.netrand import SIGN_PARAMETERS
+from topokit.validation import requires_layered, seeded, validate_params
 
 
-def _check_layered(layered, function: str) -> None:
-    check_layered(layered, function)
-    if layered.n_edges == 0:
-        raise InvalidGraphError(f"{function} needs a graph with edges; {layered.name or 'this graph'} has none")
-
-
+@requires_layered(with_edges=True)
+@seeded
 def shuffle_weights(layered: LayeredGraph, *, seed=0, name: str | None = None) -> LayeredGraph:
     """``layered`` with its weights permuted uniformly at random over its edges.
 
@@ -58,13 +54,15 @@ def shuffle_weights(layered: LayeredGraph, *, seed=0, name: str | None = None) -
     >>> s.sources.tolist(), s.targets.tolist(), s.signs.tolist(), sorted(s.weights.tolist())
     ([0, 1, 0], [1, 2, 2], [1, 1, -1], [1.0, 2.0, 3.0])
     """
-    _check_layered(layered, "shuffle_weights")
-    weights = as_rng(seed).permutation(layered.weights)
+    weights = seed.permutation(layered.weights)
     label = name if name is not None else f"{layered.name or 'graph'} (weights shuffled)"
     return LayeredGraph(layered.nodes, layered.layers, layered.sources, layered.targets, weights, layered.signs,
                         name=label)
 
 
+@requires_layered(with_edges=True)
+@seeded
+@validate_params(**SIGN_PARAMETERS)
 def dense_like(layered: LayeredGraph, *, seed=0, sign_rule: str = "edge", excitatory_fraction: float = 0.7,
                name: str | None = None) -> LayeredGraph:
     """A complete directed graph with ``layered``'s input and motor counts and its synapse count.
@@ -111,8 +109,7 @@ def dense_like(layered: LayeredGraph, *, seed=0, sign_rule: str = "edge", excita
     >>> d.n_nodes, d.n_edges, d.layers
     (5, 20, ('input', 'input', 'hidden', 'hidden', 'motor'))
     """
-    _check_layered(layered, "dense_like")
-    rng = as_rng(seed)
+    rng = seed
     n_input, n_motor = layered.layers.count("input"), layered.layers.count("motor")
     fixed = n_input + n_motor
     target = layered.n_edges

@@ -50,7 +50,7 @@ def from_numpy(matrix, nodes=(), roles=None, *, directed: bool = True, name: str
     >>> g.weight("b", "a")
     1.0
     """
-    return Graph(np.asarray(matrix), nodes=tuple(nodes), roles=roles, directed=directed, name=name)
+    return Graph(matrix, nodes=nodes if nodes is None else tuple(nodes), roles=roles, directed=directed, name=name)
 
 
 def to_numpy(graph: Graph) -> np.ndarray:

@@ -20,14 +20,19 @@ ROLES = ("sensory", "memory", "motor", "other")
 
 
 def _validated_csr(matrix) -> sp.csr_array:
-    if matrix.dtype.kind == "c" if sp.issparse(matrix) else np.iscomplexobj(matrix):
+    if not sp.issparse(matrix):
+        try:
+            matrix = np.asarray(matrix)
+        except ValueError as exc:  # a ragged nested list
+            raise InvalidGraphError(f"adjacency must be a square matrix (every row as long as the others): {exc}") from None
+    if matrix.dtype.kind == "c":
         raise InvalidGraphError("adjacency must be real: got complex numbers; pass the real strengths "
                                 "(e.g. numpy.abs or .real of the matrix, whichever you mean)")
     if sp.issparse(matrix):
         csr = sp.csr_array(matrix, dtype=np.float64)
     else:
         try:
-            arr = np.asarray(matrix, dtype=np.float64)
+            arr = matrix.astype(np.float64)
         except (TypeError, ValueError) as exc:
             raise InvalidGraphError(f"adjacency must be numeric: {exc}") from None
         if arr.ndim != 2:

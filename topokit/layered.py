@@ -676,10 +676,3 @@ def draw_signs(sources: np.ndarray, n_nodes: int, rule: str = "edge", excitatory
         neuron[rng.permutation(n_nodes)[: round(excitatory_fraction * n_nodes)]] = 1
         return neuron[np.asarray(sources, dtype=np.int64)]
     raise UnknownNameError("sign rule", rule, SIGN_RULES)
-
-
-def check_layered(obj, function: str) -> None:
-    """Raise :class:`~topokit.errors.InvalidGraphError`, naming ``function``, unless ``obj`` is a LayeredGraph."""
-    if not isinstance(obj, LayeredGraph):
-        raise InvalidGraphError(f"{function} needs a topokit.LayeredGraph (nodes with input/hidden/motor layers), "
-                                f"got {type(obj).__name__}; make one with LayeredGraph.from_graph")

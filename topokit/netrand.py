@@ -17,13 +17,21 @@ same graph.
 
 from __future__ import annotations
 
+from numbers import Real
+
 import numpy as np
 
-from topokit.layered import LayeredGraph, check_layered, draw_signs
-from topokit.nulls import NULL_MODELS, null_batches
-from topokit.validation import as_rng
+from topokit.layered import SIGN_RULES, LayeredGraph, draw_signs
+from topokit.nulls import NULL_MODELS, NULL_PARAMETERS, null_batches
+from topokit.validation import Interval, Options, requires_layered, seeded, validate_params
+
+#: What ``sign_rule`` and ``excitatory_fraction`` may be wherever signs are drawn.
+SIGN_PARAMETERS = dict(sign_rule=Options(SIGN_RULES, "sign rule"), excitatory_fraction=Interval(Real, 0, 1))
 
 
+@requires_layered()
+@seeded
+@validate_params(**NULL_PARAMETERS, **SIGN_PARAMETERS)
 def net_rand(layered: LayeredGraph, *, null_model: str = "erdos_renyi", seed=0, sign_rule: str = "edge",
              excitatory_fraction: float = 0.7, swaps_per_edge: float = 10, accepted_per_edge: float = 5,
              name: str | None = None) -> LayeredGraph:
@@ -90,8 +98,7 @@ def net_rand(layered: LayeredGraph, *, null_model: str = "erdos_renyi", seed=0, 
     >>> topokit.net_rand(net, null_model="degree", seed=0).sources  # out-degrees 2, 2, 2, 0 kept
     array([0, 0, 1, 1, 2, 2])
     """
-    check_layered(layered, "net_rand")
-    rng = as_rng(seed)
+    rng = seed
     n = layered.n_nodes
     loop = layered.sources == layered.targets
     src, dst, w = layered.sources[~loop], layered.targets[~loop], layered.weights[~loop]

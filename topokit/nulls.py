@@ -41,20 +41,24 @@ import math
 import warnings
 from collections.abc import Iterator
 from dataclasses import dataclass
+from numbers import Integral, Real
 
 import numpy as np
 import scipy.sparse as sp
 
-from topokit.convert import as_graph
 from topokit.errors import ConstraintError
 from topokit.graph import Graph
 from topokit.motifs.census import binary_adjacency
-from topokit.validation import as_rng, check_choice, check_number
+from topokit.validation import Boolean, GraphLike, Interval, Options, check_choice, check_number, seeded, validate_params
 
 NULL_MODELS = ("erdos_renyi", "degree", "degree_reciprocal")
 BATCH_CELLS = 1_000_000  # batch size = this many adjacency cells (n^2 per null), at most 1000 nulls
 PROPOSAL_CELLS = 32  # one switch proposed per this many adjacency cells per round (fewer collisions)
 MAX_SWAPS_PER_EDGE = 1000  # a switch chain stops here (with a warning) if the mixing criterion is not met
+#: The parameters every null-graph entry point declares (``null_graphs``, ``motif_profile``, ``net_rand``).
+NULL_PARAMETERS = dict(null_model=Options(NULL_MODELS, "null model"),
+                       swaps_per_edge=Interval(Real, 0, MAX_SWAPS_PER_EDGE, closed="right"),
+                       accepted_per_edge=Interval(Real, 0))
 
 
 @dataclass(frozen=True, eq=False)
@@ -281,6 +285,8 @@ def null_batches(adj: np.ndarray, nulls: int, null_model: str, swaps_per_edge: f
         yield batch
 
 
+@seeded
+@validate_params(graph=GraphLike(), nulls=Interval(Integral, 1), progress=Boolean(), **NULL_PARAMETERS)
 def null_graphs(graph, nulls: int = 1000, null_model: str = "erdos_renyi", *, swaps_per_edge: float = 10,
                 accepted_per_edge: float = 5, seed=0, progress: bool = False) -> list[Graph]:
     """``nulls`` binary null graphs of ``graph`` under ``null_model`` (see the module docstring), same node names.
@@ -355,11 +361,10 @@ def null_graphs(graph, nulls: int = 1000, null_model: str = "erdos_renyi", *, sw
     """
     from tqdm import tqdm
 
-    graph = as_graph(graph)
     adj = binary_adjacency(graph)
     out = []
     with tqdm(total=nulls, desc=f"{null_model} nulls", disable=not progress, leave=False) as bar:
-        for batch in null_batches(adj, nulls, null_model, swaps_per_edge, as_rng(seed), bar, accepted_per_edge):
+        for batch in null_batches(adj, nulls, null_model, swaps_per_edge, seed, bar, accepted_per_edge):
             out.extend(Graph(sp.csr_array(a.astype(np.float64)), graph.nodes, graph.roles,
                              name=f"{graph.name} {null_model} null".strip()) for a in batch.adjacency)
     return out

@@ -44,16 +44,17 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field, fields, replace
 from functools import partial
+from numbers import Integral, Real
 from pathlib import Path
 
 import numpy as np
 
-from topokit.convert import as_graph
 from topokit.errors import ConstraintError, UnknownNameError
 from topokit.files import write_atomic
 from topokit.graph import Graph
 from topokit.layered import LayeredGraph
-from topokit.validation import check_choice, check_number
+from topokit.netrand import SIGN_PARAMETERS
+from topokit.validation import Boolean, GraphLike, Interval, Options, Seed, check_choice, validate_params
 
 DEFAULT_HEIGHTS = (0.6, 0.65, 0.7, 0.75, 0.8, 0.85, 0.9, 0.95)
 RANKINGS = ("links", "persistence", "connectedness", "io")
@@ -120,7 +121,8 @@ class Rules:
             bounds = getattr(self, name)
             if bounds is None:
                 continue
-            if len(bounds) != 2 or not bounds[0] <= bounds[1]:
+            if isinstance(bounds, (str, bytes)) or not hasattr(bounds, "__len__") or len(bounds) != 2 \
+                    or not all(isinstance(b, Real) and not isinstance(b, bool) for b in bounds) or not bounds[0] <= bounds[1]:
                 raise ConstraintError(f"rule {name} must be a (low, high) range with low <= high, got {bounds!r}")
             object.__setattr__(self, name, (float(bounds[0]), float(bounds[1])))
         for name in ("min_sensory", "min_memory", "min_motor"):
@@ -459,6 +461,8 @@ def _rank_key(ranking):
     return keys[ranking]
 
 
+@validate_params(graph=GraphLike(), top=Interval(Integral, 1, none_ok=True),
+                 edges=Options(EDGE_MODES, "candidate edge mode"), seed=Seed(), progress=Boolean(), **SIGN_PARAMETERS)
 def select(graph, *, heights=DEFAULT_HEIGHTS, rules=None, rank="links", top: int | None = None,
            link_communities=None, settings: str | None = "wang2024", linkage: str | None = None,
            similarity: str | None = None, diagonal: str | None = None, mode: str | None = None,
@@ -557,13 +561,9 @@ def select(graph, *, heights=DEFAULT_HEIGHTS, rules=None, rank="links", top: int
     """
     rules = Rules.of(rules)
     rank_key = _rank_key(rank)
-    check_choice("candidate edge mode", edges, EDGE_MODES)
-    if top is not None:
-        check_number("top", top, low=1, integer=True)
     heights = tuple(sorted({float(h) for h in np.atleast_1d(heights)}))
     if not heights or not all(0 <= h <= 1 for h in heights):
         raise ConstraintError(f"cut heights must be in [0, 1] (height = 1 - similarity), got {heights}")
-    graph = as_graph(graph)
     _check_roles(graph, rules)
     if link_communities is None:
         from topokit.linkcomm import link_communities as compute

@@ -22,7 +22,6 @@ cluster shares the grid; ``OUT`` should then be on a shared file system for chec
 
 from __future__ import annotations
 
-import os
 import time
 import traceback
 from dataclasses import asdict, dataclass

@@ -12,18 +12,18 @@ from __future__ import annotations
 
 from dataclasses import dataclass, replace
 from functools import cached_property
+from numbers import Real
 
 import numpy as np
 
-from topokit.convert import as_graph
 from topokit.errors import ConstraintError
 from topokit.graph import Graph
 from topokit.linkcomm.dendrogram import LINKAGES, link_dendrogram
 from topokit.linkcomm.density import density_after_merges
-from topokit.linkcomm.links import MODES, LinkSet, in_canonical_order, select_links
+from topokit.linkcomm.links import COMBINE_RULES, MODES, LinkSet, in_canonical_order, select_links
 from topokit.linkcomm.partition import Partition, canonical_labels
 from topokit.linkcomm.similarity import DIAGONALS, SIMILARITIES, link_similarities
-from topokit.validation import check_choice, check_number
+from topokit.validation import Boolean, GraphLike, Interval, Options, check_number, validate_params
 
 DEFAULTS = dict(linkage="single", similarity="tanimoto", diagonal="mean", mode="directed",
                 self_loops=False, dirweight=0.5, combine="mean", ties="finest")
@@ -218,7 +218,7 @@ class LinkCommunities:
         if height is None:
             height = self.best_height
         try:
-            value = float(height)
+            value = np.nan if isinstance(height, bool) else float(height)
         except (TypeError, ValueError):
             value = np.nan
         if not np.isfinite(value):
@@ -274,16 +274,18 @@ class LinkCommunities:
 def _resolve(named, options: dict) -> dict:
     settings = dict(DEFAULTS)
     if named is not None:
-        check_choice("link-community settings", named, SETTINGS)
         settings.update(SETTINGS[named])
     settings.update({k: v for k, v in options.items() if v is not None})
-    for key, known in (("linkage", LINKAGES), ("similarity", SIMILARITIES), ("diagonal", DIAGONALS),
-                       ("mode", MODES), ("ties", TIE_RULES)):
-        check_choice(key, settings[key], known)
-    check_number("dirweight", settings["dirweight"], low=0, high=1)
     return settings
 
 
+@validate_params(graph=GraphLike(), settings=Options(SETTINGS, "link-community settings", none_ok=True),
+                 linkage=Options(LINKAGES, "linkage", none_ok=True),
+                 similarity=Options(SIMILARITIES, "similarity", none_ok=True),
+                 diagonal=Options(DIAGONALS, "diagonal convention", none_ok=True),
+                 mode=Options(MODES, "mode", none_ok=True), self_loops=Boolean(none_ok=True),
+                 dirweight=Interval(Real, 0, 1, none_ok=True), combine=Options(COMBINE_RULES, "combine rule", none_ok=True),
+                 ties=Options(TIE_RULES, "ties", none_ok=True), progress=Boolean())
 def link_communities(graph, settings: str | None = None, *, linkage: str | None = None,
                      similarity: str | None = None, diagonal: str | None = None, mode: str | None = None,
                      self_loops: bool | None = None, dirweight: float | None = None,
@@ -389,7 +391,6 @@ def link_communities(graph, settings: str | None = None, *, linkage: str | None 
     >>> topokit.link_communities(g, settings="linkcomm").settings["linkage"]
     'average'
     """
-    graph = graph if isinstance(graph, Graph) else as_graph(graph)
     s = _resolve(settings, dict(linkage=linkage, similarity=similarity, diagonal=diagonal, mode=mode,
                               self_loops=self_loops, dirweight=dirweight, combine=combine, ties=ties))
     canonical, original = in_canonical_order(graph)

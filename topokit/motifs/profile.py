@@ -16,15 +16,16 @@ from __future__ import annotations
 
 import dataclasses
 from dataclasses import dataclass
+from numbers import Integral
 
 import numpy as np
 
-from topokit.convert import as_graph
 from topokit.errors import ConstraintError
 from topokit.motifs.census import binary_adjacency, census_counts
 from topokit.motifs.classes import CONNECTED, MOTIFS, motif_class
-from topokit.nulls import NULL_MODELS, Mixing, null_batches
-from topokit.validation import as_rng, check_choice
+from topokit.nulls import NULL_PARAMETERS, Mixing, null_batches
+from topokit.validation import (Boolean, GraphLike, Interval, Options, Seed, as_rng, check_choice,
+                                validate_params)
 
 P_CONVENTIONS = ("fraction", "plus_one")
 STATISTICS = ("count", "frequency", "null_mean", "null_std", "z", "p", "credible_frequency")
@@ -396,6 +397,8 @@ def p_values(observed: np.ndarray, null_counts: np.ndarray, convention: str = "f
     return at_least / nulls if convention == "fraction" else (at_least + 1) / (nulls + 1)
 
 
+@validate_params(graph=GraphLike(), nulls=Interval(Integral, 1), seed=Seed(),
+                 p_convention=Options(P_CONVENTIONS, "p convention"), progress=Boolean(), **NULL_PARAMETERS)
 def motif_profile(graph, nulls: int = 1000, null_model: str = "erdos_renyi", *, swaps_per_edge: float = 10,
                   accepted_per_edge: float = 5, seed=0, p_convention: str = "fraction",
                   progress: bool = False) -> MotifProfile:
@@ -485,9 +488,6 @@ def motif_profile(graph, nulls: int = 1000, null_model: str = "erdos_renyi", *, 
     """
     from tqdm import tqdm
 
-    check_choice("null model", null_model, NULL_MODELS)
-    check_choice("p convention", p_convention, P_CONVENTIONS)
-    graph = as_graph(graph)
     adj = binary_adjacency(graph)
     observed = census_counts(adj, include_disconnected=False)[0, list(CONNECTED)]
     total = observed.sum()
@@ -495,7 +495,7 @@ def motif_profile(graph, nulls: int = 1000, null_model: str = "erdos_renyi", *, 
         raise ConstraintError(f"{graph!r} has no connected triad (no two edges share a node): there is no motif to score")
     rng = as_rng(seed)
     rows, batches = [], []
-    with tqdm(total=nulls if isinstance(nulls, (int, np.integer)) else 0, desc=f"{null_model} nulls",
+    with tqdm(total=nulls, desc=f"{null_model} nulls",
               disable=not progress, leave=False) as bar:
         try:
             for batch in null_batches(adj, nulls, null_model, swaps_per_edge, rng, bar, accepted_per_edge):
