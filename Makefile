@@ -5,7 +5,7 @@ VENV ?= .venv
 BIN := $(VENV)/bin
 OUT ?= results/pipeline
 
-.PHONY: pipeline test bench docs data elegans-data clean
+.PHONY: pipeline test lint bench docs data elegans-data clean
 
 $(BIN)/.installed: pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -18,6 +18,10 @@ pipeline: $(BIN)/.installed
 
 test: $(BIN)/.installed
 	$(BIN)/python -m pytest -n 2
+
+# ruff: pyflakes, pycodestyle, import order, bugbear, pyupgrade, complexity (configured in pyproject.toml)
+lint: $(BIN)/.installed
+	$(BIN)/python -m ruff check .
 
 bench: $(BIN)/.installed
 	$(BIN)/python -m bench

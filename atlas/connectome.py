@@ -15,10 +15,11 @@ from importlib.resources import files
 import numpy as np
 import pandas as pd
 
-from atlas.roles import default_role
 from topokit.errors import ConstraintError, UnknownNameError
 from topokit.graph import ROLES, Graph
 from topokit.validation import check_choice, check_number
+
+from atlas.roles import default_role
 
 HEMISPHERES = ("ipsi", "contra", "both")
 EDGE_RULES = ("nonzero", "pvalue", "weight")

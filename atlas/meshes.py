@@ -14,15 +14,16 @@ exist in CCF 2017: both are drawn with the mesh of SUB (structure 502).
 
 from __future__ import annotations
 
-from functools import lru_cache
+from functools import cache, lru_cache
 from typing import TYPE_CHECKING
 
 import numpy as np
 import pandas as pd
 
-from atlas.connectome import DATA, _region_table, resolve_acronyms
 from topokit.errors import UnknownNameError
 from topokit.validation import check_choice
+
+from atlas.connectome import DATA, _region_table, resolve_acronyms
 
 if TYPE_CHECKING:  # trimesh is imported on first use: it costs 0.4 s
     import trimesh
@@ -73,7 +74,7 @@ def mesh_table() -> pd.DataFrame:
     })
 
 
-@lru_cache(maxsize=None)
+@cache
 def _arrays(structure_id: int, hemisphere: str) -> tuple[np.ndarray, np.ndarray]:
     p = _packed()
     if hemisphere == "both":

@@ -48,7 +48,7 @@ ours are exactly 70% (``excitatory_fraction``) unless the authors' signs are use
 
 from __future__ import annotations
 
-from functools import lru_cache
+from functools import cache
 from importlib.resources import files
 
 import numpy as np
@@ -75,7 +75,7 @@ def _bt_snn_file(name: str):
     return files("atlas") / "data" / "bt_snn" / name
 
 
-@lru_cache(maxsize=None)
+@cache
 def region_layers(preset: str) -> tuple[tuple[str, str], ...]:
     """Return the regions of a preset with their layers, as the authors' tables give them.
 
@@ -122,7 +122,7 @@ def region_layers(preset: str) -> tuple[tuple[str, str], ...]:
     return tuple(out)
 
 
-@lru_cache(maxsize=None)
+@cache
 def _authors_edges(edges: str) -> tuple[tuple[str, str, int], ...]:
     import pandas as pd
 

@@ -31,7 +31,7 @@ or pass a whole rule ``role_rule=lambda acronym, division: ...`` to either.
 from __future__ import annotations
 
 import re
-from functools import lru_cache
+from functools import cache
 
 MOTOR = frozenset({"MOp", "MOs", "DN", "FN", "IP", "RN", "SCm", "V", "VII", "XII", "AMB"})
 SENSORY_PATTERNS = (r"SSp-.*", r"VIS.*", r"AUD.*")
@@ -47,7 +47,7 @@ MEMORY_DIVISIONS = frozenset({"HPF", "STR", "PAL"})
 MEMORY = frozenset({"STN", "SNr", "SNc"})
 
 
-@lru_cache(maxsize=None)
+@cache
 def default_role(acronym: str, division: str) -> str:
     """The role of one region (acronym, major division) under the rule in this module's docstring."""
     if acronym in MOTOR:

@@ -9,9 +9,10 @@ from dataclasses import dataclass
 import numpy as np
 import pandas as pd
 
-from atlas.connectome import load_connectome, regions
 from topokit.graph import ROLES
 from topokit.validation import check_number
+
+from atlas.connectome import load_connectome, regions
 
 
 @dataclass(frozen=True, eq=False)

@@ -131,9 +131,9 @@ SETTINGS = [dict(mode=m, linkage=lk, diagonal=d, similarity=s, self_loops=sl)
 def paper(height: float = 0.8) -> dict:
     """Clusters at the paper's cut height under each setting and edge rule (counting, as linkcomm's
     cutDendrogramAt does, clusters of >= 2 links), binned by node count."""
-    import atlas
-
     from topokit.linkcomm import link_communities
+
+    import atlas
 
     rows = []
     for rule in ("nonzero", "pvalue"):

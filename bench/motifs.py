@@ -61,7 +61,7 @@ def case(name, graph, nulls: int, baseline_nulls: int, seed: int = 0) -> dict:
     m = int(adj.sum())
     row = {"graph": name, "nodes": graph.n_nodes, "edges_without_self_loops": m, "nulls": nulls}
     for model in ("erdos_renyi", "degree", "degree_reciprocal"):
-        prof, wall, cpu = timed(lambda: motif_profile(graph, nulls, model, seed=seed))
+        prof, wall, cpu = timed(lambda model=model: motif_profile(graph, nulls, model, seed=seed))
         row[f"ours_{model}_s"] = wall
         row[f"ours_{model}_cpu_s"] = cpu
         if model != "erdos_renyi":

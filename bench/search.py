@@ -148,9 +148,10 @@ def job_throughput(n_jobs: int = 16, steps: int = 400_000) -> dict:
     """Jobs per second of snn.score with 1 and 2 local processes and 2 Ray workers, side by side.
     A job is a tiny MountainCar run of ``steps`` (400k: ~3-4 s on one core here, so a pool's start-up
     is not the measurement; the study's real jobs take 10 s to minutes)."""
+    from topokit import LayeredGraph
+
     from snn.scoring import score
     from snn.tasks import ARSConfig, Protocol
-    from topokit import LayeredGraph
 
     graph = LayeredGraph(tuple("abcdef"), ("input", "input", "hidden", "hidden", "motor", "motor"),
                          [0, 1, 2, 3, 2], [2, 3, 4, 5, 5], [1.0, 0.5, 2.0, 0.3, 1.0], [1, -1, 1, 1, -1], name="g")

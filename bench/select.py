@@ -29,7 +29,7 @@ def ceiling(lc, refs: dict, authors_links: set) -> dict:
     best = dict.fromkeys([*refs, "authors links"], 0.0)
     for h in np.round(np.arange(0.30, 0.995, 0.01), 2):
         part = lc.cut(h)
-        for k, nodes in enumerate(part.node_sets):
+        for nodes in part.node_sets:
             if 15 <= len(nodes) <= 120:
                 regions = set(names[nodes])
                 for ref, ref_regions in refs.items():
@@ -42,11 +42,12 @@ def ceiling(lc, refs: dict, authors_links: set) -> dict:
 
 
 def main(argv=None) -> dict:
-    import atlas
-    from atlas import presets
     from topokit.errors import ConstraintError
     from topokit.linkcomm import link_communities
     from topokit.selection import DEFAULT_HEIGHTS, RANKINGS, select
+
+    import atlas
+    from atlas import presets
 
     p = argparse.ArgumentParser(prog="python -m bench.select", description=__doc__)
     p.add_argument("--heights", type=float, nargs="+", default=list(DEFAULT_HEIGHTS))

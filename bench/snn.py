@@ -151,7 +151,6 @@ def compare(graph, args) -> dict:
 
 def main(argv=None) -> int:
     from atlas.presets import net46
-
     from snn.policies import SNNPolicy
     from snn.scoring import score
     from snn.tasks import Protocol, get_task

@@ -138,8 +138,9 @@ def stage_select(run: PipelineRun) -> None:
 def stage_presets(run: PipelineRun) -> None:
     import pandas as pd
 
-    from atlas import presets
     from topokit.netrand import net_rand
+
+    from atlas import presets
 
     nets = presets.paper_networks()
     nets["NET-Rand (erdos_renyi, of NET-46)"] = net_rand(nets["NET-46"], seed=run.args.seed, name="NET-Rand")
@@ -166,9 +167,9 @@ def stage_presets(run: PipelineRun) -> None:
 
 def stage_motifs(run: PipelineRun) -> None:
     import pandas as pd
+    from tqdm.auto import tqdm
 
     from topokit.motifs import compare_profiles, motif_profile
-    from tqdm.auto import tqdm
 
     graphs = {}
     if run.data.get("selection") is not None:

@@ -64,9 +64,9 @@ def features(layered, nulls: int = 1000, seed: int = 0) -> dict:
 def shipped_topologies(select_top: int | None = None, nulls_per_topology: int = 1) -> dict:
     """``{name: LayeredGraph}``: every default ``topokit.select`` candidate of the shipped connectome
     (or the first ``select_top``), NET-31/46/49, and ``nulls_per_topology`` degree-preserving nulls of each."""
-    from atlas import presets
     from topokit.selection import select
 
+    from atlas import presets
     from brain_topokit.search import with_nulls
 
     candidates = select(presets.shipped_connectome()).candidates
@@ -120,8 +120,9 @@ def run(topologies: dict, tasks, out, *, seeds: int, protocol, chunk: int = 16, 
     topologies at a time; write ``OUT/features.csv`` once. Returns the rewards table."""
     import pandas as pd
 
-    from snn.scoring import score
     from topokit.files import write_atomic
+
+    from snn.scoring import score
 
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)

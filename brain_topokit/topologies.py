@@ -13,12 +13,13 @@ PRESET_NAMES = ("net31", "net46", "net49", "net46-authors", "netrand")
 
 def resolve(spec: str, netrand_seed: int = 0):
     """A LayeredGraph or a baseline name for one GRAPH argument."""
-    from atlas import presets
-    from snn.policies import BASELINES
-    from snn.sb3 import SB3_BASELINES
     from topokit.errors import GraphFormatError, UnknownNameError
     from topokit.layered import LayeredGraph
     from topokit.netrand import net_rand
+
+    from atlas import presets
+    from snn.policies import BASELINES
+    from snn.sb3 import SB3_BASELINES
 
     key = spec.lower()
     if key in BASELINES + SB3_BASELINES:

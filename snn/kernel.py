@@ -39,7 +39,7 @@ def tanh(x):  # pragma: no cover - compiled
 
 
 @numba.njit(cache=True, nogil=True, error_model="numpy")
-def advance(v, fired, drive, leak, w, in_ptr, in_edges, sources, reversal, spiking, threshold, reset,
+def advance(v, fired, drive, leak, w, in_ptr, in_edges, sources, reversal, spiking, threshold, reset,  # noqa: C901  one fused numba kernel
             half_sigma, mu, per_synapse, cm_dt, unfolds, spikes, v_sum):  # pragma: no cover - compiled
     """Advance ``v`` and ``fired`` (n, B) in place by ``unfolds`` steps; adds the spike counts and
     potentials of every unfold to ``spikes`` and ``v_sum`` (n, B).

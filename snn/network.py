@@ -106,16 +106,16 @@ class Network:
     Examples
     --------
     >>> import numpy as np
-    >>> from atlas.presets import net31
     >>> from snn import Network
-    >>> net = Network.from_layered(net31())
+    >>> from topokit.examples import small_layered
+    >>> net = Network.from_layered(small_layered())
     >>> net.n_neurons, net.n_synapses, len(net.input_neurons), len(net.motor_neurons)
-    (31, 448, 6, 2)
+    (5, 6, 2, 1)
     >>> current = np.zeros((net.n_neurons, 4), np.float32)
     >>> current[net.input_neurons] = 2.0
     >>> step = net.simulate(net.rest(4), current)
     >>> step.v.shape, step.spikes[net.input_neurons].sum(axis=0).tolist()
-    ((31, 4), [24.0, 24.0, 24.0, 24.0])
+    ((5, 4), [12.0, 12.0, 12.0, 12.0])
     """
 
     graph: LayeredGraph
@@ -196,13 +196,13 @@ class Network:
 
         Examples
         --------
-        >>> from atlas.presets import net31
         >>> from snn import Network
-        >>> net = Network.from_layered(net31(), models={"hidden": "lif"}, unfolds=3)
+        >>> from topokit.examples import small_layered
+        >>> net = Network.from_layered(small_layered(), models={"hidden": "lif"}, unfolds=3)
         >>> sorted(set(net.models)), net.unfolds
         (['lif'], 3)
-        >>> float(Network.from_layered(net31()).weights.sum())  # mean normalisation: n_neurons
-        31.0
+        >>> float(Network.from_layered(small_layered()).weights.sum())  # mean normalisation: n_neurons
+        5.0
         """
         for layer in ("input", "motor"):
             if not len(graph.layer_indices(layer)):
@@ -303,9 +303,9 @@ class Network:
         Examples
         --------
         >>> import numpy as np
-        >>> from atlas.presets import net31
         >>> from snn import Network
-        >>> net = Network.from_layered(net31())
+        >>> from topokit.examples import small_layered
+        >>> net = Network.from_layered(small_layered())
         >>> step = net.simulate(net.rest(2), np.zeros((net.n_neurons, 1)))
         >>> float(step.spikes.sum()), bool(step.fired.any())   # no input: nothing reaches threshold
         (0.0, False)
@@ -348,11 +348,11 @@ class Network:
 
         Examples
         --------
-        >>> from atlas.presets import net31
         >>> from snn import Network
-        >>> matrix = Network.from_layered(net31()).dense_weights()
+        >>> from topokit.examples import small_layered
+        >>> matrix = Network.from_layered(small_layered()).dense_weights()
         >>> matrix.shape, int((matrix > 0).sum())
-        ((31, 31), 448)
+        ((5, 5), 6)
         """
         w = self.weights if weights is None else np.asarray(weights)
         out = np.zeros((self.n_neurons, self.n_neurons), dtype=w.dtype)

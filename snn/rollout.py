@@ -180,7 +180,7 @@ class RolloutWorker:
         active = np.flatnonzero(~nan)
         ctrl = self.policy.controller(params[active])
         mean, inv_std = np.asarray(mean, np.float64), 1.0 / np.asarray(std, np.float64)
-        for t in range(max_steps):
+        for _ in range(max_steps):
             if not active.size:
                 break
             o = obs[active]

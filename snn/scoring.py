@@ -30,9 +30,9 @@ from topokit.layered import LayeredGraph
 from topokit.validation import Boolean, InstanceOf, Interval, Options, Seeds, validate_params
 
 from snn.errors import CheckpointError, ScoreError
+from snn.jobs import JOB_BACKENDS
 from snn.policies import BASELINES, SNNPolicy, make_baseline
 from snn.sb3 import SB3_BASELINES, sb3_config, train_sb3
-from snn.jobs import JOB_BACKENDS
 from snn.tasks import ARSOverrides, Protocol, get_task
 from snn.training import OPTIMIZERS, TrainResult, config_hash, run_config, train
 
@@ -63,21 +63,21 @@ class ScoreTable:
 
     Examples
     --------
-    >>> from atlas.presets import net31
     >>> import tempfile
     >>> from snn import Protocol, ScoreTable, score
+    >>> from topokit.examples import small_layered
     >>> cache = tempfile.mkdtemp()  # finished jobs are kept here; a rerun reads them back
     >>> protocol = Protocol(eval_every=1000, eval_episodes=2, max_episode_steps=25)
-    >>> table = score({"NET-31": net31(), "linear": "linear"}, "MountainCarContinuous-v0", seeds=2,
+    >>> table = score({"small": small_layered(), "linear": "linear"}, "MountainCarContinuous-v0", seeds=2,
     ...               steps=2000, protocol=protocol, cache_dir=cache, progress=False)
     >>> table.to_frame()[["graph", "n_seeds", "n_params"]]
         graph  n_seeds  n_params
-    0  NET-31        2       463
+    0   small        2        12
     1  linear        2         2
     >>> table.seed_frame().shape, table.curves().columns.tolist()
     ((4, 7), ['step', 'eval_mean', 'eval_std', 'graph', 'seed'])
     >>> ScoreTable.from_json(table.to_json()).names
-    ('NET-31', 'linear')
+    ('small', 'linear')
     """
 
     task: str
@@ -342,15 +342,15 @@ def score(graphs, task: str = "MountainCarContinuous-v0", seeds=10, steps: int |
 
     Examples
     --------
-    >>> from atlas.presets import net31
     >>> import tempfile
     >>> from snn import Protocol, score
+    >>> from topokit.examples import small_layered
     >>> cache = tempfile.mkdtemp()  # finished jobs are kept here; a rerun reads them back
     >>> protocol = Protocol(eval_every=1000, eval_episodes=2, max_episode_steps=25)
-    >>> table = score([net31(), "linear"], "MountainCarContinuous-v0", seeds=[0, 1], steps=2000,
+    >>> table = score([small_layered(), "linear"], "MountainCarContinuous-v0", seeds=[0, 1], steps=2000,
     ...               protocol=protocol, cache_dir=cache, progress=False)
     >>> table.names, table.seeds, table.task
-    (('NET-31', 'linear'), (0, 1), 'MountainCarContinuous-v0')
+    (('small', 'linear'), (0, 1), 'MountainCarContinuous-v0')
     >>> [[run.iterations for run in runs] for runs in table.results]
     [[10, 10], [10, 10]]
     >>> score(["foo"], steps=2000, cache_dir=cache)

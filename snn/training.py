@@ -25,15 +25,14 @@ from pathlib import Path
 
 import numpy as np
 
-
 from topokit.validation import Boolean, InstanceOf, Interval, Options, validate_params
 
 from snn import checkpoint as ckpt
 from snn.ars import ARS, episode_seeds
+from snn.errors import FewUpdatesWarning
+from snn.evaluator import ROLLOUT_BACKENDS, Evaluator
 from snn.hillclimb import HillClimb
 from snn.normalize import ObsStats
-from snn.evaluator import ROLLOUT_BACKENDS, Evaluator
-from snn.errors import FewUpdatesWarning
 from snn.policies.base import Policy
 from snn.policies.baselines import LinearPolicy
 from snn.tasks import WARN_UPDATES, ARSConfig, Protocol, get_task, updates_within
@@ -287,18 +286,19 @@ def train(policy, task, *, seed: int = 0, protocol: Protocol = Protocol(), ars: 
 
     Examples
     --------
-    Train the NET-31 spiking network on MountainCar for 2,000 steps (ten ARS updates of 2 x 4
-    episodes of at most 25 steps), then resume a run from its checkpoint:
+    Train a 5-neuron spiking network (:func:`topokit.examples.small_layered`) on MountainCar for
+    2,000 steps (ten ARS updates of 2 x 4 episodes of at most 25 steps), then resume a run from its
+    checkpoint:
 
-    >>> from atlas.presets import net31
     >>> import os, tempfile
     >>> from snn import Protocol, SNNPolicy, train
+    >>> from topokit.examples import small_layered
     >>> checkpoint = os.path.join(tempfile.mkdtemp(), "run.ckpt.npz")
-    >>> policy = SNNPolicy.from_graph(net31(), 2, 1)
+    >>> policy = SNNPolicy.from_graph(small_layered(), 2, 1)
     >>> protocol = Protocol(steps=2000, eval_every=1000, eval_episodes=2, max_episode_steps=25)
     >>> result = train(policy, "MountainCarContinuous-v0", protocol=protocol, seed=1, progress=False)
     >>> result.iterations, result.train_steps, result.eval_steps.tolist(), result.theta.shape
-    (10, 2000, [0, 1000, 2000], (463,))
+    (10, 2000, [0, 1000, 2000], (12,))
     >>> part = train(policy, "MountainCarContinuous-v0", protocol=protocol, seed=1, progress=False,
     ...              checkpoint=checkpoint, stop_after=4)
     >>> resumed = train(policy, "MountainCarContinuous-v0", protocol=protocol, seed=1, progress=False,

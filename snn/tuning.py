@@ -155,7 +155,7 @@ def _suggest_one(trial, name, dist):
                  protocol=InstanceOf(Protocol, "a Protocol", none_ok=True), metric=Options(("final", "auc"), "tuning metric"),
                  prune=Boolean(), sampler_seed=Interval(Integral, 0), startup_trials=Interval(Integral, 0),
                  progress=Boolean())
-def tune(policy, task, *, n_trials: int, steps: int, seeds=(1000,), space: dict | None = None,
+def tune(policy, task, *, n_trials: int, steps: int, seeds=(1000,), space: dict | None = None,  # noqa: C901  (split it: see the closing note of issue 30)
          storage: str | None = None, study_name: str | None = None, ars: ARSConfig | None = None,
          policy_kwargs: dict | None = None, protocol: Protocol | None = None, metric: str = "final",
          prune: bool = True, sampler_seed: int = 0, startup_trials: int = 5, enqueue=(), progress: bool = True,
@@ -257,9 +257,8 @@ def tune(policy, task, *, n_trials: int, steps: int, seeds=(1000,), space: dict 
     """
     import optuna
 
-    from snn.training import train
-
     from snn.sb3 import SB3_BASELINES, sb3_options, sb3_parameters, train_sb3
+    from snn.training import train
 
     task = get_task(task)
     sb3 = isinstance(policy, str) and policy in SB3_BASELINES

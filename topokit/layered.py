@@ -20,8 +20,14 @@ from pathlib import Path
 
 import numpy as np
 
-from topokit.errors import (ConstraintError, GraphFormatError, InvalidGraphError, LabelMismatchError, TopokitError,
-                            UnknownNameError)
+from topokit.errors import (
+    ConstraintError,
+    GraphFormatError,
+    InvalidGraphError,
+    LabelMismatchError,
+    TopokitError,
+    UnknownNameError,
+)
 from topokit.files import atomic_path
 from topokit.graph import Graph
 from topokit.validation import as_rng, check_choice, check_number
@@ -213,7 +219,7 @@ class LayeredGraph:
             if graph.roles is None:
                 raise ConstraintError("the graph has no roles; pass layers={node: layer} or give it roles")
             rule = {**ROLE_TO_LAYER, **(role_to_layer or {})}
-            for role, layer in rule.items():
+            for layer in rule.values():
                 check_choice("layer", layer, LAYERS)
             layers = {n: rule[r] for n, r in zip(graph.nodes, graph.roles)}
         missing = [n for n in graph.nodes if n not in layers]
@@ -258,8 +264,8 @@ class LayeredGraph:
 
         Examples
         --------
-        >>> from topokit import LayeredGraph
-        >>> tiny = LayeredGraph(("a", "b", "c"), ("input", "hidden", "motor"), [0, 1], [1, 2], [0.5, 1.0], [1, -1])
+        >>> from topokit.examples import tiny_layered
+        >>> tiny = tiny_layered()
         >>> tiny.layer_indices("motor")
         array([2])
         """
@@ -293,8 +299,8 @@ class LayeredGraph:
 
         Examples
         --------
-        >>> from topokit import LayeredGraph
-        >>> tiny = LayeredGraph(("a", "b", "c"), ("input", "hidden", "motor"), [0, 1], [1, 2], [0.5, 1.0], [1, -1])
+        >>> from topokit.examples import tiny_layered
+        >>> tiny = tiny_layered()
         >>> tiny.summary()["sparsity"]  # 2 of 3 * 2 possible connections
         0.6666666666666667
         """
@@ -336,8 +342,8 @@ class LayeredGraph:
 
         Examples
         --------
-        >>> from topokit import LayeredGraph
-        >>> tiny = LayeredGraph(("a", "b", "c"), ("input", "hidden", "motor"), [0, 1], [1, 2], [0.5, 1.0], [1, -1])
+        >>> from topokit.examples import tiny_layered
+        >>> tiny = tiny_layered()
         >>> tiny.to_graph()
         Graph(3 nodes, 2 edges, directed)
         """
@@ -356,8 +362,8 @@ class LayeredGraph:
 
         Examples
         --------
-        >>> from topokit import LayeredGraph
-        >>> tiny = LayeredGraph(("a", "b", "c"), ("input", "hidden", "motor"), [0, 1], [1, 2], [0.5, 1.0], [1, -1])
+        >>> from topokit.examples import tiny_layered
+        >>> tiny = tiny_layered()
         >>> sorted(tiny.edge_set())
         [('a', 'b'), ('b', 'c')]
         """
@@ -375,8 +381,8 @@ class LayeredGraph:
 
         Examples
         --------
-        >>> from topokit import LayeredGraph
-        >>> tiny = LayeredGraph(("a", "b", "c"), ("input", "hidden", "motor"), [0, 1], [1, 2], [0.5, 1.0], [1, -1])
+        >>> from topokit.examples import tiny_layered
+        >>> tiny = tiny_layered()
         >>> tiny.to_dict()["signs"]
         [1, -1]
         """
@@ -442,7 +448,8 @@ class LayeredGraph:
         Examples
         --------
         >>> from topokit import LayeredGraph
-        >>> tiny = LayeredGraph(("a", "b", "c"), ("input", "hidden", "motor"), [0, 1], [1, 2], [0.5, 1.0], [1, -1])
+        >>> from topokit.examples import tiny_layered
+        >>> tiny = tiny_layered()
         >>> LayeredGraph.from_json(tiny.to_json()).edge_set() == tiny.edge_set()
         True
         """
@@ -463,8 +470,8 @@ class LayeredGraph:
 
         Examples
         --------
-        >>> from topokit import LayeredGraph
-        >>> tiny = LayeredGraph(("a", "b", "c"), ("input", "hidden", "motor"), [0, 1], [1, 2], [0.5, 1.0], [1, -1])
+        >>> from topokit.examples import tiny_layered
+        >>> tiny = tiny_layered()
         >>> list(tiny.to_networkx().edges(data="sign"))
         [('a', 'b', 1), ('b', 'c', -1)]
         """
@@ -557,7 +564,8 @@ class LayeredGraph:
         Examples
         --------
         >>> from topokit import LayeredGraph
-        >>> tiny = LayeredGraph(("a", "b", "c"), ("input", "hidden", "motor"), [0, 1], [1, 2], [0.5, 1.0], [1, -1])
+        >>> from topokit.examples import tiny_layered
+        >>> tiny = tiny_layered()
         >>> LayeredGraph.load(tiny.save("tiny.graphml")).signs
         array([ 1, -1], dtype=int8)
         """
@@ -630,8 +638,8 @@ class LayeredGraph:
         Examples
         --------
         >>> from matplotlib.figure import Figure
-        >>> from topokit import LayeredGraph
-        >>> tiny = LayeredGraph(("a", "b", "c"), ("input", "hidden", "motor"), [0, 1], [1, 2], [0.5, 1.0], [1, -1])
+        >>> from topokit.examples import tiny_layered
+        >>> tiny = tiny_layered()
         >>> ax = tiny.plot(ax=Figure().subplots())
         >>> [c.get_label() for c in ax.collections]
         ['excitatory (1)', 'inhibitory (1)', 'input (1)', 'hidden (1)', 'motor (1)']

@@ -84,7 +84,7 @@ class Mixing:
     proposed_per_edge: float = float("nan")
 
     @classmethod
-    def of(cls, batches: list[NullBatch], null_model: str, edges: int, accepted_per_edge: float) -> "Mixing":
+    def of(cls, batches: list[NullBatch], null_model: str, edges: int, accepted_per_edge: float) -> Mixing:
         if null_model == "erdos_renyi":
             return cls("independent uniform draws (no chain)", True)
         accepted = np.concatenate([b.accepted for b in batches]) / edges

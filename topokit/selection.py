@@ -238,12 +238,9 @@ class Selection:
 
     Examples
     --------
-    >>> import numpy as np
     >>> import topokit
-    >>> adjacency = np.zeros((5, 5))
-    >>> for i, j in [(0, 1), (1, 2), (0, 2), (2, 3), (3, 4), (2, 4)]:
-    ...     adjacency[i, j] = 1
-    >>> g = topokit.Graph(adjacency, nodes=tuple("abcde"), roles=("sensory", "memory", "motor", "memory", "sensory"))
+    >>> from topokit.examples import two_triangles
+    >>> g = two_triangles()
     >>> selection = topokit.select(g, heights=[0.5, 0.8], rules={"n_nodes": (3, 3), "connectedness": None})
     >>> selection
     Selection(2 candidates over heights [0.5, 0.8], ranked by links)
@@ -293,12 +290,9 @@ class Selection:
 
         Examples
         --------
-        >>> import numpy as np
         >>> import topokit
-        >>> adjacency = np.zeros((5, 5))
-        >>> for i, j in [(0, 1), (1, 2), (0, 2), (2, 3), (3, 4), (2, 4)]:
-        ...     adjacency[i, j] = 1
-        >>> g = topokit.Graph(adjacency, nodes=tuple("abcde"), roles=("sensory", "memory", "motor", "memory", "sensory"))
+        >>> from topokit.examples import two_triangles
+        >>> g = two_triangles()
         >>> selection = topokit.select(g, heights=[0.5, 0.8], rules={"n_nodes": (3, 3), "connectedness": None})
         >>> selection.report_frame().iloc[[0, 7]]
                                       rule condition  removed  remaining
@@ -331,12 +325,9 @@ class Selection:
 
         Examples
         --------
-        >>> import numpy as np
         >>> import topokit
-        >>> adjacency = np.zeros((5, 5))
-        >>> for i, j in [(0, 1), (1, 2), (0, 2), (2, 3), (3, 4), (2, 4)]:
-        ...     adjacency[i, j] = 1
-        >>> g = topokit.Graph(adjacency, nodes=tuple("abcde"), roles=("sensory", "memory", "motor", "memory", "sensory"))
+        >>> from topokit.examples import two_triangles
+        >>> g = two_triangles()
         >>> selection = topokit.select(g, heights=[0.5, 0.8], rules={"n_nodes": (3, 3), "connectedness": None})
         >>> selection.overlap({"first": selection[0].layered})[["rank", "region_jaccard", "edge_jaccard"]]
            rank  region_jaccard  edge_jaccard
@@ -378,12 +369,9 @@ class Selection:
 
         Examples
         --------
-        >>> import numpy as np
         >>> import topokit
-        >>> adjacency = np.zeros((5, 5))
-        >>> for i, j in [(0, 1), (1, 2), (0, 2), (2, 3), (3, 4), (2, 4)]:
-        ...     adjacency[i, j] = 1
-        >>> g = topokit.Graph(adjacency, nodes=tuple("abcde"), roles=("sensory", "memory", "motor", "memory", "sensory"))
+        >>> from topokit.examples import two_triangles
+        >>> g = two_triangles()
         >>> selection = topokit.select(g, heights=[0.5, 0.8], rules={"n_nodes": (3, 3), "connectedness": None})
         >>> sorted(p.name for p in selection.save("candidates", drawings=False, formats=[".json"]).iterdir())
         ['cand01-h0.5-c0.json', 'cand02-h0.5-c1.json', 'rules.csv', 'summary.csv']
@@ -541,12 +529,9 @@ def select(graph, *, heights=DEFAULT_HEIGHTS, rules=None, rank="links", top: int
     --------
     Two directed triangles sharing region c; rules relaxed to 3-region candidates:
 
-    >>> import numpy as np
     >>> import topokit
-    >>> adjacency = np.zeros((5, 5))
-    >>> for i, j in [(0, 1), (1, 2), (0, 2), (2, 3), (3, 4), (2, 4)]:
-    ...     adjacency[i, j] = 1
-    >>> g = topokit.Graph(adjacency, nodes=tuple("abcde"), roles=("sensory", "memory", "motor", "memory", "sensory"))
+    >>> from topokit.examples import two_triangles
+    >>> g = two_triangles()
     >>> selection = topokit.select(g, heights=[0.5, 0.8], rules={"n_nodes": (3, 3), "connectedness": None})
     >>> selection.to_frame()[["rank", "name", "n_nodes", "n_sensory", "n_memory", "n_motor"]]
        rank            name  n_nodes  n_sensory  n_memory  n_motor

@@ -24,12 +24,13 @@ from functools import lru_cache
 import numpy as np
 import trimesh
 
+from topokit.errors import ConstraintError, UnknownNameError, named
+from topokit.validation import check_choice
+
 from atlas import meshes
 from atlas.viewer import scene
 from atlas.viewer.server import LOOPBACK, start_server, stop_server, url_of
 from atlas.viewer.views import View, check_threshold, layout, placement
-from topokit.errors import ConstraintError, UnknownNameError, named
-from topokit.validation import check_choice
 
 SPHERE_RADIUS_MM = 0.12
 FOV = np.deg2rad(45.0)
@@ -84,7 +85,7 @@ class RegionMeshes:
     face_region: np.ndarray
 
     @classmethod
-    def of(cls, places, coarse: bool) -> "RegionMeshes":
+    def of(cls, places, coarse: bool) -> RegionMeshes:
         parts = [_world_mesh(a, side, coarse) for a, side in zip(places.acronym, places.hemisphere)]
         offsets = np.cumsum([0] + [len(v) for v, _ in parts])
         return cls(np.concatenate([v for v, _ in parts]), np.concatenate([f + o for (_, f), o in zip(parts, offsets)]),
@@ -306,7 +307,7 @@ class Viewer:
             self.set_camera(camera)
 
     @classmethod
-    def start(cls, host: str = LOOPBACK, port: int = 8080, *, quiet: bool = False, **options) -> "Viewer":
+    def start(cls, host: str = LOOPBACK, port: int = 8080, *, quiet: bool = False, **options) -> Viewer:
         """A viewer on a new viser server (options checked first); :meth:`stop` ends the server.
 
         Parameters

@@ -12,8 +12,9 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from atlas.viewer import scene
 from topokit.files import write_text_atomic
+
+from atlas.viewer import scene
 
 
 def scene_html(view, *, camera: str = "oblique", pose=None, color_by: str = "role",

@@ -14,10 +14,11 @@ import json
 import math
 from pathlib import Path
 
-from atlas.viewer import scene, share, views
-from atlas.viewer.regiontree import RegionTree
 from topokit.errors import TopokitError, UnknownNameError
 from topokit.validation import check_choice
+
+from atlas.viewer import scene, share, views
+from atlas.viewer.regiontree import RegionTree
 
 LABELS = {"connectome": "Whole connectome (213)", "both-hemispheres": "Both hemispheres (426)", "net31": "NET-31", "net46": "NET-46", "net49": "NET-49",
           "net46-authors": "NET-46 (authors' 720 edges)", "netrand": "NET-Rand",
@@ -74,7 +75,7 @@ def status_text(viewer, seconds: float | None = None) -> str:
     return text + (f"  \n{v.note}" if v.note else "")
 
 
-def build_gui(viewer, *, initial: str = "connectome", path=None, height: float = 0.8, community_k: int = 1,
+def build_gui(viewer, *, initial: str = "connectome", path=None, height: float = 0.8, community_k: int = 1,  # noqa: C901  one panel, built top to bottom
               rank: int = 1, seed: int = 0, view: views.View | None = None) -> dict:
     """Add the control panel to ``viewer``'s tab (or server) and show the ``initial`` source.
 

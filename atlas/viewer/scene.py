@@ -24,8 +24,9 @@ from os.path import commonprefix
 import numpy as np
 import pandas as pd
 
-from atlas.connectome import regions
 from topokit.errors import UnknownNameError
+
+from atlas.connectome import regions
 
 CENTER_UM = np.array([6600.0, 4000.0, 5700.0])  # AP, DV, ML of the CCF 2017 volume centre
 BACKGROUND = (255, 255, 255)

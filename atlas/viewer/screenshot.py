@@ -16,9 +16,10 @@ from pathlib import Path
 
 import numpy as np
 
-from atlas.viewer.scene import BACKGROUND
 from topokit.errors import ConstraintError
 from topokit.files import atomic_path
+
+from atlas.viewer.scene import BACKGROUND
 
 CHROMIUM_ARGS = ("--no-sandbox", "--disable-gpu", "--disable-background-networking", "--disable-component-update",
                  "--disable-sync", "--no-first-run", "--use-angle=swiftshader", "--enable-unsafe-swiftshader")

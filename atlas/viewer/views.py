@@ -14,7 +14,7 @@ A view of a :class:`~topokit.LayeredGraph` colours its regions by layer as the p
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from functools import cached_property, lru_cache
+from functools import cache, cached_property, lru_cache
 from pathlib import Path
 
 import numpy as np
@@ -107,7 +107,7 @@ class View:
     clusters: dict = field(default_factory=dict)
     note: str = ""
     signs_from: str = "the LayeredGraph's own signs"
-    context: "View | None" = None
+    context: View | None = None
     positions: np.ndarray | None = None  # (n, 3) world coordinates of a graph placed by hand; None: Allen centroids
 
     @property
@@ -396,7 +396,7 @@ def both_hemispheres() -> View:
     return view_of(g, "both hemispheres", note="the left regions only receive: every injection was on the right")
 
 
-@lru_cache(maxsize=None)
+@cache
 def preset(name: str) -> View:
     """``net31``, ``net46``, ``net49`` (every connectome edge among the paper's regions, signs
     drawn 70% excitatory, seed 0) or ``net46-authors`` (the authors' 720 edges and signs), from ``atlas.presets``."""

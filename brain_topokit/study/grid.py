@@ -22,14 +22,14 @@ A :class:`Grid` is plain data; :func:`resolve` turns an architecture name into w
 from __future__ import annotations
 
 from dataclasses import asdict, dataclass, fields, replace
-from functools import lru_cache
+from functools import cache, lru_cache
 
-from snn.tasks import TASKS, ARSConfig, Protocol, get_task
-from snn.training import config_hash
 from topokit.errors import ConstraintError, UnknownNameError
 from topokit.validation import check_choice, check_number
 
 from brain_topokit.study.paper import PAPER_EVAL_EPISODES, PAPER_EVAL_EVERY, PAPER_N_SEEDS, PAPER_STEPS, REFERENCE
+from snn.tasks import TASKS, ARSConfig, Protocol, get_task
+from snn.training import config_hash
 
 PAPER_ARCHITECTURES = ("NET-31", "NET-46", "NET-49", "NET-Rand", "MLP-PPO", "LSTM-PPO", "MLP-ARS", "LSTM-ARS")
 EXTRA_ARCHITECTURES = ("NET-46-authors",)  # the authors' own 720-edge NET-46 (atlas.presets.net46(edges="authors"))
@@ -164,10 +164,11 @@ def paper_row(name: str) -> str | None:
     return BASELINES[name][2] if name in BASELINES else name
 
 
-@lru_cache(maxsize=None)
+@cache
 def _topology(name: str, netrand_seed: int):
-    from atlas import presets
     from topokit.netrand import net_rand
+
+    from atlas import presets
 
     if name in ("NET-31", "NET-46", "NET-49"):
         return presets.preset(name)
@@ -185,8 +186,9 @@ def _topology(name: str, netrand_seed: int):
 
 @lru_cache(maxsize=1)
 def _selection():
-    from atlas.presets import shipped_connectome
     from topokit.selection import select
+
+    from atlas.presets import shipped_connectome
 
     return select(shipped_connectome()).candidates
 

@@ -25,14 +25,12 @@ from __future__ import annotations
 import time
 import traceback
 from dataclasses import asdict, dataclass
-from functools import lru_cache
+from functools import cache
 from pathlib import Path
 
+from brain_topokit.study.grid import REFERENCE, Grid, Job, resolve
 from snn.jobs import run_jobs
 from snn.training import ALGORITHM_VERSION, TrainResult, config_hash
-
-
-from brain_topokit.study.grid import REFERENCE, Grid, Job, resolve
 
 #: The most policy parameters a record keeps. The SB3 baselines' networks (10^5-10^6 numbers, 7-35 MB
 #: of JSON per job) are recorded by their count only, so the committed records stay small; their
@@ -144,7 +142,7 @@ def score_arguments(grid: Grid, task: str, architecture: str, seeds) -> dict:
             "ars": grid.ars_config(task, entry if isinstance(entry, str) else "snn"), "baseline_params": baseline_params}
 
 
-@lru_cache(maxsize=None)
+@cache
 def _reference_params(task: str, netrand_seed: int) -> int:
     """The reference network's SNN parameter count on ``task`` (built, with its calibration, once per task)."""
     from snn.policies import SNNPolicy

@@ -23,6 +23,7 @@ from pathlib import Path
 import numpy as np
 
 import topokit
+
 from atlas.presets import net46
 from snn.scoring import score
 
@@ -39,12 +40,12 @@ VARIANTS = {
 }
 
 
-def results_path(task: str) -> Path:
+def ablation_path(task: str) -> Path:
     return results_path("ablations") / f"{task}.jsonl"
 
 
 def finished(task: str) -> set[tuple[str, int]]:
-    path = results_path(task)
+    path = ablation_path(task)
     if not path.exists():
         return set()
     return {(r["variant"], r["seed"]) for r in map(json.loads, path.read_text().splitlines())}
@@ -54,7 +55,7 @@ def main(tasks):
     reference = net46()
     for task in tasks:
         done = finished(task)
-        path = results_path(task)
+        path = ablation_path(task)
         path.parent.mkdir(parents=True, exist_ok=True)
         for seed in SEEDS:  # seed-major: after any interruption every variant has about as many seeds
             for variant, make in VARIANTS.items():

@@ -4,13 +4,19 @@ Results live in ``experiments/learner/results/`` (committed), or in the folder n
 environment variable ``LEARNER_RESULTS`` (a fresh rerun elsewhere: ``rounds.py --results DIR``).
 A (tag, task, steps, seed) already in the output file is not run again, so a rerun resumes."""
 from __future__ import annotations
-import json, os, time
+
+import json
+import os
+import time
 from pathlib import Path
+
 import numpy as np
+
 import topokit
+
 from atlas.presets import net46
 from snn.policies import SNNPolicy, make_baseline
-from snn.tasks import ARSConfig, Protocol, get_task
+from snn.tasks import Protocol, get_task
 from snn.training import train
 
 HERE = Path(__file__).resolve().parent

@@ -4,18 +4,26 @@
 
 One JSON line per (TAG, seed) appended to results/final.jsonl (or --out, inside the results folder);
 a (TAG, TASK, steps, seed) already there is skipped, so a rerun resumes."""
-import argparse, json, sys
+import argparse
+import json
+import sys
 from pathlib import Path
+
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from common import run
+
 from snn.tasks import ARSConfig
 
 
 def main(argv=None):
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    p.add_argument("tag"); p.add_argument("arch", help="NET-46, NET-Rand, mlp or linear"); p.add_argument("task")
-    p.add_argument("n", type=int, help="ARS directions N"); p.add_argument("b", type=int, help="top directions b")
-    p.add_argument("alpha", type=float, help="step size"); p.add_argument("nu", type=float, help="noise")
+    p.add_argument("tag")
+    p.add_argument("arch", help="NET-46, NET-Rand, mlp or linear")
+    p.add_argument("task")
+    p.add_argument("n", type=int, help="ARS directions N")
+    p.add_argument("b", type=int, help="top directions b")
+    p.add_argument("alpha", type=float, help="step size")
+    p.add_argument("nu", type=float, help="noise")
     p.add_argument("seeds", type=int, nargs="*", default=list(range(10)))
     p.add_argument("--steps", type=int, default=300_000)
     p.add_argument("--out", default="final.jsonl", help="results file, relative to the results folder")

@@ -2,13 +2,17 @@
 protocol; jobs through snn.scoring's cache): the check that rejected it (docs/learner/findings.md).
 
     python experiments/learner/mc_output_gain_report.py     # writes results/mc_output_gain.json"""
-import json, sys, warnings
+import json
+import sys
+import warnings
 from pathlib import Path
+
 warnings.filterwarnings("ignore")
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 import numpy as np
-from atlas.presets import net46
 from common import CACHE, results_path
+
+from atlas.presets import net46
 from snn.scoring import score
 
 t = score({"NET-46": net46()}, "MountainCarContinuous-v0", seeds=range(10), cache_dir=CACHE, progress=False,

@@ -4,12 +4,16 @@
     python experiments/learner/mc_output_gain_screen.py     # prints one line per gain, writes results/mc_output_gain_screen.json
 
 The original run printed only (its numbers are in docs/learner/findings.md); a rerun also writes the JSON."""
-import json, sys, warnings
+import json
+import sys
+import warnings
 from pathlib import Path
+
 warnings.filterwarnings("ignore")
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from atlas.presets import net46
 from common import CACHE, results_path
+
+from atlas.presets import net46
 from snn.scoring import score
 
 SEEDS = [1000, 1001, 1002, 1003]

@@ -3,12 +3,16 @@ observation, under initial policies and under random parameter perturbations of 
 motor spike rates; gate saturation; rank of the action (n_motor bottleneck).
 
     python experiments/learner/probe.py      # writes results/probe.json (no training; seconds)"""
-import json, sys
+import json
+import sys
 from pathlib import Path
+
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 import numpy as np
 from common import make_policy, results_path
+
 from snn.policies import SNNController
+
 
 def probe(arch="NET-46", task="HalfCheetah-v4", copies=64, steps=40, scale=0.5, **kw):
     pol = make_policy(arch, task, **kw)
@@ -18,16 +22,19 @@ def probe(arch="NET-46", task="HalfCheetah-v4", copies=64, steps=40, scale=0.5, 
         ctrl = SNNController(pol, th)
     else:
         ctrl = pol.controller(th)
-    X, U, Z, S, V = [], [], [], [], []
+    X, U, Z, V = [], [], [], []
     for t in range(steps):
         x = rng.standard_normal((copies, pol.obs_dim))
         if hasattr(ctrl, "motor"):
-            z = ctrl.motor(x); u = __import__("snn.encoding", fromlist=["x"]).decode_actions(ctrl.p_out, ctrl.bias, z)
-            Z.append(z.T.copy()); V.append(ctrl.v.T.copy())
+            z = ctrl.motor(x)
+            u = __import__("snn.encoding", fromlist=["x"]).decode_actions(ctrl.p_out, ctrl.bias, z)
+            Z.append(z.T.copy())
+            V.append(ctrl.v.T.copy())
         else:
             u = ctrl.act(x)
         if t >= steps // 2:
-            X.append(x); U.append(u)
+            X.append(x)
+            U.append(u)
     X, U = np.stack(X, 1), np.stack(U, 1)   # (copies, T, .)
     r2, rank = [], []
     for c in range(copies):
@@ -57,6 +64,9 @@ if __name__ == "__main__":
     res = []
     for arch in ("NET-46", "mlp", "linear"):
         for scale in (0.0, 0.03, 0.3):
-            o = probe(arch, scale=scale); o["scale"] = scale; res.append(o); print(json.dumps(o))
+            o = probe(arch, scale=scale)
+            o["scale"] = scale
+            res.append(o)
+            print(json.dumps(o))
     results_path("probe.json").parent.mkdir(parents=True, exist_ok=True)
     results_path("probe.json").write_text(json.dumps(res, indent=1))

@@ -4,10 +4,13 @@
 
 VARIANT: a name in VARIANTS or names joined by "+" (kw merged, last ARS wins). OUT is a file in the
 results folder (results/screen1.jsonl ...); a (variant, steps, seed) already there is skipped."""
-import argparse, sys
+import argparse
+import sys
 from pathlib import Path
+
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from common import run
+
 from snn.tasks import ARSConfig
 
 A = ARSConfig(8, 4, 0.02, 0.03)

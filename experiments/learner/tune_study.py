@@ -5,15 +5,21 @@ pruning), the same number of trials and the same budget per trial, on tuning see
 
 Results in results/tune_<task><suffix>.json, studies in results/tune.db (optuna's SQLite storage:
 a rerun resumes each study to N_TRIALS in total, running only the missing trials)."""
-import argparse, json, sys
+import argparse
+import json
+import sys
 from pathlib import Path
+
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from common import graph, make_policy, results_path, tune_storage
+
 from snn.tasks import Protocol, get_task
 from snn.tuning import DEFAULT_SPACE, tune
 
 _p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-_p.add_argument("task"); _p.add_argument("n_trials", type=int); _p.add_argument("steps", type=int)
+_p.add_argument("task")
+_p.add_argument("n_trials", type=int)
+_p.add_argument("steps", type=int)
 _p.add_argument("archs", nargs="*", metavar="ARCH", default=["NET-46", "mlp", "NET-Rand", "linear"])
 _p.add_argument("--round", type=int, default=1, help="HalfCheetah: 1 (N in {2, 4}) or 2 (N up to 8, two enqueued points)")
 _a = _p.parse_args()

@@ -10,7 +10,6 @@ import numpy as np
 
 from topokit.errors import ConstraintError
 
-
 F32 = np.float32
 
 

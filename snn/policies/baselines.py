@@ -9,7 +9,6 @@ import numpy as np
 
 from topokit.validation import check_choice
 
-
 from snn.policies.base import F32, Controller, Layout, Policy, check_sizes
 
 BASELINES = ("linear", "mlp", "lstm")

@@ -14,7 +14,6 @@ from topokit.layered import LayeredGraph
 from snn.encoding import decode_actions, input_current, motor_activity
 from snn.network import Network
 from snn.neurons import NeuronConstants
-
 from snn.policies.base import F32, Controller, Layout, Policy, check_sizes
 
 SNN_OPTIONAL = ("leak", "sigma", "mu", "bias")
@@ -77,11 +76,11 @@ class SNNPolicy(Policy):
     Examples
     --------
     >>> import numpy as np
-    >>> from atlas.presets import net31
     >>> from snn import SNNPolicy, get_task
-    >>> policy = SNNPolicy.from_graph(net31(), *get_task("MountainCarContinuous-v0").spaces())
+    >>> from topokit.examples import small_layered
+    >>> policy = SNNPolicy.from_graph(small_layered(), *get_task("MountainCarContinuous-v0").spaces())
     >>> policy.n_params, [name for name, _ in policy.layout.blocks]
-    (463, ['log_weight', 'input', 'output', 'bias'])
+    (12, ['log_weight', 'input', 'output', 'bias'])
     >>> theta = policy.init_params(seed=0)
     >>> controller = policy.controller(np.stack([theta, theta, theta]))
     >>> controller.act(np.zeros((3, 2))).shape   # 3 copies, 1 action each
@@ -156,11 +155,11 @@ class SNNPolicy(Policy):
 
         Examples
         --------
-        >>> from atlas.presets import net31
         >>> from snn import SNNPolicy
-        >>> policy = SNNPolicy.from_graph(net31(), 2, 1, train=("leak", "sigma"), calibrate=False)
-        >>> policy.n_params   # 448 weights + 12 input + 2 output + 1 bias + 31 leaks + 448 slopes
-        942
+        >>> from topokit.examples import small_layered
+        >>> policy = SNNPolicy.from_graph(small_layered(), 2, 1, train=("leak", "sigma"), calibrate=False)
+        >>> policy.n_params   # 6 weights + 4 input + 1 output + 1 bias + 5 leaks + 6 slopes
+        23
         """
         net = Network.from_layered(graph, models=models, unfolds=unfolds, weight_norm=weight_norm, constants=constants)
         return cls(net, obs_dim, act_dim, train=train, input_scale=input_scale, output_gain=output_gain, tonic=tonic,
@@ -294,7 +293,7 @@ def _probe(policy: SNNPolicy, copies: int = 256, steps: int = 20, seed: int = 0)
     params = np.stack([policy.init_params(rng.integers(2**32)) for _ in range(copies)])
     ctrl = SNNController(policy, params, calibrated=False)
     zs, vs = [], []
-    for t in range(steps):
+    for _ in range(steps):
         zs.append(ctrl.motor(rng.standard_normal((copies, policy.obs_dim))))
         vs.append(ctrl.v)
     return np.concatenate(zs[steps // 2:], axis=1).astype(np.float64), np.concatenate(vs[steps // 2:], axis=1)

@@ -13,12 +13,11 @@ import numpy as np
 import pandas as pd
 import pytest
 
-import atlas
-from atlas.connectome import DATA
 from topokit.errors import ConstraintError, UnknownNameError
 
+import atlas
+from atlas.connectome import DATA
 from tests.support.paths import ROOT
-
 
 
 def test_213_regions_in_matrix_order(connectome):

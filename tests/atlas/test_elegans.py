@@ -13,11 +13,12 @@ import numpy as np
 import pandas as pd
 import pytest
 
-import atlas
-import atlas.elegans
 import topokit
 import topokit.roles
 from topokit.errors import ConstraintError, LabelMismatchError, UnknownNameError
+
+import atlas
+import atlas.elegans
 
 
 @pytest.fixture(scope="module")

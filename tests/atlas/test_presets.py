@@ -3,10 +3,10 @@
 import numpy as np
 import pytest
 
-from atlas import presets
 from topokit import Graph
 from topokit.errors import ConstraintError, LabelMismatchError, UnknownNameError
 
+from atlas import presets
 from tests.support.data import bt_snn_rows
 
 

@@ -10,7 +10,6 @@ from brain_topokit import pipeline
 from brain_topokit.cli.main import main
 
 
-
 def sections(report: str) -> list[str]:
     return re.findall(r"^## (.+)$", report, flags=re.M)
 

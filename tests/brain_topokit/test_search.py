@@ -8,7 +8,6 @@ import pandas as pd
 import pytest
 
 from brain_topokit.cli.main import main
-
 from tests.support.graphs import SIX_LAYERS, two_path_layered
 
 TINY = ["--task", "MountainCarContinuous-v0", "--steps", "2000", "--eval-every", "2000", "--eval-episodes", "1",

@@ -7,8 +7,9 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from brain_topokit import structure
 from topokit import LayeredGraph
+
+from brain_topokit import structure
 
 
 def test_input_motor_paths_by_hand():
@@ -88,8 +89,9 @@ def test_run_resumes_from_the_rewards_table(tmp_path, monkeypatch):
 
 
 def test_an_output_folder_never_mixes_settings(tmp_path):
-    from snn.tasks import Protocol
     from topokit.errors import ConstraintError
+
+    from snn.tasks import Protocol
 
     first = structure.settings(["MountainCarContinuous-v0"], seeds=2, protocol=Protocol(steps=1000), ars_overrides={},
                                nulls=1, select_top=None)

@@ -88,16 +88,17 @@ def test_importing_a_library_is_light(package):
 
 
 def test_lazy_exports_resolve_to_the_real_objects():
+    import topokit
+
     import atlas
     import snn
-    import topokit
 
     for pkg in (topokit, atlas, snn):
         for name in pkg.__all__:
             assert getattr(pkg, name) is not None, f"{pkg.__name__}.{name}"
         assert set(pkg.__all__) <= set(dir(pkg))
         with pytest.raises(AttributeError, match="no_such_name"):
-            getattr(pkg, "no_such_name")
+            _ = pkg.no_such_name
     from topokit.linkcomm.communities import link_communities
 
     assert topokit.link_communities is link_communities

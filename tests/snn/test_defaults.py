@@ -36,6 +36,7 @@ def test_the_old_paper_defaults_would_fail_the_arithmetic():
 
 def _tracking_train(steps, n):
     from test_snn_train import Tracking  # the 30-step toy task of the training tests
+
     from snn.tasks import Task
 
     task = Task("Tracking", "unused", ARSConfig(n, 1, 0.05, 0.05), max_episode_steps=30)
@@ -55,6 +56,7 @@ def test_few_updates_warning():
 
 def test_train_uses_the_policy_familys_default():
     from test_snn_train import Tracking
+
     from snn.tasks import Task
 
     family = ARSConfig(2, 1, 0.05, 0.05)

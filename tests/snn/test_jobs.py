@@ -6,11 +6,12 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from snn.jobs import run_jobs
+from topokit.errors import ConstraintError, UnknownNameError
+
 from snn.evaluator import connect_ray
+from snn.jobs import run_jobs
 from snn.scoring import score
 from snn.tasks import ARSConfig, Protocol
-from topokit.errors import ConstraintError, UnknownNameError
 
 PROTOCOL = Protocol(steps=3000, eval_every=1500, eval_episodes=1)
 ARS = ARSConfig(2, 1, 0.02, 0.3)

@@ -11,10 +11,10 @@ import numpy as np
 import pytest
 from scipy import stats
 
-from snn.racing import mean_ci, ocba_targets, paired_p, race, race_scores
-from snn.tasks import ARSConfig, Protocol
 from topokit.errors import ConstraintError
 
+from snn.racing import mean_ci, ocba_targets, paired_p, race, race_scores
+from snn.tasks import ARSConfig, Protocol
 from tests.support.graphs import two_path_layered
 
 

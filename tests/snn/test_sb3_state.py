@@ -9,8 +9,8 @@ pytest.importorskip("stable_baselines3")
 pytest.importorskip("sb3_contrib")
 
 from snn.errors import CheckpointError  # noqa: E402
-from snn.scoring import score  # noqa: E402
 from snn.sb3 import train_sb3  # noqa: E402
+from snn.scoring import score  # noqa: E402
 from snn.tasks import Protocol  # noqa: E402
 from tests.support.kill9 import kill_after_first_checkpoint  # noqa: E402
 

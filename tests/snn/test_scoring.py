@@ -9,9 +9,9 @@ import time
 import numpy as np
 import pytest
 
-from brain_topokit.cli.main import main as topokit_main
 from topokit.errors import ConstraintError
 
+from brain_topokit.cli.main import main as topokit_main
 from snn.scoring import score
 from snn.tasks import ARSConfig, Protocol
 from tests.support import graphs

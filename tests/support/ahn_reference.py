@@ -47,7 +47,7 @@ def similarities(src, dst, weight, mode="undirected", diagonal_one=False, dirwei
                     ("o", v): diag[v], ("i", v): diag[v]} for v in und}
         flip = {v: {(("i" if k[0] == "o" else "o"), k[1]): w for k, w in p.items()} for v, p in prof.items()}
     heap, seen = [], {}
-    for k, inc in incident.items():
+    for inc in incident.values():
         for (e1, i, r1), (e2, j, r2) in combinations(inc, 2):
             if mode == "undirected":
                 s = _tanimoto(plain[i], plain[j])

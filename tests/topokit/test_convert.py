@@ -12,7 +12,18 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from hypothesis.extra.numpy import arrays
 
-from topokit import Graph, as_graph, from_igraph, from_networkx, from_numpy, from_scipy, to_igraph, to_networkx, to_numpy, to_scipy
+from topokit import (
+    Graph,
+    as_graph,
+    from_igraph,
+    from_networkx,
+    from_numpy,
+    from_scipy,
+    to_igraph,
+    to_networkx,
+    to_numpy,
+    to_scipy,
+)
 from topokit.errors import InvalidGraphError
 
 

@@ -7,11 +7,12 @@ from numbers import Integral
 
 import pytest
 
-import atlas
-import snn
 import topokit
 from topokit.errors import ConstraintError, TopokitError
 from topokit.validation import Constraint, Interval, Options, Seeds, validate_params
+
+import atlas
+import snn
 
 
 def _decorated():

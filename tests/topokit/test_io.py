@@ -12,7 +12,6 @@ from topokit import Graph, read_graph, to_numpy, write_edge_list_csv, write_grap
 from topokit.errors import GraphFormatError, InvalidGraphError
 
 
-
 def write(tmp_path, name, text):
     path = tmp_path / name
     path.write_text(text)

@@ -147,7 +147,7 @@ def test_drawing_follows_figure_3_conventions():
     assert matplotlib.colors.to_hex(lines["excitatory"].get_colors()[0]) == matplotlib.colors.to_hex("tab:blue")
     assert matplotlib.colors.to_hex(lines["inhibitory"].get_colors()[0]) == matplotlib.colors.to_hex("tab:red")
     # the inhibitory b -> c segment starts at b's marker and ends at c's
-    pos = {n: p for k, c in scatters.items() for n, p in zip([x for x, l in zip(lg.nodes, lg.layers) if l == k], c.get_offsets())}
+    pos = {n: p for k, c in scatters.items() for n, p in zip([x for x, layer in zip(lg.nodes, lg.layers) if layer == k], c.get_offsets())}
     seg = lines["inhibitory"].get_segments()[0]
     np.testing.assert_allclose(seg, [pos["b"], pos["c"]])
     # marker shapes: inverted triangle, circle, triangle

@@ -4,10 +4,11 @@ role table, the rule report adds up, and the overlap with the paper's NET-31/46/
 import numpy as np
 import pytest
 
-import atlas
-from atlas import presets
 from topokit.linkcomm import link_communities
 from topokit.selection import DEFAULT_HEIGHTS, select
+
+import atlas
+from atlas import presets
 
 LAYER = {"sensory": "input", "motor": "motor", "memory": "hidden", "other": "hidden"}
 

@@ -67,8 +67,9 @@ def test_one_way_to_seed():
 
 def test_random_entry_points_are_seeded_by_default():
     """Same graph, same answer: no entry point draws from an unseeded stream when no seed is given."""
-    import atlas
     import topokit
+
+    import atlas
 
     net = atlas.presets.net46()
     assert topokit.net_rand(net).edge_set() == topokit.net_rand(net).edge_set()

@@ -92,12 +92,9 @@ class LinkCommunities:
     Two triangles sharing node c (a bowtie): the max-D cut finds the two triangles, each a clique,
     so D = 1.
 
-    >>> import numpy as np
     >>> import topokit
-    >>> bowtie = np.zeros((5, 5))
-    >>> for i, j in [(0, 1), (0, 2), (1, 2), (2, 3), (2, 4), (3, 4)]:
-    ...     bowtie[i, j] = bowtie[j, i] = 1
-    >>> g = topokit.Graph(bowtie, nodes=tuple("abcde"), directed=False)
+    >>> from topokit.examples import bowtie
+    >>> g = bowtie()
     >>> lc = topokit.link_communities(g)
     >>> lc.best_height, lc.best_density
     (0.4, 1.0)
@@ -172,12 +169,9 @@ class LinkCommunities:
 
         Examples
         --------
-        >>> import numpy as np
         >>> import topokit
-        >>> bowtie = np.zeros((5, 5))
-        >>> for i, j in [(0, 1), (0, 2), (1, 2), (2, 3), (2, 4), (3, 4)]:
-        ...     bowtie[i, j] = bowtie[j, i] = 1
-        >>> g = topokit.Graph(bowtie, nodes=tuple("abcde"), directed=False)
+        >>> from topokit.examples import bowtie
+        >>> g = bowtie()
         >>> topokit.link_communities(g).density_at(0.8)  # one cluster: 2/6 * 6 (6 - 5 + 1) / (3 * 4)
         0.3333333333333333
         """
@@ -205,12 +199,9 @@ class LinkCommunities:
 
         Examples
         --------
-        >>> import numpy as np
         >>> import topokit
-        >>> bowtie = np.zeros((5, 5))
-        >>> for i, j in [(0, 1), (0, 2), (1, 2), (2, 3), (2, 4), (3, 4)]:
-        ...     bowtie[i, j] = bowtie[j, i] = 1
-        >>> g = topokit.Graph(bowtie, nodes=tuple("abcde"), directed=False)
+        >>> from topokit.examples import bowtie
+        >>> g = bowtie()
         >>> part = topokit.link_communities(g).cut()
         >>> part.labels, [g.nodes[i] for i in part.node_sets[1]]
         (array([0, 0, 0, 1, 1, 1]), ['c', 'd', 'e'])
@@ -375,12 +366,9 @@ def link_communities(graph, settings: str | None = None, *, linkage: str | None 
     meet at c: S(a, d) = 1 / (3 + 3 - 1) = 0.2 (height 0.8). The cut at 0.4 leaves the two
     triangles, each a clique: D = (2/6)(3 + 3)(1)/(1 * 2) = 1.
 
-    >>> import numpy as np
     >>> import topokit
-    >>> bowtie = np.zeros((5, 5))
-    >>> for i, j in [(0, 1), (0, 2), (1, 2), (2, 3), (2, 4), (3, 4)]:
-    ...     bowtie[i, j] = bowtie[j, i] = 1
-    >>> g = topokit.Graph(bowtie, nodes=tuple("abcde"), directed=False)
+    >>> from topokit.examples import bowtie
+    >>> g = bowtie()
     >>> lc = topokit.link_communities(g)
     >>> lc
     LinkCommunities(Graph(5 nodes, 6 edges, undirected), 6 links, single linkage, mode='undirected', best height 0.4, D=1.0000)

@@ -57,12 +57,9 @@ class Partition:
 
     Examples
     --------
-    >>> import numpy as np
     >>> import topokit
-    >>> bowtie = np.zeros((5, 5))
-    >>> for i, j in [(0, 1), (0, 2), (1, 2), (2, 3), (2, 4), (3, 4)]:
-    ...     bowtie[i, j] = bowtie[j, i] = 1
-    >>> g = topokit.Graph(bowtie, nodes=tuple("abcde"), directed=False)
+    >>> from topokit.examples import bowtie
+    >>> g = bowtie()
     >>> part = topokit.link_communities(g).cut(0.4)
     >>> part
     Partition(height=0.4, 2 clusters, 2 with >= 2 links, D=1.0000)
@@ -159,12 +156,9 @@ class Partition:
 
         Examples
         --------
-        >>> import numpy as np
         >>> import topokit
-        >>> bowtie = np.zeros((5, 5))
-        >>> for i, j in [(0, 1), (0, 2), (1, 2), (2, 3), (2, 4), (3, 4)]:
-        ...     bowtie[i, j] = bowtie[j, i] = 1
-        >>> g = topokit.Graph(bowtie, nodes=tuple("abcde"), directed=False)
+        >>> from topokit.examples import bowtie
+        >>> g = bowtie()
         >>> part = topokit.link_communities(g).cut(0.4)
         >>> part.link_densities()  # two triangles, each a clique
         array([1., 1.])
@@ -184,12 +178,9 @@ class Partition:
 
         Examples
         --------
-        >>> import numpy as np
         >>> import topokit
-        >>> bowtie = np.zeros((5, 5))
-        >>> for i, j in [(0, 1), (0, 2), (1, 2), (2, 3), (2, 4), (3, 4)]:
-        ...     bowtie[i, j] = bowtie[j, i] = 1
-        >>> g = topokit.Graph(bowtie, nodes=tuple("abcde"), directed=False)
+        >>> from topokit.examples import bowtie
+        >>> g = bowtie()
         >>> part = topokit.link_communities(g).cut(0.4)
         >>> part.connectedness() * 18  # n = 3, e_w = 3, e_b = 2, mean degree 12/5
         array([5., 5.])
@@ -233,12 +224,9 @@ class Partition:
 
         Examples
         --------
-        >>> import numpy as np
         >>> import topokit
-        >>> bowtie = np.zeros((5, 5))
-        >>> for i, j in [(0, 1), (0, 2), (1, 2), (2, 3), (2, 4), (3, 4)]:
-        ...     bowtie[i, j] = bowtie[j, i] = 1
-        >>> g = topokit.Graph(bowtie, nodes=tuple("abcde"), directed=False)
+        >>> from topokit.examples import bowtie
+        >>> g = bowtie()
         >>> part = topokit.link_communities(g).cut(0.4)
         >>> part.cluster_graph(1).nodes
         ('c', 'd', 'e')

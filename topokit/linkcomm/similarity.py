@@ -45,7 +45,6 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.sparse as sp
 
-
 from topokit.linkcomm.links import LinkSet
 from topokit.validation import check_choice
 
@@ -194,12 +193,12 @@ def _max_over_duplicates(a, b, s, m):
 def _similarity_linkcomm(W, diag, oi, oj, dirweight: float):
     """linkcomm's directed Tanimoto, as matrix products (see the module docstring)."""
     U = W + W.T + _diag(diag)
-    O = (W > 0).astype(np.float64)
+    Out = (W > 0).astype(np.float64)
     B = (U > 0).astype(np.float64)
     shrink = 1.0 - dirweight**2
     W2, U2 = W * W, U * U
     gram = U @ U - shrink * (W @ U + U @ W.T - 2 * (W @ W.T))
-    mixed = W2 @ B + U2 @ O.T - 2 * (W2 @ O.T)  # sum of a_ix^2 over common x of mixed orientation
+    mixed = W2 @ B + U2 @ Out.T - 2 * (W2 @ Out.T)  # sum of a_ix^2 over common x of mixed orientation
     return _tanimoto_at(gram, _rowsum(U2), oi, oj, shrink * mixed)
 
 
@@ -248,12 +247,9 @@ def link_similarities(links: LinkSet, similarity: str = "tanimoto", diagonal: st
     3 / (3 + 5 - 3) = 0.6; links c-a and c-d compare a and d, 1 / (3 + 3 - 1) = 0.2; links a-c and
     b-c compare a and b, whose neighbourhoods are the same: 1.
 
-    >>> import numpy as np
     >>> import topokit
-    >>> bowtie = np.zeros((5, 5))
-    >>> for i, j in [(0, 1), (0, 2), (1, 2), (2, 3), (2, 4), (3, 4)]:
-    ...     bowtie[i, j] = bowtie[j, i] = 1
-    >>> g = topokit.Graph(bowtie, nodes=tuple("abcde"), directed=False)
+    >>> from topokit.examples import bowtie
+    >>> g = bowtie()
     >>> from topokit.linkcomm import link_similarities, select_links
     >>> pairs = link_similarities(select_links(g))
     >>> pairs.a[:5], pairs.b[:5], pairs.s[:5]

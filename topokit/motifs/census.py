@@ -132,7 +132,8 @@ class MotifCensus:
     Examples
     --------
     >>> import topokit
-    >>> ffl = topokit.from_numpy([[0, 1, 1], [0, 0, 1], [0, 0, 0]])
+    >>> from topokit.examples import feed_forward_loop
+    >>> ffl = feed_forward_loop()
     >>> census = topokit.motif_census(ffl)
     >>> census[5], census["030C"], census.n_connected
     (1, 0, 1)

@@ -24,8 +24,7 @@ from topokit.errors import ConstraintError
 from topokit.motifs.census import binary_adjacency, census_counts
 from topokit.motifs.classes import CONNECTED, MOTIFS, motif_class
 from topokit.nulls import NULL_PARAMETERS, Mixing, null_batches
-from topokit.validation import (Boolean, GraphLike, Interval, Options, Seed, as_rng, check_choice,
-                                validate_params)
+from topokit.validation import Boolean, GraphLike, Interval, Options, Seed, as_rng, check_choice, validate_params
 
 P_CONVENTIONS = ("fraction", "plus_one")
 STATISTICS = ("count", "frequency", "null_mean", "null_std", "z", "p", "credible_frequency")
@@ -84,7 +83,8 @@ class MotifProfile:
     Examples
     --------
     >>> import topokit
-    >>> ffl = topokit.from_numpy([[0, 1, 1], [0, 0, 1], [0, 0, 0]], name="ffl")
+    >>> from topokit.examples import feed_forward_loop
+    >>> ffl = feed_forward_loop()
     >>> profile = topokit.motif_profile(ffl, nulls=200)
     >>> profile.to_frame().loc[[5, 9], ["triad", "count", "frequency"]]
           triad  count  frequency
@@ -157,7 +157,8 @@ class MotifProfile:
         --------
         >>> import json
         >>> import topokit
-        >>> ffl = topokit.from_numpy([[0, 1, 1], [0, 0, 1], [0, 0, 0]], name="ffl")
+        >>> from topokit.examples import feed_forward_loop
+        >>> ffl = feed_forward_loop()
         >>> profile = topokit.motif_profile(ffl, nulls=200)
         >>> record = json.loads(profile.to_json())
         >>> record["nulls"], record["motifs"][4]["triad"]
@@ -238,8 +239,8 @@ class MotifComparison:
     Examples
     --------
     >>> import topokit
-    >>> ffl = topokit.from_numpy([[0, 1, 1], [0, 0, 1], [0, 0, 0]], name="ffl")
-    >>> cycle = topokit.from_numpy([[0, 1, 0], [0, 0, 1], [1, 0, 0]], name="cycle")
+    >>> from topokit.examples import feed_forward_loop, three_cycle
+    >>> ffl, cycle = feed_forward_loop(), three_cycle()
     >>> both = topokit.compare_profiles([topokit.motif_profile(g, nulls=200) for g in (ffl, cycle)], what="count")
     >>> both.to_frame().loc[[5, 9]]
            ffl  cycle
@@ -322,8 +323,8 @@ def compare_profiles(profiles, what: str = "credible_frequency") -> MotifCompari
     Examples
     --------
     >>> import topokit
-    >>> ffl = topokit.from_numpy([[0, 1, 1], [0, 0, 1], [0, 0, 0]], name="ffl")
-    >>> cycle = topokit.from_numpy([[0, 1, 0], [0, 0, 1], [1, 0, 0]], name="cycle")
+    >>> from topokit.examples import feed_forward_loop, three_cycle
+    >>> ffl, cycle = feed_forward_loop(), three_cycle()
     >>> profiles = [topokit.motif_profile(g, nulls=200) for g in (ffl, cycle)]
     >>> topokit.compare_profiles(profiles, what="frequency").to_frame().loc[[5, 9]]
            ffl  cycle
@@ -477,7 +478,8 @@ def motif_profile(graph, nulls: int = 1000, null_model: str = "erdos_renyi", *, 
     its credible frequency about 1 * (1 - 0.3):
 
     >>> import topokit
-    >>> ffl = topokit.from_numpy([[0, 1, 1], [0, 0, 1], [0, 0, 0]], name="ffl")
+    >>> from topokit.examples import feed_forward_loop
+    >>> ffl = feed_forward_loop()
     >>> profile = topokit.motif_profile(ffl, nulls=1000, seed=0)
     >>> profile.counts
     array([0, 0, 0, 0, 1, 0, 0, 0, 0, 0, 0, 0, 0])

@@ -22,8 +22,8 @@ HELP = "3-node motif counts, z-scores, P and credible frequencies vs null graphs
 
 
 def register(subparsers) -> None:
-    from topokit.nulls import NULL_MODELS
     from topokit.motifs.profile import P_CONVENTIONS, STATISTICS
+    from topokit.nulls import NULL_MODELS
 
     p = subparsers.add_parser("motifs", help=HELP,
                               description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)

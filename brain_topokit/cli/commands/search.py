@@ -12,8 +12,14 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from brain_topokit.cli.training import (add_ars_arguments, add_execution_arguments, add_protocol_arguments,
-                                        ars_config, check_training_arguments, protocol)
+from brain_topokit.cli.training import (
+    add_ars_arguments,
+    add_execution_arguments,
+    add_protocol_arguments,
+    ars_config,
+    check_training_arguments,
+    protocol,
+)
 from brain_topokit.topologies import PRESET_NAMES, resolve_many
 
 HELP = "race candidate topologies by RL reward; say with stated confidence which one wins"

@@ -24,14 +24,12 @@ from pathlib import Path
 
 from brain_topokit.cli.training import add_ars_arguments, ars_overrides
 
-
 HELP = "reproduce the paper's experiments (Table 1, Figures 5-7) as a resumable study"
 
 
 def register(subparsers) -> None:
-    from snn.jobs import JOB_BACKENDS
-
     from brain_topokit.study.grid import DEFAULT_SELECT_TOP, GYM_VERSIONS, PAPER_ARCHITECTURES, PAPER_TASKS
+    from snn.jobs import JOB_BACKENDS
 
     p = subparsers.add_parser("study", help=HELP,
                               description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)

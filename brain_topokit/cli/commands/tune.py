@@ -53,10 +53,9 @@ def read_space(path: Path) -> dict:
 
 
 def run(args) -> int:
-    from snn.tuning import tune
-
     from brain_topokit.cli.checks import at_least, output_file
     from brain_topokit.topologies import resolve
+    from snn.tuning import tune
 
     at_least("--trials", args.trials, 1)
     at_least("--steps", args.steps, 1)

@@ -55,11 +55,12 @@ def _size(text: str) -> tuple[int, int]:
 
 
 def run(args) -> int:
+    from topokit.errors import ConstraintError
+
     from atlas.viewer import screenshot, views
     from atlas.viewer.app import check_options
     from atlas.viewer.gui import serve_tabs
     from atlas.viewer.server import serve_until_interrupted, start_server, url_of
-    from topokit.errors import ConstraintError
 
     if args.graph_file and args.preset:
         raise ConstraintError(f"give a graph file or --preset, not both (got {args.graph_file!r} and "

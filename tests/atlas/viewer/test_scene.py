@@ -9,10 +9,10 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from atlas import regions
-from atlas.viewer import scene, views
 from topokit.errors import ConstraintError, InvalidGraphError, UnknownNameError
 
+from atlas import regions
+from atlas.viewer import scene, views
 from tests.support.data import bt_snn_rows
 
 

@@ -15,12 +15,11 @@ import numpy as np
 import pytest
 
 import topokit
+from topokit.errors import ConstraintError, InvalidGraphError, UnknownNameError
 
 from atlas.viewer import gui, scene, server, views
 from atlas.viewer.app import Viewer
 from brain_topokit.cli.main import main
-from topokit.errors import ConstraintError, InvalidGraphError, UnknownNameError
-
 from tests.support import data
 
 

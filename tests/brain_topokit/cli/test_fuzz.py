@@ -20,8 +20,9 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 import topokit
-from brain_topokit.cli.main import main
 from topokit.errors import TopokitError
+
+from brain_topokit.cli.main import main
 
 GOOD_CSV = "source,target,weight\na,b,1\nb,c,2\nc,a,1\na,c,3\nc,d,1\nd,a,2\n"
 ROLES = "node,role\na,sensory\nb,memory\nc,motor\nd,other\n"

@@ -66,8 +66,9 @@ def test_help_lists_info():
 
 
 def test_negative_top_is_a_constraint_error():
-    from atlas.summary import summarize
     from topokit.errors import ConstraintError
+
+    from atlas.summary import summarize
 
     with pytest.raises(ConstraintError, match="top must be a whole number >= 0, got -1"):
         summarize(top=-1)

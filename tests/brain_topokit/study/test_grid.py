@@ -7,9 +7,10 @@ import math
 import numpy as np
 import pytest
 
+from topokit.errors import ConstraintError, UnknownNameError
+
 from brain_topokit.study import stats
 from brain_topokit.study.grid import PAPER_ARCHITECTURES, paper_grid, paper_row, resolve, rule, task_id
-from topokit.errors import ConstraintError, UnknownNameError
 
 
 def test_paper_grid_is_the_papers_protocol():

@@ -5,12 +5,12 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from brain_topokit.cli.main import main
 from brain_topokit.study.grid import paper_grid
 from brain_topokit.study.paper import TABLE1, paper_score
 from brain_topokit.study.report import collect, table1, write_report
 from brain_topokit.study.run import run_study
 from tests.support.study_fakes import fake_final, fake_result
-from brain_topokit.cli.main import main
 
 TINY = dict(steps=400, eval_every=200, eval_episodes=2, max_episode_steps=100)
 

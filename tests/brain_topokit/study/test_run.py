@@ -95,8 +95,9 @@ def test_committed_records_are_read_back_and_another_algorithm_versions_are_reru
     another algorithm version is moved aside as stale and its job runs again, the rest go on."""
     import shutil
 
-    from brain_topokit.study import run as run_module
     from topokit.files import read_checked_json, write_checked_json
+
+    from brain_topokit.study import run as run_module
 
     grid = paper_grid(architectures=["MLP-ARS"], **TINY)
     run_study(grid, tmp_path / "a", runner=fake_runner, progress=False)

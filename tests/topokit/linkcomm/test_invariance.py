@@ -10,8 +10,8 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from topokit import EmptyGraphError, Graph
-from topokit.linkcomm import SETTINGS, link_communities, select_links
 from topokit.errors import UnknownNameError
+from topokit.linkcomm import SETTINGS, link_communities, select_links
 from topokit.linkcomm.links import canonical_order
 from topokit.linkcomm.similarity import link_similarities
 

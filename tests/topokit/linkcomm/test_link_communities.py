@@ -50,7 +50,10 @@ def naive_profiles(links, n, similarity, diagonal):
         if s == t:
             continue
         A[s, t] = w
-        wsum[s] += w; wsum[t] += w; deg[s] += 1; deg[t] += 1
+        wsum[s] += w
+        wsum[t] += w
+        deg[s] += 1
+        deg[t] += 1
     for k in range(n):
         A[k, k] = 1.0 if (similarity == "jaccard" or diagonal == "one") else (wsum[k] / deg[k] if deg[k] else 0)
     if similarity == "tanimoto":
@@ -80,7 +83,7 @@ def naive_pair_similarity(e1, e2, A, mode, dirweight):
             val = tanimoto(U[i], U[j])
         elif mode == "directed":
             std = lambda x: np.r_[A[x], A[:, x]]  # noqa: E731  (out-row, in-column)
-            role = lambda s, t: "loop" if s == t else ("source" if t == k else "target")  # noqa: E731
+            role = lambda s, t, k=k: "loop" if s == t else ("source" if t == k else "target")  # noqa: E731
             r1, r2 = role(s1, t1), role(s2, t2)
             if "loop" in (r1, r2) or r1 == r2:
                 val = tanimoto(std(i), std(j))

@@ -14,10 +14,11 @@ import pandas as pd
 import pytest
 
 import topokit
-from brain_topokit.cli.main import main as cli
 from topokit.errors import ConstraintError, InvalidGraphError, UnknownNameError
 from topokit.motifs.classes import MOTIFS
 from topokit.motifs.profile import p_values
+
+from brain_topokit.cli.main import main as cli
 
 
 def random_graph(n=14, p=0.3, seed=0, name="g"):
