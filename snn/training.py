@@ -286,9 +286,9 @@ def train(policy, task, *, seed: int = 0, protocol: Protocol = Protocol(), ars: 
 
     Examples
     --------
-    Train a 5-neuron spiking network (:func:`topokit.examples.small_layered`) on MountainCar for
-    2,000 steps (ten ARS updates of 2 x 4 episodes of at most 25 steps), then resume a run from its
-    checkpoint:
+    Train a 5-neuron spiking network (:func:`topokit.examples.small_layered <topokit.small_layered>`)
+    on MountainCar for 2,000 steps (ten ARS updates of 2 x 4 episodes of at most 25 steps), then
+    resume a run from its checkpoint:
 
     >>> import os, tempfile
     >>> from snn import Protocol, SNNPolicy, train

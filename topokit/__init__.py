@@ -15,6 +15,7 @@ __getattr__, __dir__, __all__ = lazy_loader.attach(__name__, submod_attrs={
                 "to_numpy", "to_scipy"],
     "errors": ["ConstraintError", "EmptyGraphError", "GraphFormatError", "InvalidGraphError", "LabelMismatchError",
                "TopokitError", "UnknownNameError"],
+    "examples": ["bowtie", "feed_forward_loop", "small_layered", "three_cycle", "tiny_layered", "two_triangles"],
     "graph": ["ROLES", "Graph"],
     "io": ["read_graph", "write_edge_list_csv", "write_graphml", "write_matrix_csv"],
     "layered": ["LAYERS", "LayeredGraph"],

@@ -345,7 +345,7 @@ class LayeredGraph:
         >>> from topokit.examples import tiny_layered
         >>> tiny = tiny_layered()
         >>> tiny.to_graph()
-        Graph(3 nodes, 2 edges, directed)
+        Graph('tiny', 3 nodes, 2 edges, directed)
         """
         import scipy.sparse as sp
 

@@ -371,7 +371,7 @@ def link_communities(graph, settings: str | None = None, *, linkage: str | None 
     >>> g = bowtie()
     >>> lc = topokit.link_communities(g)
     >>> lc
-    LinkCommunities(Graph(5 nodes, 6 edges, undirected), 6 links, single linkage, mode='undirected', best height 0.4, D=1.0000)
+    LinkCommunities(Graph('bowtie', 5 nodes, 6 edges, undirected), 6 links, single linkage, mode='undirected', best height 0.4, D=1.0000)
     >>> lc.cut(0.4).to_frame()[["n_links", "n_nodes", "nodes"]]
        n_links  n_nodes  nodes
     0        3        3  a;b;c
