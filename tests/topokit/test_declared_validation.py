@@ -48,10 +48,15 @@ def _call_with(obj, bad_name, bad_value):
     return obj(**kwargs)
 
 
-CASES = [pytest.param(path, name, bad, id=f"{path}-{name}-{bad!r}"[:90])
+def _label(value) -> str:
+    """A test id that is the same in every process (no ``object()`` address in it)."""
+    return repr(value)[:30] if isinstance(value, (int, float, str, list, dict, tuple)) else type(value).__name__
+
+
+CASES = [pytest.param(path, name, bad, id=f"{path}-{name}-{k}-{_label(bad)}")
          for path, obj in DECORATED.items()
          for name, constraint in (obj.__init__ if inspect.isclass(obj) else obj).parameter_constraints.items()
-         for bad in constraint.invalid()]
+         for k, bad in enumerate(constraint.invalid())]
 
 
 def test_the_public_entry_points_declare_their_constraints():
