@@ -3,6 +3,7 @@ line (the flag's name): output folders and files, and numbers in a range."""
 
 from __future__ import annotations
 
+import math
 import os
 from pathlib import Path
 
@@ -42,3 +43,9 @@ def in_range(flag: str, values, low: float, high: float) -> None:
 def at_least(flag: str, value: int, low: int) -> None:
     if value < low:
         raise ConstraintError(f"{flag} must be {low} or more, got {value}")
+
+
+def positive(flag: str, value: float) -> None:
+    """``value`` a finite number > 0 (``--step-size nan`` or ``--noise inf`` trains nothing)."""
+    if not math.isfinite(value) or value <= 0:
+        raise ConstraintError(f"{flag} must be a finite number > 0, got {value:g}")

@@ -59,12 +59,32 @@ def add_execution_arguments(p: argparse.ArgumentParser, cache_default: str = "$S
     g.add_argument("--quiet", action="store_true", help="no progress bars")
 
 
+def check_ars_arguments(args) -> None:
+    """The ARS flags that were given: ``--directions`` and ``--top-directions`` >= 1 (b <= N when both
+    are given), ``--step-size`` and ``--noise`` finite and > 0: checked before any job starts."""
+    from brain_topokit.cli.checks import at_least, positive
+
+    for flag in ("--directions", "--top-directions"):
+        if getattr(args, flag[2:].replace("-", "_")) is not None:
+            at_least(flag, getattr(args, flag[2:].replace("-", "_")), 1)
+    if args.directions is not None and args.top_directions is not None and args.top_directions > args.directions:
+        from topokit.errors import ConstraintError
+
+        raise ConstraintError(f"--top-directions ({args.top_directions}) must be at most --directions ({args.directions})")
+    for flag in ("--step-size", "--noise"):
+        if getattr(args, flag[2:].replace("-", "_")) is not None:
+            positive(flag, getattr(args, flag[2:].replace("-", "_")))
+
+
 def check_training_arguments(args) -> None:
     """The shared counts (``--steps``, ``--eval-every``, ``--eval-episodes``, ``--jobs``, ``--workers``)
-    are >= 1 and ``--cache``, when given, is a writable folder: checked before any work starts."""
+    are >= 1, the ARS flags valid (:func:`check_ars_arguments`) and ``--cache``, when given, is a
+    writable folder: checked before any work starts."""
     from brain_topokit.cli.checks import at_least, output_folder
 
     for flag in ("--steps", "--eval-every", "--eval-episodes", "--jobs", "--workers"):
         at_least(flag, getattr(args, flag[2:].replace("-", "_")), 1)
+    if hasattr(args, "directions"):
+        check_ars_arguments(args)
     if getattr(args, "cache", None) is not None:
         output_folder(args.cache, "--cache")

@@ -67,8 +67,10 @@ def register(subparsers) -> None:
 
 def run(args) -> int:
     from brain_topokit.cli.checks import output_folder
+    from brain_topokit.cli.training import check_ars_arguments
     from brain_topokit.study.grid import paper_grid
 
+    check_ars_arguments(args)
     output_folder(args.out)
     if args.report_dir is not None:
         output_folder(args.report_dir, flag="--report-dir")
