@@ -11,13 +11,14 @@ from __future__ import annotations
 from dataclasses import dataclass
 from functools import lru_cache
 from importlib.resources import files
+from numbers import Real
 
 import numpy as np
 import pandas as pd
 
 from topokit.errors import ConstraintError, UnknownNameError
 from topokit.graph import ROLES, Graph
-from topokit.validation import check_choice, check_number
+from topokit.validation import Boolean, InstanceOf, Interval, Options, validate_params
 
 from atlas.roles import default_role
 
@@ -264,6 +265,9 @@ class Connectome:
         return f"Connectome({self.hemisphere}, edge_rule={self.edge_rule!r}, {self.graph!r})"
 
 
+@validate_params(hemisphere=Options(HEMISPHERES, "hemisphere"), edge_rule=Options(EDGE_RULES, "edge rule"),
+                 alpha=Interval(Real, 0, 1, closed="right"), min_weight=Interval(Real, 0, none_ok=True),
+                 self_loops=Boolean(), roles=InstanceOf(dict, "a dict {acronym: role}", none_ok=True))
 def load_connectome(hemisphere: str = "ipsi", edge_rule: str = "nonzero", *, alpha: float = 0.05,
                     min_weight: float | None = None, self_loops: bool = True,
                     roles: dict[str, str] | None = None, role_rule=default_role) -> Connectome:
@@ -336,12 +340,8 @@ def load_connectome(hemisphere: str = "ipsi", edge_rule: str = "nonzero", *, alp
     ...
     topokit.errors.ConstraintError: edge_rule='weight' needs min_weight=<strength threshold>
     """
-    check_choice("hemisphere", hemisphere, HEMISPHERES)
-    check_choice("edge rule", edge_rule, EDGE_RULES)
     if edge_rule == "weight" and min_weight is None:
         raise ConstraintError("edge_rule='weight' needs min_weight=<strength threshold>")
-    if edge_rule == "pvalue":
-        check_number("alpha", alpha, low=0, high=1, low_inclusive=False)
     arr = _arrays()
     table = regions(roles, role_rule)
     n = len(table)

@@ -62,7 +62,7 @@ CASES = [pytest.param(path, name, bad, id=f"{path}-{name}-{k}-{_label(bad)}")
 def test_the_public_entry_points_declare_their_constraints():
     assert {"topokit.link_communities", "topokit.motif_profile", "topokit.null_graphs", "topokit.net_rand",
             "topokit.select", "topokit.shuffle_weights", "topokit.dense_like", "snn.score", "snn.train", "snn.tune",
-            "snn.race", "snn.race_scores", "snn.run_jobs", "snn.Evaluator"} <= set(DECORATED)
+            "snn.race", "snn.race_scores", "snn.run_jobs", "snn.Evaluator", "atlas.load_connectome"} <= set(DECORATED)
     assert len(CASES) > 150
 
 
