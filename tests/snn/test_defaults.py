@@ -35,9 +35,8 @@ def test_the_old_paper_defaults_would_fail_the_arithmetic():
 
 
 def _tracking_train(steps, n):
-    from test_snn_train import Tracking  # the 30-step toy task of the training tests
-
     from snn.tasks import Task
+    from tests.support.envs import Tracking  # the 30-step toy task of the training tests
 
     task = Task("Tracking", "unused", ARSConfig(n, 1, 0.05, 0.05), max_episode_steps=30)
     with warnings.catch_warnings(record=True) as caught:
@@ -55,9 +54,8 @@ def test_few_updates_warning():
 
 
 def test_train_uses_the_policy_familys_default():
-    from test_snn_train import Tracking
-
     from snn.tasks import Task
+    from tests.support.envs import Tracking
 
     family = ARSConfig(2, 1, 0.05, 0.05)
     task = Task("Tracking", "unused", ARSConfig(4, 2, 0.02, 0.03), max_episode_steps=30, family_ars={"linear": family})
