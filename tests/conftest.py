@@ -37,3 +37,17 @@ def connectome():
 def small_layered():
     """The 4-node LayeredGraph ``small`` of :func:`tests.support.graphs.small_layered` (a fresh copy per test)."""
     return graphs.small_layered()
+
+
+@pytest.fixture(autouse=True)
+def _keep_mplbackend():
+    """``topokit`` run in-process (``main([...])``) sets ``MPLBACKEND=Agg`` for its figures; give every
+    test the environment it started with, so no test depends on which ran before it in its worker."""
+    import os
+
+    before = os.environ.get("MPLBACKEND")
+    yield
+    if before is None:
+        os.environ.pop("MPLBACKEND", None)
+    else:
+        os.environ["MPLBACKEND"] = before

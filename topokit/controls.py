@@ -15,9 +15,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from topokit.layered import LayeredGraph, draw_signs
+from topokit.layered import LayeredGraph, draw_signs, requires_layered
 from topokit.netrand import SIGN_PARAMETERS
-from topokit.validation import requires_layered, seeded, validate_params
+from topokit.validation import seeded, validate_params
 
 
 @requires_layered(with_edges=True)

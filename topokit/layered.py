@@ -30,7 +30,7 @@ from topokit.errors import (
 )
 from topokit.files import atomic_path
 from topokit.graph import Graph
-from topokit.validation import as_rng, check_choice, check_number
+from topokit.validation import Constraint, as_rng, check_choice, check_number, validate_params
 
 LAYERS = ("input", "hidden", "motor")
 ROLE_TO_LAYER = {"sensory": "input", "motor": "motor", "memory": "hidden", "other": "hidden"}
@@ -684,3 +684,31 @@ def draw_signs(sources: np.ndarray, n_nodes: int, rule: str = "edge", excitatory
         neuron[rng.permutation(n_nodes)[: round(excitatory_fraction * n_nodes)]] = 1
         return neuron[np.asarray(sources, dtype=np.int64)]
     raise UnknownNameError("sign rule", rule, SIGN_RULES)
+
+
+class _Layered(Constraint):
+    def __init__(self, function: str, with_edges: bool):
+        self.function, self.with_edges = function, with_edges
+
+    def check(self, name, value):
+        if not isinstance(value, LayeredGraph):
+            raise InvalidGraphError(f"{self.function} needs a topokit.LayeredGraph (nodes with input/hidden/motor "
+                                    f"layers), got {type(value).__name__}; make one with LayeredGraph.from_graph")
+        if self.with_edges and value.n_edges == 0:
+            raise InvalidGraphError(f"{self.function} needs a graph with edges; {value.name or 'this graph'} has none")
+        return value
+
+    def valid(self):
+        return LayeredGraph(("a", "b", "c"), ("input", "hidden", "motor"), [0, 1], [1, 2], [0.5, 1.0], [1, -1])
+
+    def invalid(self):
+        return [[[0, 1], [0, 0]], "NET-46"]
+
+
+def requires_layered(name: str = "layered", *, with_edges: bool = False):
+    """The parameter ``name`` must be a :class:`~topokit.LayeredGraph` (with at least one edge when
+    ``with_edges``), else :class:`~topokit.errors.InvalidGraphError` naming the function."""
+    def decorator(func):
+        return validate_params(**{name: _Layered(func.__name__, with_edges)})(func)
+
+    return decorator

@@ -21,9 +21,9 @@ from numbers import Real
 
 import numpy as np
 
-from topokit.layered import SIGN_RULES, LayeredGraph, draw_signs
+from topokit.layered import SIGN_RULES, LayeredGraph, draw_signs, requires_layered
 from topokit.nulls import NULL_MODELS, NULL_PARAMETERS, null_batches
-from topokit.validation import Interval, Options, requires_layered, seeded, validate_params
+from topokit.validation import Interval, Options, seeded, validate_params
 
 #: What ``sign_rule`` and ``excitatory_fraction`` may be wherever signs are drawn.
 SIGN_PARAMETERS = dict(sign_rule=Options(SIGN_RULES, "sign rule"), excitatory_fraction=Interval(Real, 0, 1))

@@ -6,8 +6,8 @@ the closest known names, anything else :class:`~topokit.errors.ConstraintError` 
 ``"<name> must be <condition>, got <value>"``. :func:`validate_params` binds a function's arguments
 and checks each declared parameter before the body; the constraints stay on the function
 (``func.parameter_constraints``), so a test can generate a bad value from each of them
-(:meth:`Constraint.invalid`). :func:`seeded` is the one seed convention, :func:`requires_layered`
-the one LayeredGraph precondition.
+(:meth:`Constraint.invalid`). :func:`seeded` is the one seed convention
+(:func:`topokit.layered.requires_layered`, beside the class, the one LayeredGraph precondition).
 
 Examples
 --------
@@ -32,10 +32,10 @@ import math
 from collections.abc import Iterable, Sequence
 from numbers import Integral, Real
 
-from topokit.errors import ConstraintError, InvalidGraphError, UnknownNameError
+from topokit.errors import ConstraintError, UnknownNameError
 
 __all__ = ["Boolean", "Constraint", "GraphLike", "InstanceOf", "Interval", "Options", "Seed", "Seeds", "as_rng", "check_choice",
-           "check_number", "requires_layered", "seeded", "validate_params"]
+           "check_number", "seeded", "validate_params"]
 
 
 def check_choice(kind: str, value, choices: Iterable):
@@ -300,35 +300,3 @@ def seeded(func):
 
     wrapper.parameter_constraints = checked.parameter_constraints
     return wrapper
-
-
-class _Layered(Constraint):
-    def __init__(self, function: str, with_edges: bool):
-        self.function, self.with_edges = function, with_edges
-
-    def check(self, name, value):
-        from topokit.layered import LayeredGraph
-
-        if not isinstance(value, LayeredGraph):
-            raise InvalidGraphError(f"{self.function} needs a topokit.LayeredGraph (nodes with input/hidden/motor "
-                                    f"layers), got {type(value).__name__}; make one with LayeredGraph.from_graph")
-        if self.with_edges and value.n_edges == 0:
-            raise InvalidGraphError(f"{self.function} needs a graph with edges; {value.name or 'this graph'} has none")
-        return value
-
-    def valid(self):
-        from topokit.layered import LayeredGraph
-
-        return LayeredGraph(("a", "b", "c"), ("input", "hidden", "motor"), [0, 1], [1, 2], [0.5, 1.0], [1, -1])
-
-    def invalid(self):
-        return [[[0, 1], [0, 0]], "NET-46"]
-
-
-def requires_layered(name: str = "layered", *, with_edges: bool = False):
-    """The parameter ``name`` must be a :class:`~topokit.LayeredGraph` (with at least one edge when
-    ``with_edges``), else :class:`~topokit.errors.InvalidGraphError` naming the function."""
-    def decorator(func):
-        return validate_params(**{name: _Layered(func.__name__, with_edges)})(func)
-
-    return decorator

@@ -32,7 +32,10 @@ TUTORIALS = sorted(p.stem for p in (ROOT / "notebooks").glob("*.ipynb"))
 
 
 def _sphinx(src: Path, out: Path, env=None) -> subprocess.CompletedProcess:
-    environ = {**os.environ, "PYTHONPATH": os.pathsep.join([str(ROOT), os.environ.get("PYTHONPATH", "")]), **(env or {})}
+    # no MPLBACKEND: `topokit` run in-process by other tests sets it to Agg, and the kernels would inherit it
+    # (no inline figures on the tutorial pages)
+    inherited = {k: v for k, v in os.environ.items() if k != "MPLBACKEND"}
+    environ = {**inherited, "PYTHONPATH": os.pathsep.join([str(ROOT), os.environ.get("PYTHONPATH", "")]), **(env or {})}
     return subprocess.run([sys.executable, "-m", "sphinx", "-b", "html", "-W", "--keep-going", "-E", "-q", str(src), str(out)],
                           capture_output=True, text=True, env=environ, cwd=ROOT, timeout=840)
 
