@@ -248,14 +248,21 @@ def _run_job(job) -> dict:
     return result.to_dict()
 
 
-def _read_cached(path: Path):
+def _read_cached(path: Path, key: str):
+    """The result cached at ``path`` for the job whose configuration hashes to ``key``, or None (none
+    there; or damaged, or another job's result copied there: moved aside, and the job runs again)."""
     if not path.exists():
         return None
     try:
-        return TrainResult.from_dict(read_checked_json(path))
+        result = TrainResult.from_dict(read_checked_json(path))
     except (ValueError, KeyError, TypeError) as exc:  # DamagedFileError is a ValueError
         move_aside(path, f"(a cached result) is damaged: {exc}", then="that job restarts")
         return None
+    if config_hash(result.config) != key:
+        move_aside(path, f"(a cached result) holds another job's result (configuration {config_hash(result.config)}, "
+                         f"not {key})", then="that job restarts")
+        return None
+    return result
 
 
 #: What :func:`score`, :func:`snn.race_scores` and the CLI's training commands declare of their arguments.
@@ -461,7 +468,7 @@ def run_planned(prepared, task, seeds: dict, *, protocol=None, optimizer="ars", 
         for seed in seeds.get(e.name, ()):
             key = config_hash(job_config(e, task_obj, seed, protocol, optimizer, snn_options))
             result_path, ckpt_path = cache / f"{key}.json", cache / f"{key}.ckpt.npz"
-            found = _read_cached(result_path)
+            found = _read_cached(result_path, key)
             if found is not None:
                 results[e.name, seed] = found
                 continue

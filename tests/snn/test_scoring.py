@@ -73,6 +73,25 @@ def test_an_edited_cached_result_fails_its_checksum_and_is_rerun(tmp_path, small
     assert list(tmp_path.glob("*.json.corrupt"))
 
 
+def test_a_valid_record_copied_over_another_jobs_file_is_refused(tmp_path, small_layered):
+    """Two jobs' records swapped (each keeps a valid checksum): the cache checks a record's configuration
+    against the key it is stored under, so each seed gets its own result back, not the other's."""
+    from snn.training import config_hash
+
+    first = score(small_layered, seeds=[0, 1], protocol=PROTOCOL, ars=ARS, cache_dir=tmp_path, progress=False)
+    by_seed = {run.config["seed"]: run for run in first.results[0]}
+    assert by_seed[0].final_mean != by_seed[1].final_mean or not (by_seed[0].theta == by_seed[1].theta).all()
+    paths = {seed: tmp_path / f"{config_hash(run.config)}.json" for seed, run in by_seed.items()}
+    texts = {seed: path.read_text() for seed, path in paths.items()}
+    paths[0].write_text(texts[1])
+    paths[1].write_text(texts[0])
+    with pytest.warns(UserWarning, match="another job's result"):
+        second = score(small_layered, seeds=[0, 1], protocol=PROTOCOL, ars=ARS, cache_dir=tmp_path, progress=False)
+    for run in second.results[0]:
+        assert np.array_equal(run.theta, by_seed[run.config["seed"]].theta)
+    assert len(list(tmp_path.glob("*.json.corrupt"))) == 2
+
+
 def test_bad_entries():
     with pytest.raises(ConstraintError, match="baseline"):
         score(["transformer"], seeds=1, protocol=PROTOCOL, progress=False)
