@@ -40,11 +40,12 @@ m x m matrix is ever built.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 import scipy.sparse as sp
 
+from topokit.errors import ConstraintError
 from topokit.linkcomm.links import LinkSet
 from topokit.validation import check_choice
 
@@ -202,6 +203,17 @@ def _similarity_linkcomm(W, diag, oi, oj, dirweight: float):
     return _tanimoto_at(gram, _rowsum(U2), oi, oj, shrink * mixed)
 
 
+def _power_of_two_scaled(links: LinkSet) -> LinkSet:
+    """``links`` with every weight divided by the power of two nearest above the largest: with the
+    ``mean`` diagonal the Tanimoto similarity is scale-free, and this keeps its products finite for
+    weights near 1e160 or 1e-160 (exact: a power-of-two scale changes no mantissa, so ordinary weights
+    give the same bits)."""
+    top = float(np.max(links.weights)) if links.m else 0.0
+    if not np.isfinite(top) or top <= 0:
+        return links
+    return replace(links, weights=np.ldexp(links.weights, -np.frexp(top)[1]))
+
+
 def link_similarities(links: LinkSet, similarity: str = "tanimoto", diagonal: str = "mean",
                       dirweight: float = 0.5) -> LinkPairs:
     """Similarity of every pair of links sharing a node, as :class:`LinkPairs` (``a < b``).
@@ -258,6 +270,12 @@ def link_similarities(links: LinkSet, similarity: str = "tanimoto", diagonal: st
     check_choice("similarity", similarity, SIMILARITIES)
     check_choice("diagonal convention", diagonal, DIAGONALS)
     a, b, oi, oj, ra, rb = _incident_pairs(links)
+    if diagonal == "mean":  # scale-free: only the weights' ratios count
+        links = _power_of_two_scaled(links)
+    elif links.m and float(np.max(links.weights)) > np.sqrt(np.finfo(np.float64).max) / links.n_nodes:
+        raise ConstraintError(f"weights up to {float(np.max(links.weights)):.3g} overflow the similarity's products; "
+                              "divide the weights by a common scale (diagonal='one' adds a unit self-weight, so its "
+                              "result depends on that scale; diagonal='mean' does not)")
     W, diag = _node_matrices(links, similarity, diagonal)
     if links.mode == "undirected":
         s = _similarity_undirected(W, diag, oi, oj)
