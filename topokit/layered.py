@@ -110,11 +110,15 @@ class LayeredGraph:
         unknown = sorted(set(self.layers) - set(LAYERS))
         if unknown:
             raise UnknownNameError("layer", unknown[0], LAYERS)
+        names = [str(x) for x in self.nodes]
+        if len(set(names)) != n:
+            repeated = sorted({x for x in names if names.count(x) > 1})
+            raise LabelMismatchError(f"node names must be distinct; repeated: {repeated[:5]}")
         arrays = {
-            "sources": np.asarray(self.sources, dtype=np.int64),
-            "targets": np.asarray(self.targets, dtype=np.int64),
-            "weights": np.asarray(self.weights, dtype=np.float64),
-            "signs": np.asarray(self.signs, dtype=np.int8),
+            "sources": _whole_numbers(self.sources, "sources (node indices)"),
+            "targets": _whole_numbers(self.targets, "targets (node indices)"),
+            "weights": _numbers(self.weights, "weights"),
+            "signs": _whole_numbers(self.signs, "signs"),
         }
         m = len(arrays["sources"])
         if any(a.shape != (m,) for a in arrays.values()):
@@ -129,6 +133,7 @@ class LayeredGraph:
         pairs = arrays["sources"] * max(n, 1) + arrays["targets"]
         if len(np.unique(pairs)) != m:
             raise InvalidGraphError("an edge appears twice; a LayeredGraph has at most one edge per (source, target)")
+        arrays["signs"] = arrays["signs"].astype(np.int8)
         for key, value in arrays.items():
             value.setflags(write=False)
             object.__setattr__(self, key, value)
@@ -602,10 +607,15 @@ class LayeredGraph:
             If there is no such file, the suffix is neither, or the content is not a LayeredGraph.
         """
         path = Path(path)
+        if path.is_dir():
+            raise GraphFormatError(f"{path} is a folder; give a LayeredGraph .json or .graphml file in it")
         if not path.is_file():
             raise GraphFormatError(f"no such file: {path}")
         if path.suffix.lower() == ".json":
-            return cls.from_json(path.read_text())
+            try:
+                return cls.from_json(path.read_text())
+            except TopokitError as exc:
+                raise GraphFormatError(f"{path}: {exc}") from None
         if path.suffix.lower() == ".graphml":
             import networkx as nx
 
@@ -656,16 +666,37 @@ class LayeredGraph:
 
 @contextmanager
 def _as_format_error(what: str):
-    """Malformed fields of a stored graph (missing, wrong type, unparsable) as :class:`GraphFormatError`;
-    our own validation errors pass through unchanged."""
+    """Malformed fields of a stored graph (missing, wrong type, unparsable, refused by the constructor)
+    as :class:`GraphFormatError`; our other errors pass through unchanged."""
     try:
         yield
+    except (InvalidGraphError, LabelMismatchError) as exc:
+        raise GraphFormatError(f"the {what} has a malformed field: {exc}") from None
     except TopokitError:
         raise
     except KeyError as exc:
         raise GraphFormatError(f"the {what} lacks the field {exc}") from None
     except (TypeError, ValueError) as exc:
         raise GraphFormatError(f"the {what} has a malformed field: {exc}") from None
+
+
+def _numbers(values, field: str) -> np.ndarray:
+    try:
+        return np.asarray(values, dtype=np.float64)
+    except (TypeError, ValueError):
+        raise InvalidGraphError(f"{field} must be numbers, got {values!r:.60}") from None
+
+
+def _whole_numbers(values, field: str) -> np.ndarray:
+    """``values`` as int64, refusing fractions (``1.5`` would be truncated) and non-numbers."""
+    arr = np.asarray(values) if not isinstance(values, np.ndarray) else values
+    if arr.size and (arr.dtype.kind not in "iuf" or arr.dtype.kind == "b"):
+        raise InvalidGraphError(f"{field} must be whole numbers, got {arr.dtype} values")
+    if arr.dtype.kind == "f":
+        whole = np.isfinite(arr) & (arr == np.round(arr))
+        if not whole.all():
+            raise InvalidGraphError(f"{field} must be whole numbers, got {arr[~whole][0].item()!r}")
+    return arr.astype(np.int64)
 
 
 def draw_signs(sources: np.ndarray, n_nodes: int, rule: str = "edge", excitatory_fraction: float = 0.7,
