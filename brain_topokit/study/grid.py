@@ -23,9 +23,10 @@ from __future__ import annotations
 
 from dataclasses import asdict, dataclass, fields, replace
 from functools import cache, lru_cache
+from numbers import Integral
 
 from topokit.errors import ConstraintError, UnknownNameError
-from topokit.validation import check_choice, check_number
+from topokit.validation import InstanceOf, Interval, check_choice, validate_params
 
 from brain_topokit.study.paper import PAPER_EVAL_EPISODES, PAPER_EVAL_EVERY, PAPER_N_SEEDS, PAPER_STEPS, REFERENCE
 from snn.tasks import TASKS, ARSConfig, Protocol, get_task
@@ -125,6 +126,10 @@ def check_architecture(name: str) -> str:
     raise UnknownNameError("architecture", name, known)
 
 
+@validate_params(seeds=Interval(Integral, 1), steps=Interval(Integral, 1), eval_every=Interval(Integral, 1),
+                 eval_episodes=Interval(Integral, 1), max_episode_steps=Interval(Integral, 1),
+                 select_top=Interval(Integral, 0), netrand_seed=Interval(Integral, 0),
+                 ars=InstanceOf(dict, "a dict of ARSConfig fields", none_ok=True))
 def paper_grid(seeds: int = PAPER_N_SEEDS, steps: int = PAPER_STEPS, tasks=None, architectures=None, *,
                eval_every: int = PAPER_EVAL_EVERY, eval_episodes: int = PAPER_EVAL_EPISODES,
                max_episode_steps: int = 1000, gym_version: str = "v4", select_top: int = DEFAULT_SELECT_TOP,
@@ -133,7 +138,9 @@ def paper_grid(seeds: int = PAPER_N_SEEDS, steps: int = PAPER_STEPS, tasks=None,
     the four tasks, 10 seeds, 300k steps, evaluation of 10 episodes every 10k steps).
     ``tasks``: paper names or gymnasium ids; ``architectures``: names (see :func:`check_architecture`);
     ``ars``: :class:`~snn.tasks.ARSConfig` fields to override on every task, e.g. ``{"n_directions": 8}``."""
-    check_number("seeds", seeds, low=1, integer=True)
+    for name, given in (("architectures", architectures), ("tasks", tasks)):
+        if given is not None and (isinstance(given, str) or not len(given)):
+            raise ConstraintError(f"{name} must be a non-empty list of names (None for the paper's), got {given!r}")
     archs = tuple(architectures) if architectures else (
         PAPER_ARCHITECTURES + tuple(f"{SELECT_PREFIX}{k}" for k in range(1, select_top + 1)))
     ids = tuple(dict.fromkeys(task_id(t, gym_version) for t in (tasks or PAPER_TASKS)))

@@ -34,10 +34,17 @@ def register(subparsers) -> None:
 
 
 def run(args) -> int:
-    from brain_topokit.cli.checks import output_folder
+    from brain_topokit.cli.checks import at_least, output_folder
     from brain_topokit.cli.commands.select import check_selection_arguments
     from brain_topokit.pipeline import run_pipeline
 
     check_selection_arguments(args)
+    at_least("--score-steps", args.score_steps, 0)
+    if args.score_steps > 0:  # checked now, not after the link-community stage
+        from snn.tasks import get_task
+
+        get_task(args.score_task)
+        at_least("--score-seeds", args.score_seeds, 1)
+        at_least("--score-eval-episodes", args.score_eval_episodes, 1)
     output_folder(args.out)
     return run_pipeline(args)

@@ -43,6 +43,8 @@ def run(args) -> int:
     at_least("--seeds", args.seeds, 1)
     at_least("--permutations", args.permutations, 1)
     at_least("--nulls", args.nulls, 0)
+    if args.select_top is not None:
+        at_least("--select-top", args.select_top, 1)
     output_folder(args.out)
     command = "topokit " + " ".join(sys.argv[1:]) if sys.argv[1:2] == ["structure"] else ""
     if not args.report_only:

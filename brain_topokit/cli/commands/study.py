@@ -66,10 +66,14 @@ def register(subparsers) -> None:
 
 
 def run(args) -> int:
-    from brain_topokit.cli.checks import output_folder
+    from brain_topokit.cli.checks import at_least, output_folder
     from brain_topokit.cli.training import check_ars_arguments
     from brain_topokit.study.grid import paper_grid
 
+    for flag, low in (("--seeds", 1), ("--steps", 1), ("--eval-every", 1), ("--eval-episodes", 1),
+                      ("--max-episode-steps", 1), ("--select-top", 0), ("--netrand-seed", 0), ("--jobs", 1),
+                      ("--workers", 1)):
+        at_least(flag, getattr(args, flag[2:].replace("-", "_")), low)
     check_ars_arguments(args)
     output_folder(args.out)
     if args.report_dir is not None:

@@ -33,3 +33,19 @@ def test_study_refuses_a_bad_ars_flag_instead_of_failing_every_job(flags, expect
     _one_line_error(capsys, ["study", "paper", "--seeds", "1", "--steps", "1000", "--tasks", "MountainCarContinuous",
                              "--architectures", "MLP-ARS", "--out", str(tmp_path / "study"), *flags], expected)
     assert not (tmp_path / "study" / "jobs").exists()
+
+
+@pytest.mark.parametrize("argv, expected", [
+    (["study", "paper", "--select-top", "-1"], "--select-top must be 0 or more, got -1"),
+    (["study", "paper", "--seeds", "0"], "--seeds must be 1 or more"),
+    (["study", "paper", "--max-episode-steps", "0"], "--max-episode-steps must be 1 or more"),
+    (["structure", "--select-top", "-1"], "--select-top must be 1 or more, got -1"),
+    (["pipeline", "--score-steps", "-1"], "--score-steps must be 0 or more, got -1"),
+    (["pipeline", "--score-task", "Hopper-v9"], "unknown task"),
+], ids=["study select-top -1", "study seeds 0", "study max-episode-steps 0", "structure select-top -1",
+        "pipeline score-steps -1", "pipeline unknown score task"])
+def test_counts_and_names_are_refused_before_any_stage_runs(argv, expected, capsys, tmp_path):
+    """``--select-top -1`` was used as a Python slice (every candidate but one), ``--score-steps -1``
+    behaved like 0, an unknown ``--score-task`` was found only after the link-community stage."""
+    _one_line_error(capsys, [*argv, "--out", str(tmp_path / "out")], expected)
+    assert not any((tmp_path / "out").glob("*")) if (tmp_path / "out").exists() else True
