@@ -112,6 +112,9 @@ def from_scipy(matrix, nodes=(), roles=None, *, directed: bool = True, name: str
     >>> topokit.from_scipy(chain)
     Graph(3 nodes, 2 edges, directed)
     """
+    if not sp.issparse(matrix):
+        raise InvalidGraphError(f"from_scipy needs a scipy.sparse matrix, got {type(matrix).__name__}; "
+                                "use from_numpy for a dense matrix or read_graph for a file")
     return Graph(sp.csr_array(matrix), nodes=tuple(nodes), roles=roles, directed=directed, name=name)
 
 
@@ -188,6 +191,10 @@ def from_networkx(nx_graph, weight: str = "weight", name: str = "") -> Graph:
         raise InvalidGraphError(f"the networkx edge attribute {weight!r} must be a number on every edge ({exc}); "
                                 f"convert it, e.g. float(d[{weight!r}]), or pass weight=None for unit weights"
                                 ) from None
+    zero = None if weight is None else next(((u, v) for u, v, w in nx_graph.edges(data=weight, default=1) if w == 0), None)
+    if zero is not None:  # a weight of 0 is no edge in a matrix: it would vanish without a word
+        raise InvalidGraphError(f"the edge {zero[0]} -> {zero[1]} has {weight} 0, and a zero weight is no edge; "
+                                "remove that edge or give it a weight > 0")
     roles = [nx_graph.nodes[n].get("role") for n in nodes]
     roles = None if any(r is None for r in roles) else roles
     return Graph(adj, nodes=tuple(map(str, nodes)), roles=roles, directed=nx_graph.is_directed(),

@@ -66,7 +66,10 @@ def closest_names(name: str, known: list[str], n: int = 5) -> list[str]:
 
 
 def _plural(noun: str) -> str:
-    """English plural of a noun phrase's last word: family -> families, class -> classes, mode -> modes."""
+    """English plural of a noun phrase's last word: family -> families, class -> classes, mode -> modes;
+    a word that is already plural stays (settings, ties, rules)."""
+    if noun.endswith("s") and not noun.endswith(("ss", "us", "is", "as")):
+        return noun
     if noun.endswith("y") and noun[-2:-1] not in "aeiou":
         return noun[:-1] + "ies"
     return noun + ("es" if noun.endswith(("s", "x", "ch", "sh")) else "s")

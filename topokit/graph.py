@@ -14,7 +14,7 @@ from functools import cached_property
 import numpy as np
 import scipy.sparse as sp
 
-from topokit.errors import EmptyGraphError, InvalidGraphError, LabelMismatchError, UnknownNameError
+from topokit.errors import ConstraintError, EmptyGraphError, InvalidGraphError, LabelMismatchError, UnknownNameError
 
 ROLES = ("sensory", "memory", "motor", "other")
 
@@ -139,6 +139,8 @@ class Graph:
     _index: dict = field(init=False, repr=False, compare=False)
 
     def __post_init__(self):
+        if not isinstance(self.directed, (bool, np.bool_)):  # directed="False" is a non-empty string: True
+            raise ConstraintError(f"directed must be True or False, got {self.directed!r}")
         csr = _validated_csr(self.adjacency)
         n = csr.shape[0]
         nodes = _labels(self.nodes, n, "node names") if len(self.nodes) else tuple(map(str, range(n)))

@@ -139,9 +139,13 @@ def read_graph(path, *, directed: bool = True) -> Graph:
         import networkx as nx
 
         try:
-            return from_networkx(nx.read_graphml(path), name=name)
+            parsed = nx.read_graphml(path)
         except Exception as exc:  # networkx raises several parser error types
             raise GraphFormatError(f"{path} is not valid GraphML: {exc}") from None
+        try:
+            return from_networkx(parsed, name=name)
+        except InvalidGraphError as exc:
+            raise GraphFormatError(f"{path}: {exc}") from None
     rows = _rows(path)
     header = [c.strip().lower() for c in rows[0]]
     if {"source", "target"} <= set(header):
