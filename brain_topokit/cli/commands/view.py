@@ -68,6 +68,11 @@ def run(args) -> int:
     if args.screenshot and args.html:
         raise ConstraintError("give --screenshot or --html, not both (run the command twice for both files)")
     check_options(args.threshold, args.color_by, args.camera)
+    from brain_topokit.cli.checks import output_file
+
+    for flag in ("--screenshot", "--html"):  # a missing or unwritable folder, or a folder given as the file
+        if getattr(args, flag[2:]):
+            output_file(getattr(args, flag[2:]), flag)
     source = args.preset or ("file" if args.graph_file else "connectome")
     first = views.build(source, height=args.height, community_k=args.community, rank=args.rank, seed=args.seed,
                         path=args.graph_file)  # every check happens before a server starts
