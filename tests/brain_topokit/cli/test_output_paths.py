@@ -20,7 +20,7 @@ def test_view_refuses_a_folder_as_its_output_file(flag, capsys, tmp_path):
 def test_view_refuses_a_place_that_cannot_be_a_folder(capsys, tmp_path):
     (tmp_path / "a_file").write_text("x")
     _refused(capsys, ["view", "--preset", "net46", "--no-meshes", "--html", str(tmp_path / "a_file" / "v.html")],
-             "cannot create that folder")
+             "--html's folder")
 
 
 @pytest.mark.parametrize("flag", ["--out", "--plot"])
