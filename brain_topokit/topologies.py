@@ -50,7 +50,17 @@ def candidates_folder(folder: Path) -> dict:
     if not summary.is_file():
         raise GraphFormatError(f"{folder} is not a candidates folder: it has no summary.csv (write one with "
                                "`topokit select --out FOLDER`)")
-    names = pd.read_csv(summary)["name"].astype(str).tolist()
+    try:
+        table = pd.read_csv(summary)
+    except (ValueError, pd.errors.ParserError) as exc:  # EmptyDataError is a ValueError
+        raise GraphFormatError(f"{summary} cannot be read as a table ({exc})") from None
+    if "name" not in table.columns:
+        raise GraphFormatError(f"{summary} has no 'name' column (columns: {', '.join(map(str, table.columns))}); "
+                               "write the folder with `topokit select --out FOLDER`")
+    names = table["name"].astype(str).tolist()
+    missing = [n for n in names if not (folder / f"{n}.json").is_file()]
+    if missing:
+        raise GraphFormatError(f"{summary} lists {missing[0]!r}, but {folder / (missing[0] + '.json')} is not there")
     return {name: LayeredGraph.load(folder / f"{name}.json") for name in names}
 
 

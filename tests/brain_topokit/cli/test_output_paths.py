@@ -28,3 +28,14 @@ def test_score_refuses_a_folder_as_its_output_before_training(flag, capsys, tmp_
     _refused(capsys, ["score", "linear", "--steps", "1000", "--cache", str(tmp_path / "cache"), flag, str(tmp_path)],
              f"{flag} {tmp_path} is a folder")
     assert not list((tmp_path / "cache").glob("*.json"))
+
+
+@pytest.mark.parametrize("summary, expected", [
+    ("rank,n_nodes\n1,3\n", "has no 'name' column"), ("", "cannot be read as a table"),
+    ("name\ncand99\n", "lists 'cand99'"),
+], ids=["no name column", "empty", "a listed candidate missing"])
+def test_a_wrong_candidates_folder_is_refused_naming_its_summary(summary, expected, capsys, tmp_path):
+    folder = tmp_path / "cands"
+    folder.mkdir()
+    (folder / "summary.csv").write_text(summary)
+    _refused(capsys, ["score", str(folder), "--steps", "1000", "--cache", str(tmp_path / "c")], expected)
