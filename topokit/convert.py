@@ -9,7 +9,7 @@ from __future__ import annotations
 import numpy as np
 import scipy.sparse as sp
 
-from topokit.errors import InvalidGraphError
+from topokit.errors import InvalidGraphError, LabelMismatchError
 from topokit.graph import Graph
 
 
@@ -195,10 +195,21 @@ def from_networkx(nx_graph, weight: str = "weight", name: str = "") -> Graph:
     if zero is not None:  # a weight of 0 is no edge in a matrix: it would vanish without a word
         raise InvalidGraphError(f"the edge {zero[0]} -> {zero[1]} has {weight} 0, and a zero weight is no edge; "
                                 "remove that edge or give it a weight > 0")
-    roles = [nx_graph.nodes[n].get("role") for n in nodes]
-    roles = None if any(r is None for r in roles) else roles
+    roles = _all_or_none([nx_graph.nodes[n].get("role") for n in nodes], nodes)
     return Graph(adj, nodes=tuple(map(str, nodes)), roles=roles, directed=nx_graph.is_directed(),
                  name=name or str(nx_graph.graph.get("name", "")))
+
+
+def _all_or_none(roles: list, nodes) -> list | None:
+    """Every node's role, or None when no node has one; a graph where only some have one is refused
+    (dropping every role without a word hid which node lacked it)."""
+    missing = [str(node) for node, role in zip(nodes, roles) if role is None]
+    if len(missing) == len(roles):
+        return None
+    if missing:
+        raise LabelMismatchError(f"node {missing[0]!r} has no 'role' ({len(missing)} of {len(roles)} nodes lack one); "
+                                 "give every node a role (sensory, memory, motor or other) or none")
+    return list(roles)
 
 
 def to_networkx(graph: Graph):
@@ -287,7 +298,7 @@ def from_igraph(ig_graph, weight: str = "weight", name: str = "") -> Graph:
     adj = sp.csr_array((w, (src, dst)), shape=(n, n))
     vattrs = ig_graph.vs.attributes()
     nodes = tuple(map(str, ig_graph.vs["name"])) if "name" in vattrs else ()
-    roles = ig_graph.vs["role"] if "role" in vattrs else None
+    roles = _all_or_none(ig_graph.vs["role"], nodes or range(n)) if "role" in vattrs else None
     return Graph(adj, nodes=nodes, roles=roles, directed=ig_graph.is_directed(), name=name)
 
 

@@ -50,3 +50,18 @@ def test_plurals(noun, plural):
 def test_the_unknown_settings_message_reads_as_english():
     with pytest.raises(UnknownNameError, match=r"\(3 link-community settings are known\)$"):
         topokit.link_communities([[0, 1], [1, 0]], settings="wang")
+
+
+def test_roles_on_some_nodes_only_are_refused_naming_one_without():
+    from topokit.errors import LabelMismatchError
+
+    g = nx.DiGraph()
+    g.add_edge("a", "b", weight=1.0)
+    g.add_edge("b", "c", weight=1.0)
+    nx.set_node_attributes(g, {"a": "sensory", "b": "motor"}, "role")
+    with pytest.raises(LabelMismatchError, match="node 'c' has no 'role' \\(1 of 3 nodes lack one\\)"):
+        topokit.from_networkx(g)
+    g.nodes["c"]["role"] = "other"
+    assert topokit.from_networkx(g).roles == ("sensory", "motor", "other")
+    h = nx.DiGraph([("a", "b")])
+    assert topokit.from_networkx(h).roles is None
