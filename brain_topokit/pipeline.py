@@ -15,6 +15,7 @@ from __future__ import annotations
 import argparse
 import sys
 import time
+import warnings
 from dataclasses import dataclass, field, replace
 from functools import partial
 from pathlib import Path
@@ -202,8 +203,9 @@ def stage_scores(run: PipelineRun) -> None:
     if run.args.score_steps <= 0:
         run.section("Reinforcement-learning scores", "Skipped (`--score-steps 0`).")
         return
+    from snn.errors import FewUpdatesWarning
     from snn.scoring import score
-    from snn.tasks import Protocol
+    from snn.tasks import WARN_UPDATES, Protocol, get_task, updates_within
 
     opt = {k: getattr(run.args, k) for k in ("score_task", "score_steps", "score_seeds", "score_eval_episodes")}
     graphs = {}
@@ -215,11 +217,21 @@ def stage_scores(run: PipelineRun) -> None:
     graphs["mlp"] = "mlp"
     steps = int(opt["score_steps"])
     protocol = Protocol(steps=steps, eval_every=min(10_000, steps), eval_episodes=int(opt["score_eval_episodes"]))
-    table = score(graphs, task=opt["score_task"], seeds=int(opt["score_seeds"]), protocol=protocol,
-                  cache_dir=run.out / "score_cache")
+    with warnings.catch_warnings():  # the short budget is the point of this stage: said once below, not per job
+        warnings.simplefilter("ignore", FewUpdatesWarning)
+        table = score(graphs, task=opt["score_task"], seeds=int(opt["score_seeds"]), protocol=protocol,
+                      cache_dir=run.out / "score_cache")
+    task = get_task(opt["score_task"])
+    updates = updates_within(task.ars, steps, min(protocol.max_episode_steps, task.max_episode_steps))
+    smoke = (f"A smoke run: {steps} steps allow about {updates:.0f} ARS updates per job, fewer than the "
+             f"{WARN_UPDATES} a network needs to learn; it shows the mechanics, not the scores. "
+             if updates < WARN_UPDATES else "")
+    if smoke:
+        print(f"scores: {smoke}The paper's budget: topokit study paper (300k steps, 10 seeds).")
     body = [f"ARS V2-t on {opt['score_task']}, {steps} training steps, {opt['score_seeds']} seeds, evaluation of "
-            f"{protocol.eval_episodes} noise-free episodes every {protocol.eval_every} steps (the paper: 300k "
-            "steps, 10 seeds; run `topokit score` for that).\n", run.table(table.to_frame(), "scores.csv"), ""]
+            f"{protocol.eval_episodes} noise-free episodes every {protocol.eval_every} steps. {smoke}(The paper: 300k "
+            "steps, 10 seeds; run `topokit score` or `topokit study paper` for that.)\n",
+            run.table(table.to_frame(), "scores.csv"), ""]
     body.append(run.figure(table.plot().figure, "scores.png", f"learning curves on {opt['score_task']}"))
     run.section("Reinforcement-learning scores", "\n".join(body))
 
