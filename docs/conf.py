@@ -95,6 +95,33 @@ html_theme_options = {
 html_static_path = []
 html_last_updated_fmt = None
 
+# --- math: MathJax 3 shipped with the site (the copy in the django-static-mathjax wheel, a docs
+# dependency), so every equation renders with no network; no CDN ---
+mathjax_path = "mathjax/tex-chtml.js"  # relative to the built site's _static/
+
+
+def _mathjax_source() -> Path:
+    import mathjax  # django-static-mathjax: MathJax's files as package data
+
+    return Path(mathjax.__file__).parent / "static" / "mathjax" / "es5"
+
+
+def _ship_mathjax(app, exception):
+    """Copy MathJax's CommonHTML component and its fonts into ``_static/mathjax`` of an HTML build."""
+    import shutil
+
+    if exception is not None or app.builder.format != "html":
+        return
+    source, target = _mathjax_source(), Path(app.outdir) / "_static" / "mathjax"
+    target.mkdir(parents=True, exist_ok=True)
+    shutil.copy2(source / "tex-chtml.js", target / "tex-chtml.js")
+    shutil.copytree(source / "output" / "chtml" / "fonts" / "woff-v2", target / "output" / "chtml" / "fonts" / "woff-v2",
+                    dirs_exist_ok=True)
+
+
+def setup(app):
+    app.connect("build-finished", _ship_mathjax)
+
 # --- API pages, one per package, from its __all__ ---
 API_PACKAGES = {
     "topokit": "Graphs, link communities, motifs, null models, ``select``, ``LayeredGraph`` and NET-Rand.",

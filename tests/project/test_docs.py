@@ -54,7 +54,7 @@ def site(tmp_path_factory) -> Path:
 class _Page(HTMLParser):
     def __init__(self):
         super().__init__()
-        self.links, self.images, self.ids = [], [], set()
+        self.links, self.images, self.scripts, self.ids = [], [], [], set()
 
     def handle_starttag(self, tag, attrs):
         attrs = dict(attrs)
@@ -65,6 +65,8 @@ class _Page(HTMLParser):
         for key in ("href", "src"):
             if attrs.get(key) and tag in ("a", "link", "img", "script"):
                 (self.images if tag == "img" else self.links).append(attrs[key])
+        if tag == "script" and attrs.get("src"):
+            self.scripts.append(attrs["src"])
 
 
 def _parse(path: Path) -> _Page:
@@ -169,6 +171,39 @@ def test_images_load_in_chromium(site):
         assert not bad, f"{page}: images that did not load: {bad}"
         outside = [u for u in requests if not u.startswith(("file:", "data:", "blob:"))]
         assert not outside, f"{page}: requests outside the built site: {outside[:5]}"
+
+
+MATH_PAGE = "api/generated/topokit.link_communities.html"  # Eq. 1-3 in its docstring
+
+
+def test_math_is_rendered_by_the_mathjax_shipped_with_the_site(site):
+    """No CDN: the page loads ``_static/mathjax/tex-chtml.js`` of the site itself, which is there with its fonts."""
+    text = (site / MATH_PAGE).read_text()
+    assert r"\frac{a_i \cdot a_j}" in text  # the equation, as MathJax's input
+    scripts = [s for s in _parse(site / MATH_PAGE).scripts if "mathjax" in s.lower() or "tex-" in s]
+    assert scripts and not any(s.startswith(("http:", "https:", "//")) for s in scripts), scripts
+    assert (site / "_static" / "mathjax" / "tex-chtml.js").stat().st_size > 500_000
+    assert any((site / "_static" / "mathjax" / "output" / "chtml" / "fonts" / "woff-v2").glob("MathJax_Main-*.woff"))
+
+
+@pytest.mark.browser
+@pytest.mark.skipif(CHROMIUM is None, reason="needs a system Chromium (Debian: apt-get install chromium)")
+def test_equations_render_offline_in_chromium(site):
+    """Opened from disk with every request outside the site counted: the equations become MathJax's
+    rendered elements, and no raw ``\\[`` is left in the visible text."""
+    pytest.importorskip("playwright", reason="needs playwright")
+    from atlas.viewer.screenshot import headless_page
+
+    requests = []
+    with headless_page((site / MATH_PAGE).as_uri(), on_request=requests.append) as tab:
+        tab.wait_for_load_state("load")
+        tab.wait_for_function("document.querySelectorAll('mjx-container').length > 0", timeout=30_000)
+        rendered = tab.evaluate("document.querySelectorAll('mjx-container').length")
+        visible = tab.evaluate("document.body.innerText")
+    assert rendered >= 2
+    assert "\\[" not in visible and "\\frac" not in visible
+    outside = [u for u in requests if not u.startswith(("file:", "data:", "blob:"))]
+    assert not outside, f"requests outside the built site: {outside[:5]}"
 
 
 def test_raising_cell_fails_the_build_naming_it(tmp_path):
