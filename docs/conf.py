@@ -127,6 +127,7 @@ API_PACKAGES = {
     "topokit": "Graphs, link communities, motifs, null models, ``select``, ``LayeredGraph`` and NET-Rand.",
     "atlas": "The shipped Allen mouse connectome, its regions and meshes, and the NET-31/46/49 presets.",
     "snn": "The spiking network, its policies and baselines, ARS, training, scoring and the race.",
+    "atlas.viewer": "The 3D connectome browser (viser), its views, screenshots and standalone HTML export.",
 }
 
 
