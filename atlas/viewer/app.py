@@ -672,8 +672,10 @@ class Viewer:
         -------
         dict
             ``drawn``: the number of edges drawn (at least the threshold, both ends shown; int);
-            ``strongest``: the largest weight of the view's edges other than self-loops, hidden
-            regions included (float; 0.0 for a view without edges).
+            ``joining_shown``: the edges other than self-loops with both ends shown, whatever
+            their weight (int; 0 means the hemisphere or the hidden regions, not the threshold,
+            leave nothing to draw); ``strongest``: the largest weight of those edges (float; 0.0
+            when there is none).
 
         Raises
         ------
@@ -685,8 +687,8 @@ class Viewer:
             raise ConstraintError("no view is shown yet: call Viewer.show(view) first")
         both_shown = self.shown[v.sources] & self.shown[v.targets]
         drawn = int((scene.drawable(v.sources, v.targets, v.weights, self.threshold) & both_shown).sum())
-        loops = v.sources != v.targets
-        return {"drawn": drawn, "strongest": float(v.weights[loops].max(initial=0.0))}
+        joining = both_shown & (v.sources != v.targets)
+        return {"drawn": drawn, "joining_shown": int(joining.sum()), "strongest": float(v.weights[joining].max(initial=0.0))}
 
     def set_camera(self, preset: str) -> None:
         """Move this tab's camera (a server viewer: every tab's and new tabs') to a preset view.

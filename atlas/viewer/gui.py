@@ -175,11 +175,15 @@ def build_gui(viewer, *, initial: str = "connectome", path=None, height: float =
         summary = viewer.drawn_summary()
         w["status"].content = status_text(viewer, seconds)
         hidden = summary["drawn"] == 0 and viewer.view.n_edges > 0
-        if hidden:
-            w["status"].content += (f"  \n**0 of {viewer.view.n_edges} edges pass the threshold {viewer.threshold:.3g}**; "
-                                    f"the strongest is {summary['strongest']:.3g}")
+        by_threshold = hidden and summary["joining_shown"] > 0
+        if by_threshold:
+            w["status"].content += (f"  \n**0 of the {summary['joining_shown']} edges between the regions shown pass the "
+                                    f"threshold {viewer.threshold:.3g}**; the strongest is {summary['strongest']:.3g}")
             w["reveal"].label = f"Show them (threshold {_floor3(summary['strongest']):.3g})"
-        w["reveal"].visible = hidden
+        elif hidden:  # the hemisphere or the hidden regions leave no edge, whatever the threshold
+            w["status"].content += (f"  \n**No edge joins two regions shown** (hemisphere: {viewer.hemisphere}; "
+                                    f"{len(viewer.hidden)} regions hidden): show both hemispheres or fewer hidden regions")
+        w["reveal"].visible = by_threshold
         w["legend"].content = legend_html(viewer)
         w["info"].content = viewer.selected.to_markdown() if viewer.selected else PROMPT
         for key in ("meshes", "centroids", "edges"):  # after a set_visible from Python

@@ -11,6 +11,17 @@ HOST_HELP = ("address to bind (default 127.0.0.1: this machine only). 0.0.0.0 ex
              "network, or keep the default and forward the port (ssh -L 8080:127.0.0.1:8080 HOST)")
 
 
+def _canonical(choices):
+    """``--preset`` names as the docs and reports print them, in any case: NET-46, net-46, Net46, NET-Rand."""
+    import re
+
+    def key(name: str) -> str:
+        return re.sub(r"[-_ ]", "", name.lower())
+
+    known = {key(c): c for c in choices}
+    return lambda name: known.get(key(name), name)
+
+
 def register(subparsers) -> None:
     from atlas.viewer.scene import CAMERA_PRESETS, COLOR_BY, DEFAULT_THRESHOLD
     from atlas.viewer.views import PRESETS
@@ -22,7 +33,8 @@ def register(subparsers) -> None:
     p.add_argument("graph_file", nargs="?", help="graph file (CSV matrix, edge list, GraphML) whose nodes "
                    "are Allen region acronyms, X_L for the left hemisphere (e.g. MOp_L); drawn unsigned, "
                    "coloured by strength; default: the whole shipped connectome (not with --preset)")
-    p.add_argument("--preset", choices=["connectome", "both-hemispheres", *PRESETS, "netrand", "community", "candidate"],
+    sources = ["connectome", "both-hemispheres", *PRESETS, "netrand", "community", "candidate"]
+    p.add_argument("--preset", choices=sources, type=_canonical(sources), metavar="{" + ",".join(sources) + "}",
                    help="start with this view (community: --height/--community; candidate: --rank; netrand: --seed)")
     p.add_argument("--height", type=float, default=0.8, help="link-community cut height, 0..1 (default 0.8, as the paper)")
     p.add_argument("--community", type=int, default=1, help="link community number, 1 = largest (default 1)")

@@ -233,7 +233,8 @@ def test_gui_offers_the_threshold_that_shows_a_community(viewer):
     w["community"].value = 2
     weights = viewer.view.weights
     assert viewer.view.n_edges == 112 and (weights < 0.05).all()  # the issue's community: 0 drawn at 0.05
-    assert "**0 of 112 edges pass the threshold 0.05**" in w["status"].content and w["reveal"].visible
+    assert re.search(r"\*\*0 of the 1\d\d edges between the regions shown pass the threshold 0\.05\*\*", w["status"].content)
+    assert w["reveal"].visible
     offered = float(re.search(r"threshold ([\d.e-]+)\)", w["reveal"].label).group(1))
     assert 0 < offered <= weights.max() and offered > 0.9 * weights.max()
     # drawn over the greyed connectome
@@ -241,6 +242,17 @@ def test_gui_offers_the_threshold_that_shows_a_community(viewer):
     assert viewer.handle("/edges/context").points.shape[0] == context
     w["threshold"].value = offered
     assert not w["reveal"].visible and viewer.edges.n_segments >= 1
+
+
+def test_a_hemisphere_without_regions_is_not_blamed_on_the_threshold(viewer):
+    """The shipped connectome has right-hemisphere regions only: hemisphere = left leaves no edge at any
+    threshold, so the panel says what hides them and offers no lower threshold."""
+    w = gui.build_gui(viewer, initial="connectome")
+    viewer.set_hidden(hemisphere="left")
+    w["threshold"].value = 0.05  # any change refreshes the panel
+    assert "No edge joins two regions shown** (hemisphere: left" in w["status"].content
+    assert "pass the threshold" not in w["status"].content and not w["reveal"].visible
+    assert viewer.drawn_summary()["joining_shown"] == 0
 
 
 def test_gui_saves_and_restores_a_view(viewer):
@@ -592,3 +604,21 @@ def test_a_render_waits_for_its_own_tab_not_one_already_open():
     assert wait_for_client(Server(), timeout=5) == "person"
     with pytest.raises(ConstraintError, match="no browser connected"):
         wait_for_client(type("Empty", (), {"get_clients": lambda self: {}})(), timeout=0.2)
+
+
+@pytest.mark.parametrize("name, canonical", [("NET-46", "net46"), ("net-31", "net31"), ("Net49", "net49"),
+                                             ("NET-46-authors", "net46-authors"), ("NET-Rand", "netrand"),
+                                             ("Both_Hemispheres", "both-hemispheres"), ("connectome", "connectome")])
+def test_view_presets_are_accepted_as_the_docs_print_them(name, canonical):
+    from brain_topokit.cli.main import build_parser
+
+    assert build_parser(["view"]).parse_args(["view", "--preset", name]).preset == canonical
+
+
+def test_an_unknown_view_preset_is_one_line_naming_the_choices(capsys):
+    from brain_topokit.cli.main import main
+
+    with pytest.raises(SystemExit) as info:
+        main(["view", "--preset", "NET-99"])
+    err = capsys.readouterr().err.strip().splitlines()
+    assert info.value.code == 2 and len(err) == 1 and "invalid choice: 'NET-99'" in err[0] and "'net46'" in err[0]
