@@ -45,6 +45,9 @@ def legend_html(viewer) -> str:
         rows.append("each region in its Allen CCF colour")
     else:
         rows += [_swatch(rgb, name) for name, rgb in scene.region_legend(viewer.regions, viewer.color_by)]
+    if viewer.color_by == "role":
+        rows.append("<i>the network roles of Wang et al. 2024 (the SNN's input / hidden / motor layers), not "
+                    "anatomy: colour by division for Allen's anatomy</i>")
     rows.append("<b>Edges</b>")
     lo, hi = max(viewer.threshold, scene.threshold_range(v.weights)[0]), viewer.drawn_summary()["strongest"]
     if viewer.selected is not None:

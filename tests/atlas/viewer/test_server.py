@@ -216,6 +216,7 @@ def test_gui_threshold_status_and_legend_follow_the_data(viewer):
     # the slider spans the data on a log scale, up to the strongest edge (20.4), not a fixed 2.0
     assert w["log_threshold"].max >= np.log10(sub.max()) > w["log_threshold"].max - 0.1
     assert "strength (log scale; the data has no signs)" in w["legend"].content
+    assert "network roles of Wang et al. 2024" in w["legend"].content and "not anatomy" in w["legend"].content
     assert f"{sub.max():.3g}" in w["legend"].content
     for value in (0.5, 0.0, 0.05):
         w["threshold"].value = value
