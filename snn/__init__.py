@@ -6,13 +6,15 @@ import lazy_loader
 
 __getattr__, __dir__, __all__ = lazy_loader.attach(__name__, submod_attrs={
     "ars": ["ARS"],
-    "errors": ["CheckpointError", "ScoreError", "SpecMismatchError"],
+    "errors": ["CheckpointError", "PolicyFileError", "RendererError", "ScoreError", "SpecMismatchError"],
     "hillclimb": ["HillClimb"],
     "jobs": ["JOB_BACKENDS", "run_jobs"],
     "network": ["Network"],
     "neurons": ["NeuronConstants"],
     "evaluator": ["ROLLOUT_BACKENDS", "Evaluator"],
     "racing": ["RaceResult", "race", "race_scores"],
+    "playback": ["PlayResult", "play"],
+    "policy_file": ["TrainedPolicy", "load_policy", "save_policy"],
     "policies": ["LinearPolicy", "LSTMPolicy", "MLPPolicy", "Policy", "SNNPolicy", "make_baseline"],
     "rollout": ["EpisodeBatch", "RolloutWorker"],
     "sb3": ["SB3_BASELINES", "train_sb3"],

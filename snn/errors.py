@@ -27,6 +27,29 @@ class CheckpointError(TopokitError, ValueError):
         self.problem, self.fix = problem, fix
 
 
+class PolicyFileError(TopokitError, ValueError):
+    """A policy file (:func:`snn.load_policy`) that is damaged, not a policy file, from another algorithm
+    version, or cannot hold what was given (e.g. an SB3 baseline).
+
+    The message is ``"<problem>; <fix>"``; both parts are kept as attributes.
+
+    Parameters
+    ----------
+    problem : str
+        What is wrong with the file (or what was given).
+    fix : str
+        What to do about it.
+    """
+
+    def __init__(self, problem: str, fix: str):
+        super().__init__(f"{problem}; {fix}")
+        self.problem, self.fix = problem, fix
+
+
+class RendererError(TopokitError, RuntimeError):
+    """No offscreen renderer (MuJoCo's EGL or OSMesa) or no video writer to film a policy with."""
+
+
 class ScoreError(TopokitError, RuntimeError):
     """Training jobs of a scoring run that failed (the finished ones are cached)."""
 
