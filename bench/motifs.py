@@ -1,13 +1,19 @@
-"""Motif profiles against null graphs: ours vs the networkx and igraph routes, on one core.
+"""Motif profiles against null graphs: ours (numba threads: 2 and 1) vs the code before issue 34, the
+networkx and igraph routes.
 
-Targets (issue 4): NET-46 (46 nodes, ~800 edges) 1000 degree-preserving nulls with censuses <= 1.5 s;
-the whole 213-region ipsilateral connectome (16,954 non-zero cells; the 213 self-loops are ignored,
-16,741 edges) 1000 nulls <= 60 s. Baselines in the same run: networkx ``directed_edge_swap`` +
-``triadic_census`` per null (as many accepted swaps as ours accepted), and igraph ``rewire`` (10 x edges
-trials, like ours) + igraph's C ``triad_census``; slow baselines run a few nulls and are scaled to 1000.
+Targets (issue 34, the mixing criterion of issue 15): NET-46 1000 degree-preserving nulls with
+censuses <= 0.3 s; the whole ipsilateral connectome (16,864 edges without self-loops) 1000 degree
+nulls <= 5 s; ``degree_reciprocal`` within 1.5x of ``degree``; 2 threads >= 1.7x one thread, the
+same bits. Baselines in the same run: the code of ``--baseline-ref`` (the commit before issue 34;
+its ``topokit`` extracted with ``git archive`` into a temporary folder and timed in a subprocess),
+networkx ``directed_edge_swap`` + ``triadic_census`` per null (as many accepted swaps as ours
+accepted), and igraph ``rewire`` (10 x edges trials) + igraph's C ``triad_census``; slow baselines run
+a few nulls and are scaled to 1000. The incremental census (kept up to date switch by switch) is
+timed against the recount at the end of each chain on the same nulls.
 
-    python -m bench.motifs            # writes bench/results/motifs.json
-    python -m bench.motifs --quick    # fewer baseline nulls
+    python -m bench.motifs                  # writes bench/results/motifs.json
+    python -m bench.motifs --quick          # fewer baseline nulls
+    python -m bench.motifs --no-baseline    # skip the pre-issue-34 code
 """
 
 from __future__ import annotations
@@ -18,7 +24,12 @@ for _var in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
     os.environ.setdefault(_var, "1")  # one core; effective when this module is imported before numpy
 
 import argparse
+import json
+import subprocess
+import sys
+import tempfile
 import time
+from pathlib import Path
 
 import numpy as np
 
@@ -53,21 +64,85 @@ def igraph_route(graph, nulls: int) -> None:
         g.triad_census()
 
 
-def case(name, graph, nulls: int, baseline_nulls: int, seed: int = 0) -> dict:
+BASELINE_REF = "93e8135"  # main before issue 34
+GRAPHS = {"NET-46 (connectome)": "net46", "ipsi connectome": "ipsi"}
+MODELS = ("erdos_renyi", "degree", "degree_reciprocal")
+
+
+def load(key: str):
+    import atlas
+    from atlas import presets
+
+    return presets.net46().to_graph() if key == "net46" else atlas.load_connectome("ipsi", "nonzero").graph
+
+
+def baseline_times(ref: str, nulls: dict) -> dict:
+    """``motif_profile`` wall seconds per 1000 nulls, per graph and model, under the code of ``ref`` (in a
+    subprocess; ``nulls[key]`` nulls timed and scaled: that code's cost grows linearly with them)."""
+    root = Path(__file__).resolve().parent.parent
+    with tempfile.TemporaryDirectory() as tmp:
+        archive = subprocess.run(["git", "archive", ref, "topokit"], cwd=root, capture_output=True, check=True).stdout
+        subprocess.run(["tar", "-x", "-C", tmp], input=archive, check=True)
+        script = (f"import json, sys, time; sys.path[:0] = [{tmp!r}, {str(root)!r}]\n"
+                  "import topokit; assert topokit.__file__.startswith(" + repr(tmp) + ")\n"
+                  "from bench.motifs import load, MODELS, GRAPHS\nout = {}\n"
+                  "for name, key in GRAPHS.items():\n    g = load(key)\n    for model in MODELS:\n"
+                  f"        k = {nulls!r}[key]\n"
+                  "        t = time.perf_counter(); p = topokit.motif_profile(g, k, model, seed=0)\n"
+                  "        out[f'{name}|{model}'] = [(time.perf_counter() - t) * 1000 / k, p.accepted_swaps_per_edge, k]\n"
+                  "print(json.dumps(out))\n")
+        done = subprocess.run([sys.executable, "-c", script], cwd=root, capture_output=True, text=True, check=True)
+    return json.loads(done.stdout.strip().splitlines()[-1])
+
+
+def census_routes(adj, nulls: int, reciprocal: bool) -> dict:
+    """Seconds per null: chains + recount at the end vs chains keeping the census switch by switch."""
+    from topokit.motifs import census as census_mod
+    from topokit.nulls import _switched
+
+    recount, wall_r, _ = timed(lambda: census_mod.bit_census(
+        _switched(adj, nulls, reciprocal, 10, 5, np.random.default_rng(0)).adjacency))
+    inc, wall_i, _ = timed(lambda: _switched(adj, nulls, reciprocal, 10, 5, np.random.default_rng(0), incremental=True))
+    assert np.array_equal(inc.census, recount)  # the same nulls, the same counts
+    return {"nulls_timed": nulls, "recount_s_per_1000": wall_r / nulls * 1000, "incremental_s_per_1000": wall_i / nulls * 1000}
+
+
+def case(name, graph, nulls: int, baseline_nulls: int, seed: int = 0, before: dict | None = None) -> dict:
+    import numba
+
     from topokit.motifs import census as census_mod
     from topokit.motifs import motif_profile
 
     adj = census_mod.binary_adjacency(graph)
     m = int(adj.sum())
     row = {"graph": name, "nodes": graph.n_nodes, "edges_without_self_loops": m, "nulls": nulls}
-    for model in ("erdos_renyi", "degree", "degree_reciprocal"):
-        prof, wall, cpu = timed(lambda model=model: motif_profile(graph, nulls, model, seed=seed))
-        row[f"ours_{model}_s"] = wall
-        row[f"ours_{model}_cpu_s"] = cpu
+    for model in MODELS:
+        profiles = {}
+        for threads in (2, 1):
+            numba.set_num_threads(threads)
+            prof, wall, cpu = timed(lambda model=model: motif_profile(graph, nulls, model, seed=seed))
+            profiles[threads] = prof
+            tag = "" if threads == 2 else "_1thread"
+            row[f"ours_{model}{tag}_s"] = wall
+            row[f"ours_{model}{tag}_cpu_s"] = cpu
+        numba.set_num_threads(2)
+        row[f"ours_{model}_2_threads_speedup"] = row[f"ours_{model}_1thread_s"] / row[f"ours_{model}_s"]
+        row[f"ours_{model}_1_and_2_threads_identical"] = bool(np.array_equal(profiles[1].null_counts, profiles[2].null_counts))
         if model != "erdos_renyi":
-            row[f"ours_{model}_accepted_swaps_per_edge"] = prof.accepted_swaps_per_edge
+            row[f"ours_{model}_accepted_swaps_per_edge"] = profiles[2].accepted_swaps_per_edge
+            row[f"ours_{model}_proposed_swaps_per_edge"] = profiles[2].mixing.proposed_per_edge
+        if before:
+            old_s, old_acc, old_nulls = before[f"{name}|{model}"]
+            row[f"before_{model}_s"] = old_s
+            row[f"before_{model}_nulls_timed"] = old_nulls
+            row[f"before_{model}_accepted_swaps_per_edge"] = old_acc
+            row[f"speedup_{model}_vs_before"] = old_s / row[f"ours_{model}_s"]
+    row["ours_reciprocal_over_degree"] = row["ours_degree_reciprocal_s"] / row["ours_degree_s"]
     _, wall, _ = timed(lambda: census_mod.dense_census(np.repeat(adj[None], 100, axis=0), False))
+    row["dense_matrix_census_per_graph_ms"] = wall / 100 * 1e3
+    _, wall, _ = timed(lambda: census_mod.bit_census(np.repeat(adj[None], 100, axis=0)))
     row["ours_census_per_graph_ms"] = wall / 100 * 1e3
+    row["census_routes_degree"] = census_routes(adj, 1000 if m < 2000 else 20, False)
     census_mod.igraph_census(adj)  # warm up (imports igraph)
     _, wall, _ = timed(lambda: [census_mod.igraph_census(adj) for _ in range(3)])
     row["igraph_census_per_graph_ms"] = wall / 3 * 1e3
@@ -87,24 +162,36 @@ def case(name, graph, nulls: int, baseline_nulls: int, seed: int = 0) -> dict:
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--quick", action="store_true", help="fewer baseline nulls")
+    parser.add_argument("--no-baseline", action="store_true", help="skip the code before issue 34")
+    parser.add_argument("--baseline-ref", default=BASELINE_REF, help="git commit of the 'before' code")
     args = parser.parse_args(argv)
-    import atlas
-    from atlas import presets
+    import topokit
 
-    net46 = presets.net46().to_graph()
-    whole = atlas.load_connectome("ipsi", "nonzero").graph
-    rows = [case("NET-46 (connectome)", net46, 1000, 5 if args.quick else 20),
-            case("ipsi connectome", whole, 1000, 1 if args.quick else 2)]
-    targets = {  # CPU seconds: the machine is shared, wall time also counts waiting for a core
-        "NET-46 1000 degree nulls with census <= 1.5 s (cpu)": rows[0]["ours_degree_cpu_s"] <= 1.5,
-        "NET-46 1000 degree nulls with census <= 1.5 s (wall)": rows[0]["ours_degree_s"] <= 1.5,
-        "ipsi connectome 1000 degree nulls with census <= 60 s (cpu)": rows[1]["ours_degree_cpu_s"] <= 60,
-        "ipsi connectome 1000 degree nulls with census <= 60 s (wall)": rows[1]["ours_degree_s"] <= 60,
+    net46, whole = load("net46"), load("ipsi")
+    load_before = os.getloadavg()
+    # the old connectome nulls ran in batches of 22: 110 of them (5 batches), scaled to 1000
+    before = None if args.no_baseline else baseline_times(args.baseline_ref, {"net46": 1000, "ipsi": 110})
+    t0 = time.perf_counter()
+    topokit.motif_profile(net46, 10, "degree_reciprocal")  # compile (numba caches it on disk)
+    first_call = time.perf_counter() - t0
+    rows = [case("NET-46 (connectome)", net46, 1000, 5 if args.quick else 20, before=before),
+            case("ipsi connectome", whole, 1000, 1 if args.quick else 2, before=before)]
+    targets = {
+        "NET-46 1000 degree nulls with census <= 0.3 s (wall)": rows[0]["ours_degree_s"] <= 0.3,
+        "ipsi connectome 1000 degree nulls with census <= 5 s (wall)": rows[1]["ours_degree_s"] <= 5,
+        **{f"{r['graph']} degree_reciprocal <= 1.5x degree": r["ours_reciprocal_over_degree"] <= 1.5 for r in rows},
+        **{f"{r['graph']} {model} 2 threads >= 1.7x 1 thread": r[f"ours_{model}_2_threads_speedup"] >= 1.7
+           for r in rows for model in ("degree", "degree_reciprocal")},
+        **{f"{r['graph']} {model} 1 and 2 threads bit-identical": r[f"ours_{model}_1_and_2_threads_identical"]
+           for r in rows for model in MODELS},
     }
-    write_results("motifs", {"cases": rows, "targets_met": targets, "load_average": os.getloadavg(),
-                             "threads": os.environ.get("OPENBLAS_NUM_THREADS"),
-                             "notes": "wall and CPU seconds on one core; baselines scaled from the nulls timed; "
-                                      "self-loops ignored; swaps = proposals (10 per edge), as igraph's rewire"})
+    write_results("motifs", {"cases": rows, "targets_met": targets, "baseline_ref": None if before is None else args.baseline_ref,
+                             "first_call_s_with_compile": first_call,
+                             "load_average_before": load_before, "load_average": os.getloadavg(),
+                             "notes": "wall and CPU seconds; ours on 2 numba threads unless '_1thread'; 'before_*' = "
+                                      "the baseline ref's code in the same run (a subprocess, BLAS on one thread; ipsi: 110 nulls "
+                                      "scaled to 1000); "
+                                      "baselines scaled from the nulls timed; self-loops ignored"})
     return 0
 
 

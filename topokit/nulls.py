@@ -16,23 +16,24 @@ Models (``NULL_MODELS``):
   empty both ways, so no new mutual pair appears) and mutual pairs switch among mutual pairs
   ({a,b}, {c,d} -> {a,d}, {c,b} or {a,c}, {b,d}).
 
-Mixing criterion of the switch models: a batch of nulls is switched until every null in it has had
-at least ``accepted_per_edge`` switches *accepted* per edge of each kind (5 by default; the kinds
-are single edges and, in ``degree_reciprocal``, mutual pairs, so neither stays put while the other
-moves) and at least
-``swaps_per_edge`` x edges proposed (10 by default), a count of successes rather than of proposals,
-since a dense graph accepts few (NET-46 under ``degree_reciprocal``: about 1 in 20). A chain that
-has not met it after ``MAX_SWAPS_PER_EDGE`` proposals per edge stops with a warning;
-:class:`Mixing` (``MotifProfile.mixing``) reports what was reached. Switches run in rounds, vectorised over a batch of nulls: each round draws k distinct edges twice (one
-per stratum of the edge list, rotated at random), pairs them, and every pair proposes its switch at
-once (k ~ n^2 / 32, so proposals rarely collide). A proposal is accepted when its new edges are
-absent, no other proposal of the round creates the same edge, and no other proposal creates an edge
-this one removes. Under these rules a round undone by the same draw returns exactly the graph it
-started from, so the chain is symmetric and its stationary distribution is uniform over the graphs
-it can reach, as for the sequential switch chain (tested against exhaustive enumeration on small
-graphs). In the reciprocal model each null switches either single edges or mutual pairs in a round,
-chosen with probability equal to their share of the edges. As with any 2-switch chain, some degree
-sequences need a 3-cycle reversal to reach every graph (Rao et al. 1996); the chain cannot do that.
+Mixing criterion of the switch models: each null's chain runs until it has had at least
+``accepted_per_edge`` switches *accepted* per edge of each kind (5 by default; the kinds are single
+edges and, in ``degree_reciprocal``, mutual pairs, so neither stays put while the other moves) and
+at least ``swaps_per_edge`` x edges proposed (10 by default), a count of successes rather than of
+proposals, since a dense graph accepts few (NET-46 under ``degree_reciprocal``: about 1 in 20). The
+criterion is checked every m proposals once the least are made (not at each acceptance, which would
+favour graphs that accept often). A chain that has not met it after ``MAX_SWAPS_PER_EDGE`` proposals
+per edge stops with a warning; :class:`Mixing` (``MotifProfile.mixing``) reports what was reached.
+
+Every null is its own sequential switch chain from the graph, on its own random stream (a seed per
+null drawn from the caller's generator): each step picks two distinct items of one kind uniformly
+(the kind with probability equal to its share of the edges) and switches them when that creates no
+loop and no multi-edge (reciprocal model: when the new pairs are empty both ways), else stays. The
+proposal is symmetric, so the stationary distribution is uniform over the graphs the chain can
+reach (tested against exhaustive enumeration on small graphs). The chains are compiled and run on
+all cores (:mod:`topokit.motifs.kernels`); a null depends on its seed only, so the nulls are the
+same bit for bit for any thread count. As with any 2-switch chain, some degree sequences need a
+3-cycle reversal to reach every graph (Rao et al. 1996); the chain cannot do that.
 """
 
 from __future__ import annotations
@@ -53,7 +54,6 @@ from topokit.validation import Boolean, GraphLike, Interval, Options, check_choi
 
 NULL_MODELS = ("erdos_renyi", "degree", "degree_reciprocal")
 BATCH_CELLS = 1_000_000  # batch size = this many adjacency cells (n^2 per null), at most 1000 nulls
-PROPOSAL_CELLS = 32  # one switch proposed per this many adjacency cells per round (fewer collisions)
 MAX_SWAPS_PER_EDGE = 1000  # a switch chain stops here (with a warning) if the mixing criterion is not met
 #: The parameters every null-graph entry point declares (``null_graphs``, ``motif_profile``, ``net_rand``).
 NULL_PARAMETERS = dict(null_model=Options(NULL_MODELS, "null model"),
@@ -63,13 +63,14 @@ NULL_PARAMETERS = dict(null_model=Options(NULL_MODELS, "null model"),
 
 @dataclass(frozen=True, eq=False)
 class NullBatch:
-    """A batch of binary null adjacencies ``(b, n, n)``, the switches each accepted (0 for G(n, m)) and
-    the switches proposed per null."""
+    """A batch of binary null adjacencies ``(b, n, n)``, the switches each accepted (0 for G(n, m)), the
+    mean switches proposed per null, and whether every null met the mixing criterion."""
 
     adjacency: np.ndarray
     accepted: np.ndarray
     proposed: float = 0.0
     mixed: bool = True
+    census: np.ndarray | None = None  # (b, 16) counts kept along the chains (``_switched(incremental=True)``)
 
 
 @dataclass(frozen=True)
@@ -125,130 +126,43 @@ def _erdos_renyi(b: int, n: int, m: int, rng: np.random.Generator) -> NullBatch:
     return NullBatch(adj.reshape(b, n, n), np.zeros(b, dtype=np.int64))
 
 
-class _Switcher:
-    """Rounds of simultaneous switches on ``b`` copies of a graph (see the module docstring)."""
-
-    def __init__(self, adj: np.ndarray, b: int, reciprocal: bool, rng: np.random.Generator):
-        self.n, self.b, self.rng, self.reciprocal = adj.shape[0], b, rng, reciprocal
-        self.flat = np.tile(adj.reshape(-1), b)  # the b copies' adjacencies, flat
-        self.diagonal = (np.arange(b)[:, None] * adj.size + np.arange(self.n) * (self.n + 1)).ravel()
-        self.flat[self.diagonal] = True  # a loop cell counts as taken: loop-making switches fail as occupied
-        self.int = np.int32 if b * adj.size < 2**31 else np.int64  # cell numbers; int32 halves memory traffic
-        self.base = (np.arange(b, dtype=self.int) * adj.size)[:, None]
-        self.accepted = np.zeros(b, dtype=np.int64)
-        mutual = adj & adj.T if reciprocal else np.zeros_like(adj)
-        lists = {"single": np.nonzero(adj & ~mutual), "mutual": np.nonzero(np.triu(mutual))}
-        # per kind: first and second ends of every edge (x -> y) or mutual pair {x, y}, flat over the b copies
-        self.lists = {kind: (np.tile(x, b).astype(self.int), np.tile(y, b).astype(self.int))
-                      for kind, (x, y) in lists.items() if len(x) >= 2}
-        edges = int(adj.sum())
-        per_round = max(1, min(edges // 2, adj.size // PROPOSAL_CELLS))  # proposals per copy and round
-        # each round a copy switches one kind only, chosen with probability = the kind's share of the edges
-        # (a fixed schedule, so the chain stays symmetric; two kinds in one round would couple them)
-        self.share = {kind: len(x) // b * (2 if kind == "mutual" else 1) / edges for kind, (x, _) in self.lists.items()}
-        self.per_round = {kind: max(1, min(len(x) // b // 2, per_round)) for kind, (x, _) in self.lists.items()}
-        self.expected_per_round = sum(self.share[k] * self.per_round[k] for k in self.lists)
-        self.accepted_by_kind = {kind: np.zeros(b, dtype=np.int64) for kind in self.lists}
-
-    def mixed(self, accepted_per_edge: float) -> bool:
-        """Whether every copy has accepted ``accepted_per_edge`` switches per item of each kind (single
-        edges; mutual pairs), so that neither kind stays put while the other moves."""
-        return all(self.accepted_by_kind[k].min() >= accepted_per_edge * (len(x) // self.b)
-                   for k, (x, _) in self.lists.items())
-
-    def _cells(self, x, y, base):
-        """Flat cells of x -> y and y -> x, and the conflict key: the cell (degree model) or the
-        unordered pair (reciprocal model: the smaller cell, as x*n + y < y*n + x when x < y)."""
-        xy = base + x * self.n + y
-        if not self.reciprocal:
-            return xy, None, xy
-        yx = base + y * self.n + x
-        return xy, yx, np.minimum(xy, yx)
-
-    def _empty(self, xy, yx):
-        """Whether the cell (reciprocal model: the pair, both ways) has no edge."""
-        return ~self.flat[xy] if yx is None else ~(self.flat[xy] | self.flat[yx])
-
-    def _positions(self, count: int, k: int, rows: np.ndarray):
-        """2k distinct random slots per copy, one in each of 2k strata of the slot cycle (rotated at random),
-        stratum i < k paired with stratum k + (i + r) mod k, r random: every pair of slots can meet."""
-        bounds = np.arange(2 * k + 1) * count // (2 * k)
-        width = np.diff(bounds).astype(self.int)
-        slots = (self.rng.random((len(rows), 2 * k), dtype=np.float32) * width.astype(np.float32)).astype(self.int)
-        np.minimum(slots, width - 1, out=slots)  # float32 rounding may reach the next stratum
-        slots += (bounds[:-1] + self.rng.integers(0, count, (len(rows), 1))).astype(self.int)
-        slots[slots >= count] -= count
-        slots += (rows * count).astype(self.int)[:, None]
-        second = np.concatenate([slots[:, k:], slots[:, k:]], axis=1)
-        return slots[:, :k], np.take_along_axis(second, np.arange(k) + self.rng.integers(0, k, (len(rows), 1)), axis=1)
-
-    def _proposals(self):
-        """Per kind: the copies that switch it this round, their flat positions (p1, p2), and the cells
-        of the two edges (or pairs) before and after each proposal."""
-        every = np.arange(self.b)
-        rows = {kind: every for kind in self.lists}
-        if len(self.lists) == 2:  # reciprocal model with both kinds: each copy switches one kind per round
-            single = self.rng.random(self.b) * sum(self.share.values()) < self.share["single"]
-            rows = {"single": every[single], "mutual": every[~single]}
-        for kind, (xs, ys) in self.lists.items():
-            if not len(rows[kind]):
-                continue
-            base = self.base[rows[kind]]
-            p1, p2 = self._positions(len(xs) // self.b, self.per_round[kind], rows[kind])
-            a, b, c, d = xs[p1], ys[p1], xs[p2], ys[p2]
-            if kind == "mutual":  # {a,b},{c,d} -> {a,c},{b,d} (flip) or {a,d},{c,b}
-                flip = self.rng.random(a.shape) < 0.5
-                after = (a, np.where(flip, c, d), np.where(flip, b, c), np.where(flip, d, b))
-            else:  # a -> b, c -> d  becomes  a -> d, c -> b
-                after = (a, d, c, b)
-            old = (self._cells(a, b, base), self._cells(c, d, base))
-            new = (self._cells(after[0], after[1], base), self._cells(after[2], after[3], base))
-            yield kind, rows[kind], p1, p2, after, old, new
-
-    def round(self) -> None:
-        """One round: every proposal at once. A loop fails as occupied (the diagonal is marked taken); a
-        no-op (shared source or target) creates one of its own removed edges and fails the hit count."""
-        props = list(self._proposals())
-        # the slots are distinct, so the removed edges are; what can clash is a created edge with another
-        # one or with a removed one: count the created keys of every proposal, valid or not
-        hits = np.bincount(np.concatenate([cells[2].ravel() for *_, new in props for cells in new]),
-                           minlength=self.flat.size)
-        for kind, rows, p1, p2, after, (o1, o2), (n1, n2) in props:
-            ok = self._empty(n1[0], n1[1]) & self._empty(n2[0], n2[1])
-            ok &= (hits[n1[2]] == 1) & (hits[n2[2]] == 1) & (hits[o1[2]] == 0) & (hits[o2[2]] == 0)
-            self.accepted[rows] += ok.sum(axis=1)
-            self.accepted_by_kind[kind][rows] += ok.sum(axis=1)
-            idx = np.flatnonzero(ok)
-            for cells, value in ((o1, False), (o2, False), (n1, True), (n2, True)):
-                self.flat[cells[0].ravel()[idx]] = value
-                if kind == "mutual":
-                    self.flat[cells[1].ravel()[idx]] = value
-            xs, ys = self.lists[kind]
-            q1, q2 = p1.ravel()[idx], p2.ravel()[idx]
-            xs[q1], ys[q1], xs[q2], ys[q2] = (v.ravel()[idx] for v in after)
-
-    def adjacency(self) -> np.ndarray:
-        out = self.flat.copy()
-        out[self.diagonal] = False
-        return out.reshape(self.b, self.n, self.n)
+def _switch_lists(adj: np.ndarray, reciprocal: bool):
+    """Per kind, the items a chain switches: single edges x -> y (all edges in the degree model) and,
+    in the reciprocal model, mutual pairs {x, y} (x < y); a kind with fewer than 2 items stays put."""
+    mutual = adj & adj.T if reciprocal else np.zeros_like(adj)
+    xs, ys = (v.astype(np.int32) for v in np.nonzero(adj & ~mutual))
+    mx, my = (v.astype(np.int32) for v in np.nonzero(np.triu(mutual)))
+    if len(xs) < 2:
+        xs, ys = xs[:0], ys[:0]
+    if len(mx) < 2:
+        mx, my = mx[:0], my[:0]
+    return xs, ys, mx, my
 
 
 def _switched(adj: np.ndarray, b: int, reciprocal: bool, swaps_per_edge: float, accepted_per_edge: float,
-              rng) -> NullBatch:
-    """Rounds until the mixing criterion (module docstring) holds for all ``b`` nulls, or the cap."""
-    switcher = _Switcher(adj, b, reciprocal, rng)
-    if not switcher.lists:
+              rng, incremental: bool = False) -> NullBatch:
+    """``b`` nulls, each a sequential switch chain on its own random stream (seeds drawn from ``rng``),
+    run until the mixing criterion (module docstring) holds or the cap; compiled and spread over the
+    cores (:mod:`topokit.motifs.kernels`). ``incremental`` also keeps each null's census up to date
+    switch by switch (``NullBatch.census``; the tests and ``bench.motifs`` use it, the profile recounts)."""
+    from topokit.motifs.census import triad_table
+    from topokit.motifs.kernels import switch_batch
+
+    xs, ys, mx, my = _switch_lists(adj, reciprocal)
+    if not len(xs) and not len(mx):
         raise ConstraintError("fewer than two edges of a kind to switch: no degree-preserving null exists but the graph")
     m = int(adj.sum())
-    least, most = (math.ceil(x * m / switcher.expected_per_round) for x in (swaps_per_edge, MAX_SWAPS_PER_EDGE))
-    rounds = 0
-    while rounds < least or (rounds < most and not switcher.mixed(accepted_per_edge)):
-        switcher.round()
-        rounds += 1
-        if rounds == least and not switcher.accepted.any():
-            break  # nothing moves: null_batches says why
-    return NullBatch(switcher.adjacency(), switcher.accepted, rounds * switcher.expected_per_round,
-                     switcher.mixed(accepted_per_edge))
+    # each proposal switches one kind, chosen with probability = the kind's share of the edges (a fixed
+    # mixture of two symmetric chains, so uniform stays stationary)
+    share_single = len(xs) / (len(xs) + 2 * len(mx))
+    least, most = (math.ceil(x * m) for x in (swaps_per_edge, MAX_SWAPS_PER_EDGE))
+    seeds = rng.integers(0, 2**64, size=b, dtype=np.uint64)
+    adjacency, proposed, acc_s, acc_m, met, counts = switch_batch(
+        np.ascontiguousarray(adj, dtype=bool), xs, ys, mx, my, reciprocal, share_single, least, max(least, most),
+        float(accepted_per_edge), seeds, incremental, triad_table())
+    # a switch of two mutual pairs moves four edges, twice a single switch: it counts twice per edge
+    return NullBatch(adjacency, acc_s + 2 * acc_m, float(proposed.mean()), bool(met.all()),
+                     counts if incremental else None)
 
 
 def null_batches(adj: np.ndarray, nulls: int, null_model: str, swaps_per_edge: float = 10,

@@ -3,8 +3,10 @@
 Self-loops are ignored (a 3-node class is about the six cells between three distinct nodes);
 weights are ignored (an edge is a non-zero cell).
 
-Dense route (graphs up to ``DENSE_LIMIT`` nodes, batched over many graphs at once): every class
-count is a trace of a product of three dyad matrices (Moody 1998, "Matrix methods for calculating
+Bit route (graphs up to ``DENSE_LIMIT`` nodes, batched over many graphs, spread over the cores):
+the compiled bit-parallel census of :mod:`topokit.motifs.kernels` (16 neighbourhood patterns of
+each node pair counted by popcounts of bit rows), the one ``census_counts`` uses. Matrix route
+(:func:`dense_census`, kept as an independent check): every class count is a trace of a product of three dyad matrices (Moody 1998, "Matrix methods for calculating
 the triad census"). With M = A o A^T (mutual), D = A - M (asymmetric, i -> j only) and N the null
 dyads (i != j, no edge either way), e.g. 030T = tr(D D D^T), 030C = tr(D^3)/3, 201 = tr(M M N)/2,
 120D = tr(D M D^T)/2: six matrix products (seven with the disconnected classes), BLAS speed.
@@ -14,6 +16,7 @@ Sparse route (larger graphs): igraph's C ``triad_census``.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import lru_cache
 from math import comb
 
 import numpy as np
@@ -99,13 +102,38 @@ def igraph_census(adjacency: np.ndarray) -> np.ndarray:
     return np.asarray(list(g.triad_census()), dtype=np.int64)
 
 
+@lru_cache(maxsize=1)
+def triad_table() -> np.ndarray:
+    """Census index (order of :data:`TRIADS`) of each of the 64 codes of the six cells among nodes
+    i, j, k: bits i->j (1), j->i (2), i->k (4), k->i (8), j->k (16), k->j (32)."""
+    cells = [(0, 1), (1, 0), (0, 2), (2, 0), (1, 2), (2, 1)]
+    adj = np.zeros((64, 3, 3), dtype=bool)
+    for code in range(64):
+        for bit, (s, t) in enumerate(cells):
+            adj[code, s, t] = bool(code >> bit & 1)
+    return np.argmax(dense_census(adj), axis=1).astype(np.int8)
+
+
+def bit_census(adjacency: np.ndarray) -> np.ndarray:
+    """``(b, 16)`` triad counts of a batch ``(b, n, n)`` by the compiled bit-parallel census
+    (:mod:`topokit.motifs.kernels`), the nulls spread over the cores; exact, and the same for any
+    thread count."""
+    from topokit.motifs.kernels import census_batch
+
+    adj = np.ascontiguousarray(adjacency, dtype=bool)
+    if adj.ndim == 2:
+        adj = adj[None]
+    return census_batch(adj, triad_table())
+
+
 def census_counts(adjacency: np.ndarray, include_disconnected: bool = True) -> np.ndarray:
-    """``(b, 16)`` triad counts of a batch ``(b, n, n)``: dense matrix route up to DENSE_LIMIT nodes, igraph above."""
+    """``(b, 16)`` triad counts of a batch ``(b, n, n)``: the bit-parallel census up to DENSE_LIMIT
+    nodes (every class, whatever ``include_disconnected``), igraph above."""
     adj = np.asarray(adjacency, dtype=bool)
     if adj.ndim == 2:
         adj = adj[None]
     if adj.shape[1] <= DENSE_LIMIT:
-        return dense_census(adj, include_disconnected)
+        return bit_census(adj)
     return np.stack([igraph_census(x) for x in adj])
 
 
@@ -189,8 +217,9 @@ def motif_census(graph, include_disconnected: bool = False) -> MotifCensus:
     Self-loops and weights are ignored (an edge is a non-zero cell). Every node triple falls in one
     of the 16 triad classes (Holland & Leinhardt [1]_); the 13 connected ones are the 3-node motifs
     of Milo et al. [2]_, counted as in Wang et al. 2024 [3]_, Section 3.7. Up to ``DENSE_LIMIT``
-    nodes the counts are traces of products of the mutual, asymmetric and null dyad matrices
-    (Moody [4]_), e.g. 030C = tr(D^3)/3; above it igraph's ``triad_census``.
+    nodes the counts come from a compiled bit-parallel census (checked against the traces of
+    products of the mutual, asymmetric and null dyad matrices of Moody [4]_, e.g.
+    030C = tr(D^3)/3); above it from igraph's ``triad_census``.
 
     Parameters
     ----------
