@@ -301,6 +301,18 @@ def threshold_range(weights) -> tuple[float, float]:
     return (float(w.min()), float(w.max())) if len(w) else (1e-3, 1.0)
 
 
+READABLE_EDGES = 500  # the whole connectome opens with about this many edges, not a hairball of 4,000
+
+
+def readable_threshold(sources, targets, weights, n_edges: int = READABLE_EDGES) -> float:
+    """The threshold that draws the ``n_edges`` strongest edges (self-loops aside; ties may add a few),
+    or :data:`DEFAULT_THRESHOLD` when the paper's threshold already draws no more than that."""
+    w = np.asarray(weights, dtype=np.float64)[np.asarray(sources) != np.asarray(targets)]
+    if int((w >= DEFAULT_THRESHOLD).sum()) <= n_edges:
+        return DEFAULT_THRESHOLD
+    return float(np.sort(w)[::-1][n_edges - 1])
+
+
 def pick_region(ray_origin, ray_direction, centers, radius: float) -> int | None:
     """Index of the first sphere (``centers``, common ``radius``) the ray hits, or None."""
     o = np.asarray(ray_origin, dtype=np.float64)

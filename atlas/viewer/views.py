@@ -449,6 +449,18 @@ def community(height: float = 0.8, k: int = 1) -> View:
                    clusters=memberships(part, graph.nodes), context=connectome())
 
 
+READABLE_REGIONS = 60  # the community view opens on a community of at most this many regions (select's range)
+
+
+def readable_community(height: float = 0.8, max_regions: int = READABLE_REGIONS) -> int:
+    """The number of the largest link community at ``height`` with at most ``max_regions`` regions
+    (community 1 at the paper's 0.8 holds 200 of the 213 regions: it looks like the whole connectome)."""
+    part = community_cut(round(float(height), 4))
+    sizes = [len(members) for members in part.node_sets]
+    fitting = [k for k, size in enumerate(sizes) if size <= max_regions]
+    return 1 + (max(fitting, key=lambda k: (sizes[k], -k)) if fitting else 0)
+
+
 @lru_cache(maxsize=1)
 def _candidates() -> tuple:
     return tuple(select(connectome_graph(), link_communities=connectome_communities()).candidates)

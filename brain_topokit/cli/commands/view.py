@@ -23,7 +23,7 @@ def _canonical(choices):
 
 
 def register(subparsers) -> None:
-    from atlas.viewer.scene import CAMERA_PRESETS, COLOR_BY, DEFAULT_THRESHOLD
+    from atlas.viewer.scene import CAMERA_PRESETS, COLOR_BY, DEFAULT_THRESHOLD, READABLE_EDGES
     from atlas.viewer.views import PRESETS
 
     p = subparsers.add_parser(
@@ -37,14 +37,17 @@ def register(subparsers) -> None:
     p.add_argument("--preset", choices=sources, type=_canonical(sources), metavar="{" + ",".join(sources) + "}",
                    help="start with this view (community: --height/--community; candidate: --rank; netrand: --seed)")
     p.add_argument("--height", type=float, default=0.8, help="link-community cut height, 0..1 (default 0.8, as the paper)")
-    p.add_argument("--community", type=int, default=1, help="link community number, 1 = largest (default 1)")
+    p.add_argument("--community", type=int, default=None, help="link community number, 1 = largest (default: the "
+                   "largest with at most 60 regions; community 1 at h=0.8 holds 200 of the 213)")
     p.add_argument("--rank", type=int, default=1, help="topokit.select candidate rank, 1 = best (default 1)")
     p.add_argument("--seed", type=int, default=0, help="NET-Rand seed (default 0)")
     p.add_argument("--host", default="127.0.0.1", help=HOST_HELP)
     p.add_argument("--port", type=int, default=8080, help="port (default 8080; the next free one if taken; "
                    "0 = any free port)")
-    p.add_argument("--threshold", type=float, default=DEFAULT_THRESHOLD,
-                   help=f"hide edges weaker than this, >= 0 (default {DEFAULT_THRESHOLD}, as in the paper; 0 shows all)")
+    p.add_argument("--threshold", type=float, default=None,
+                   help=f"hide edges weaker than this, >= 0 (default {DEFAULT_THRESHOLD}, as in the paper, or for a view "
+                   f"that would draw more than {READABLE_EDGES} edges at it, e.g. the whole connectome, the threshold of "
+                   f"its {READABLE_EDGES} strongest; the slider shows more; 0 shows all)")
     p.add_argument("--color-by", choices=COLOR_BY, default="role", help="region colours (default role)")
     p.add_argument("--camera", choices=CAMERA_PRESETS, default="oblique", help="initial camera")
     p.add_argument("--no-meshes", action="store_true", help="centroid spheres only")
@@ -69,7 +72,7 @@ def _size(text: str) -> tuple[int, int]:
 def run(args) -> int:
     from topokit.errors import ConstraintError
 
-    from atlas.viewer import screenshot, views
+    from atlas.viewer import scene, screenshot, views
     from atlas.viewer.app import check_options
     from atlas.viewer.gui import serve_tabs
     from atlas.viewer.server import serve_until_interrupted, start_server, url_of
@@ -79,15 +82,19 @@ def run(args) -> int:
                               f"--preset {args.preset}); the panel switches between them once the viewer runs")
     if args.screenshot and args.html:
         raise ConstraintError("give --screenshot or --html, not both (run the command twice for both files)")
-    check_options(args.threshold, args.color_by, args.camera)
+    check_options(scene.DEFAULT_THRESHOLD if args.threshold is None else args.threshold, args.color_by, args.camera)
     from brain_topokit.cli.checks import output_file
 
     for flag in ("--screenshot", "--html"):  # a missing or unwritable folder, or a folder given as the file
         if getattr(args, flag[2:]):
             output_file(getattr(args, flag[2:]), flag)
     source = args.preset or ("file" if args.graph_file else "connectome")
+    if args.community is None:
+        args.community = views.readable_community(views.check_height(args.height))
     first = views.build(source, height=args.height, community_k=args.community, rank=args.rank, seed=args.seed,
                         path=args.graph_file)  # every check happens before a server starts
+    if args.threshold is None:  # the paper's threshold, or fewer edges where it draws a hairball
+        args.threshold = scene.readable_threshold(first.sources, first.targets, first.weights)
     if args.screenshot:
         path = screenshot.snapshot(first, args.screenshot, width=args.size[0], height=args.size[1], camera=args.camera,
                                    color_by=args.color_by, threshold=args.threshold, meshes=not args.no_meshes)

@@ -250,10 +250,13 @@ def test_a_hemisphere_without_regions_is_not_blamed_on_the_threshold(viewer):
     threshold, so the panel says what hides them and offers no lower threshold."""
     w = gui.build_gui(viewer, initial="connectome")
     viewer.set_hidden(hemisphere="left")
-    w["threshold"].value = 0.05  # any change refreshes the panel
-    assert "No edge joins two regions shown** (hemisphere: left" in w["status"].content
-    assert "pass the threshold" not in w["status"].content and not w["reveal"].visible
-    assert viewer.drawn_summary()["joining_shown"] == 0
+    try:
+        w["threshold"].value = 0.05  # any change refreshes the panel
+        assert "No edge joins two regions shown** (hemisphere: left" in w["status"].content
+        assert "pass the threshold" not in w["status"].content and not w["reveal"].visible
+        assert viewer.drawn_summary()["joining_shown"] == 0
+    finally:
+        viewer.set_hidden(hemisphere="both")  # the module's viewer is shared
 
 
 def test_gui_saves_and_restores_a_view(viewer):
@@ -623,3 +626,19 @@ def test_an_unknown_view_preset_is_one_line_naming_the_choices(capsys):
         main(["view", "--preset", "NET-99"])
     err = capsys.readouterr().err.strip().splitlines()
     assert info.value.code == 2 and len(err) == 1 and "invalid choice: 'NET-99'" in err[0] and "'net46'" in err[0]
+
+
+def test_the_whole_connectome_opens_readable_and_the_community_view_on_a_readable_community():
+    """At the paper's 0.05 the whole connectome draws 4,135 edges (a hairball) and community 1 at h=0.8
+    holds 200 of 213 regions; the CLI opens them at the 500 strongest edges and on the largest
+    community of at most 60 regions. NET-46 keeps the paper's threshold."""
+    whole = views.connectome()
+    loops = whole.sources != whole.targets
+    t = scene.readable_threshold(whole.sources, whole.targets, whole.weights)
+    assert int((whole.weights[loops] >= scene.DEFAULT_THRESHOLD).sum()) > 4000
+    assert int((whole.weights[loops] >= t).sum()) == scene.READABLE_EDGES
+    net46 = views.build("net46")
+    assert scene.readable_threshold(net46.sources, net46.targets, net46.weights) == scene.DEFAULT_THRESHOLD
+    k = views.readable_community(0.8)
+    sizes = [len(m) for m in views.community_cut(0.8).node_sets]
+    assert sizes[0] > 150 and sizes[k - 1] == max(s for s in sizes if s <= views.READABLE_REGIONS)
