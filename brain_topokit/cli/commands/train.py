@@ -1,0 +1,74 @@
+"""``topokit train GRAPH --task T --seed S --out run/``: train one network with the defaults of ``topokit score``
+and write its policy file (``run/policy.npz``, :func:`snn.save_policy`) and its result (``run/result.json``).
+
+Resumable: the run's checkpoint (``run/train.ckpt.npz``) is written after every ARS iteration, so the
+same command after an interrupt continues where it stopped, and after a finished run answers at once.
+GRAPH is what ``topokit score`` takes (:func:`brain_topokit.topologies.resolve`), except the SB3 baselines.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from brain_topokit.cli.training import add_ars_arguments, add_protocol_arguments, ars_config, check_training_arguments, protocol
+from brain_topokit.topologies import PRESET_NAMES
+
+HELP = "train one spiking network (or ARS baseline) and write its policy file (play it with `topokit play`)"
+
+
+def register(subparsers) -> None:
+    p = subparsers.add_parser(
+        "train", help=HELP,
+        description="Train one network on GRAPH with Augmented Random Search on a gymnasium task, with the defaults "
+        "of `topokit score`, and write OUT/policy.npz (graph, parameters, normaliser, neuron constants, task, "
+        "versions, checksum) and OUT/result.json. Resumable from OUT/train.ckpt.npz.")
+    p.add_argument("graph", metavar="GRAPH",
+                   help=f"preset ({', '.join(PRESET_NAMES)}), ARS baseline (linear, mlp, lstm) or a LayeredGraph .json/.graphml")
+    p.add_argument("--task", default="MountainCarContinuous-v0", help="gymnasium task (default MountainCarContinuous-v0)")
+    p.add_argument("--seed", type=int, default=0, help="training seed (default 0)")
+    p.add_argument("--out", type=Path, required=True, help="run folder: policy.npz, result.json, train.ckpt.npz")
+    p.add_argument("--optimizer", default="ars", choices=("ars", "hillclimb"), help="ARS V2-t or the authors' hill-climber")
+    add_protocol_arguments(p)
+    add_ars_arguments(p)
+    p.add_argument("--train", nargs="+", default=[], choices=("leak", "sigma", "mu"),
+                   help="also train these SNN neuron/synapse parameters (default: weights and projections only)")
+    p.add_argument("--unfolds", type=int, default=6, help="ODE unfolds per environment step (default 6)")
+    p.add_argument("--netrand-seed", type=int, default=0, help="seed of the NET-Rand topology (default 0)")
+    p.add_argument("--workers", type=int, default=1, help="rollout processes (default 1)")
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
+    p.set_defaults(run=run, jobs=1)
+
+
+def run(args) -> int:
+    from topokit.errors import ConstraintError
+    from topokit.files import write_checked_json
+
+    from brain_topokit.cli.checks import at_least, output_folder
+    from brain_topokit.topologies import resolve
+    from snn.policy_file import save_policy
+    from snn.sb3 import SB3_BASELINES
+    from snn.scoring import prepare
+    from snn.tasks import get_task
+    from snn.training import train
+
+    check_training_arguments(args)
+    at_least("--seed", args.seed, 0)
+    at_least("--unfolds", args.unfolds, 1)
+    task = get_task(args.task)
+    entry = resolve(args.graph, args.netrand_seed)
+    if isinstance(entry, str) and entry in SB3_BASELINES:
+        raise ConstraintError(f"topokit train trains spiking networks and ARS baselines, not the SB3 baseline {entry!r} "
+                              f"(no policy file holds it); score it with `topokit score {entry}`")
+    out = output_folder(args.out, "--out")
+    (prepared,) = prepare([entry], task, ars=ars_config(args),
+                          snn_options={"train": tuple(args.train), "unfolds": args.unfolds})
+    result = train(prepared.policy, task, seed=args.seed, protocol=protocol(args), ars=prepared.ars,
+                   optimizer=args.optimizer, workers=args.workers, checkpoint=out / "train.ckpt.npz",
+                   progress=not args.quiet)
+    path = save_policy(result, out / "policy.npz", policy=prepared.policy)
+    write_checked_json(out / "result.json", result.to_dict())
+    print(f"{prepared.name} on {task.name}, seed {args.seed}: final evaluation {result.final_mean:.4f} +- "
+          f"{result.final_std:.4f} over {protocol(args).eval_episodes} episodes ({result.train_steps:,} training steps, "
+          f"{result.iterations} updates)")
+    print(f"policy: {path} (play it: topokit play {out})")
+    return 0
