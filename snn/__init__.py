@@ -4,7 +4,7 @@ Public names are loaded on first use (``lazy_loader``): numba and gymnasium load
 
 import lazy_loader
 
-__getattr__, __dir__, __all__ = lazy_loader.attach(__name__, submod_attrs={
+__getattr__, __dir__, __all__ = lazy_loader.attach(__name__, submodules=["export"], submod_attrs={
     "ars": ["ARS"],
     "errors": ["CheckpointError", "PolicyFileError", "RendererError", "ScoreError", "SpecMismatchError"],
     "hillclimb": ["HillClimb"],

@@ -26,4 +26,5 @@ __getattr__, __dir__, __all__ = lazy_loader.attach(__name__, submod_attrs={
     "nulls": ["NULL_MODELS", "null_graphs"],
     "roles": ["roles_from_table"],
     "selection": ["Rules", "Selection", "select"],
+    "wirings": ["from_ncps"],
 })

@@ -78,7 +78,7 @@ def _modules() -> list[str]:
     return sorted(names)
 
 
-NEEDS_EXTRA = {"snn.recurrent_policy": "sb3_contrib"}  # modules built on an optional extra's classes
+NEEDS_EXTRA = {"snn.recurrent_policy": "sb3_contrib", "snn.export": "torch", "snn.export.pytorch": "torch"}  # modules built on an optional extra's classes
 
 
 @pytest.mark.parametrize("module_name", _modules())
