@@ -1,4 +1,11 @@
-"""Benchmarks of topokit.linkcomm against a heap-based implementation of Ahn et al.'s algorithm.
+"""Benchmarks of topokit.linkcomm against its code before issue 34 and a heap-based implementation of
+Ahn et al.'s algorithm.
+
+Issue 34 targets: the connectome, every mode, single linkage <= 0.35 s, average <= 0.8 s, peak
+<= 500 MB, the same bits for 1 and 2 numba threads; the 1M-edge random graph single linkage <= 15 s
+and <= 3 GB, average linkage reported; peak memory at 10k, 100k and 1M links. ``before`` is the code
+of ``--baseline-ref`` (``git archive`` of its ``topokit`` into a temporary folder), run the same way
+in the same run.
 
 Targets (issue 3): the full ipsilateral connectome, complete dendrogram + partition density at every
 height, <= 2 s single / <= 10 s average linkage, <= 1 GB, in every mode; a random graph of 100,000
@@ -14,12 +21,16 @@ under each setting against Wang et al. 2024's "71 clusters in < 10, 30-60 and > 
 from __future__ import annotations
 
 import argparse
+import hashlib
 import itertools
 import json
+import os
 import resource
 import subprocess
 import sys
+import tempfile
 import time
+from pathlib import Path
 
 import numpy as np
 
@@ -27,6 +38,8 @@ from bench._common import RESULTS, write_results
 
 MODES = ("directed", "linkcomm", "undirected")
 LINKAGES = ("single", "average")
+BASELINE_REF = "93e8135"  # main before issue 34
+_BEFORE: dict = {}  # "dir": the extracted topokit of the baseline ref, for this run
 
 
 def _random_graph(n_nodes: int, n_edges: int, seed: int = 0):
@@ -62,9 +75,11 @@ def measure(spec: dict) -> dict:
     graph = _graph(spec)
     rss_before = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
     t0 = time.perf_counter()
-    if spec["impl"] == "topokit":
+    if spec["impl"] in ("topokit", "before"):
         lc = link_communities(graph, mode=spec["mode"], linkage=spec["linkage"])
-        extra = {"n_links": lc.n_links, "best_height": lc.best_height, "levels": len(lc.levels[0])}
+        digest = hashlib.sha256(lc.dendrogram.tobytes() + lc.partition_density.tobytes()).hexdigest()[:16]
+        extra = {"n_links": lc.n_links, "best_height": lc.best_height, "best_density": lc.best_density,
+                 "levels": len(lc.levels[0]), "sha256_z_and_d": digest}
     else:
         from tests.support.ahn_reference import link_clustering
 
@@ -76,10 +91,25 @@ def measure(spec: dict) -> dict:
     return {"seconds": seconds, "peak_rss_mb": peak, "rss_before_mb": rss_before, **extra}
 
 
+def _before_dir(ref: str = BASELINE_REF) -> str:
+    if "dir" not in _BEFORE:
+        tmp = tempfile.mkdtemp(prefix="topokit-before-")
+        root = Path(__file__).resolve().parent.parent
+        archive = subprocess.run(["git", "archive", ref, "topokit"], cwd=root, capture_output=True, check=True).stdout
+        subprocess.run(["tar", "-x", "-C", tmp], input=archive, check=True)
+        _BEFORE["dir"] = tmp
+    return _BEFORE["dir"]
+
+
 def _run(spec: dict, timeout: float) -> dict:
     cmd = [sys.executable, "-m", "bench.linkcomm", "--measure", json.dumps(spec)]
+    if spec["impl"] == "before":  # the baseline ref's topokit first on the path
+        cmd = [sys.executable, "-c", f"import sys; sys.path.insert(0, {_before_dir()!r}); import topokit; "
+               f"assert topokit.__file__.startswith({_before_dir()!r}); from bench.linkcomm import main; "
+               f"sys.exit(main(['--measure', {json.dumps(spec)!r}]))"]
+    env = {**os.environ, "NUMBA_NUM_THREADS": str(spec.get("threads", 2))}
     try:
-        done = subprocess.run(cmd, capture_output=True, text=True, timeout=timeout, check=False)
+        done = subprocess.run(cmd, capture_output=True, text=True, timeout=timeout, check=False, env=env)
     except subprocess.TimeoutExpired:
         return {"timeout_s": timeout}
     if done.returncode != 0:
@@ -87,9 +117,14 @@ def _run(spec: dict, timeout: float) -> dict:
     return json.loads(done.stdout.strip().splitlines()[-1])
 
 
-def _side_by_side(spec: dict, baseline: bool, timeout: float) -> dict:
+def _side_by_side(spec: dict, baseline: bool, timeout: float, before: bool = True) -> dict:
     ours = _run({**spec, "impl": "topokit"}, timeout)
     row = {**spec, "topokit": ours}
+    if before:
+        old = _run({**spec, "impl": "before"}, timeout)
+        row["before"] = old
+        if "seconds" in old and "seconds" in ours:
+            row["speedup_vs_before"] = old["seconds"] / ours["seconds"]
     if baseline:
         ref = _run({**spec, "impl": "ahn_heap"}, timeout)
         row["ahn_heap"] = ref
@@ -102,21 +137,35 @@ def _side_by_side(spec: dict, baseline: bool, timeout: float) -> dict:
 
 
 def connectome(baseline: bool, timeout: float) -> dict:
-    rows = [_side_by_side({"graph": "connectome", "mode": m, "linkage": lk}, baseline, timeout)
-            for m, lk in itertools.product(MODES, LINKAGES)]
-    target = {"single": 2.0, "average": 10.0}
+    rows = []
+    for m, lk in itertools.product(MODES, LINKAGES):
+        row = _side_by_side({"graph": "connectome", "mode": m, "linkage": lk}, baseline, timeout)
+        one = _run({"graph": "connectome", "mode": m, "linkage": lk, "impl": "topokit", "threads": 1}, timeout)
+        row["topokit_1_thread"] = one
+        row["same_bits_1_and_2_threads"] = one.get("sha256_z_and_d") == row["topokit"].get("sha256_z_and_d")
+        rows.append(row)
+    target = {"single": 0.35, "average": 0.8}
     for r in rows:
         t = r["topokit"]
-        r["meets_target"] = bool(t.get("seconds", np.inf) <= target[r["linkage"]] and t.get("peak_rss_mb", np.inf) <= 1024)
-    return {"targets": {"seconds": target, "peak_rss_mb": 1024}, "runs": rows}
+        r["meets_target"] = bool(t.get("seconds", np.inf) <= target[r["linkage"]] and t.get("peak_rss_mb", np.inf) <= 500
+                                 and r["same_bits_1_and_2_threads"])
+    return {"targets": {"seconds": target, "peak_rss_mb": 500, "same_bits_1_and_2_threads": True}, "runs": rows}
 
 
 def random_graph(baseline: bool, timeout: float, nodes: int, edges: int) -> dict:
     big = _side_by_side({"graph": "random", "nodes": nodes, "edges": edges, "mode": "undirected",
                          "linkage": "single"}, False, max(timeout, 600))
     t = big["topokit"]
-    big["meets_target"] = bool(t.get("seconds", np.inf) <= 60 and t.get("peak_rss_mb", np.inf) <= 8192)
-    out = {"targets": {"seconds": 60, "peak_rss_mb": 8192}, "full": big}
+    big["meets_target"] = bool(t.get("seconds", np.inf) <= 15 and t.get("peak_rss_mb", np.inf) <= 3072)
+    average = _side_by_side({"graph": "random", "nodes": nodes, "edges": edges, "mode": "undirected",
+                             "linkage": "average"}, False, max(timeout, 600), before=False)
+    # peak memory against the number of links (mean degree 20 throughout), both linkages
+    growth = [{"links": e, **{lk: _run({"graph": "random", "nodes": e // 10, "edges": e, "mode": "undirected",
+                                        "linkage": lk, "impl": "topokit"}, max(timeout, 600))
+                              for lk in LINKAGES}}
+              for e in (10_000, 100_000) if e < edges]
+    growth.append({"links": edges, "single": big["topokit"], "average": average["topokit"]})
+    out = {"targets": {"seconds": 15, "peak_rss_mb": 3072}, "full": big, "average_full": average, "memory_growth": growth}
     if baseline:
         out["subsample_for_ratio"] = _side_by_side({"graph": "random", "nodes": nodes // 10, "edges": edges // 10,
                                                     "mode": "undirected", "linkage": "single"}, True, timeout)

@@ -7,8 +7,9 @@ rows ``[id_a, id_b, height, n_links]``, height = 1 - similarity, rows sorted by 
 joined last, at height exactly 1 (similarity 0), so the tree is always complete.
 
 ``single``
-    Ahn et al.'s single linkage, via the minimum spanning tree of the similarity graph (Gower &
-    Ross 1969) computed by scipy; equal heights are merged in (height, first link) order.
+    Ahn et al.'s single linkage, via the minimum spanning forest of the similarity graph (Gower &
+    Ross 1969), by a compiled Kruskal over only the lowest pairs; equal heights are merged in
+    (height, first link) order.
 ``average``
     UPGMA (linkcomm R's default) exact over the full similarity matrix in which absent pairs are
     0: the similarity of clusters A and B is sum S(a, b) / (|A| |B|). Large cluster sets are
@@ -20,164 +21,281 @@ joined last, at height exactly 1 (similarity 0), so the tree is always complete.
 
 from __future__ import annotations
 
+import numba
 import numpy as np
-import scipy.sparse as sp
-from scipy.sparse.csgraph import minimum_spanning_tree
 
 from topokit.errors import UnknownNameError
 from topokit.linkcomm.similarity import LinkPairs
 
 LINKAGES = ("single", "average")
-DENSE_CLUSTER_LIMIT = 4096
+DENSE_CLUSTER_LIMIT = 1024  # clusters; the dense n x n phase stays in cache (8 MB)
 
 
-def _kruskal_linkage(m: int, us: list, vs: list, hs: list, progress: bool) -> np.ndarray:
+@numba.njit(cache=True)
+def _find(parent, x):
+    root = x
+    while parent[root] != root:
+        root = parent[root]
+    while parent[x] != root:  # path compression
+        parent[x], x = root, parent[x]
+    return root
+
+
+@numba.njit(cache=True)
+def _union_rows(m, us, vs, hs):
     """Linkage rows from merges of items ``us[t]``, ``vs[t]`` at heights ``hs[t]`` (in order), by
-    union-find; what is still apart at the end joins at height 1 (similarity 0), lowest item first."""
-    parent = list(range(m))
-    cluster = list(range(m))
-    size = [1] * m
-    rows_a, rows_b, rows_h, rows_n = [], [], [], []
-
-    def find(x: int) -> int:
-        while parent[x] != x:
-            parent[x] = x = parent[parent[x]]
-        return x
-
-    def union(x: int, y: int, h: float) -> None:
-        if size[x] < size[y]:
-            x, y = y, x
-        a, b = cluster[x], cluster[y]
-        rows_a.append(a if a < b else b)
-        rows_b.append(b if a < b else a)
-        rows_h.append(h)
-        size[x] += size[y]
-        rows_n.append(size[x])
-        parent[y] = x
-        cluster[x] = m + len(rows_h) - 1
-
-    from tqdm.auto import tqdm
+    union-find; what is still apart at the end joins at height 1 (similarity 0), lowest cluster first."""
+    parent = np.arange(m)
+    cluster = np.arange(m)
+    size = np.ones(m, np.int64)
+    rows = np.empty((m - 1, 4))
+    t = 0
+    for k in range(len(us)):
+        x, y = _find(parent, us[k]), _find(parent, vs[k])
+        if x != y:
+            t = _merge(parent, cluster, size, rows, t, m, x, y, hs[k])
+    if t < m - 1:  # components of the link graph: join them at height 1, in order of their cluster ids
+        roots = np.empty(m - 1 - t + 1, np.int64)
+        r = 0
+        for x in range(m):
+            if parent[x] == x:
+                roots[r] = x
+                r += 1
+        roots = roots[np.argsort(cluster[roots], kind="mergesort")]
+        for k in range(1, len(roots)):
+            t = _merge(parent, cluster, size, rows, t, m, _find(parent, roots[0]), roots[k], 1.0)
+    return rows
 
 
-    with tqdm(total=m - 1, disable=not progress, desc="single linkage", unit="merge", mininterval=0.5) as bar:
-        for x, y, h in zip(us, vs, hs):
-            rx, ry = find(x), find(y)
-            if rx != ry:
-                union(rx, ry, h)
-                if progress and not len(rows_h) % 65536:
-                    bar.update(65536)
-        roots = sorted({find(x) for x in range(m)}, key=cluster.__getitem__)
-        for r in roots[1:]:
-            union(find(roots[0]), r, 1.0)
-        bar.update(m - 1 - bar.n)
-    return np.column_stack([rows_a, rows_b, rows_h, rows_n]).astype(np.float64)
+@numba.njit(cache=True, inline="always")
+def _merge(parent, cluster, size, rows, t, m, x, y, h):
+    if size[x] < size[y]:
+        x, y = y, x
+    a, b = cluster[x], cluster[y]
+    rows[t, 0], rows[t, 1], rows[t, 2] = min(a, b), max(a, b), h
+    size[x] += size[y]
+    rows[t, 3] = size[x]
+    parent[y] = x
+    cluster[x] = m + t
+    return t + 1
+
+
+@numba.njit(cache=True)
+def _components(m, a, b):
+    """Number of connected components of the m links under the pairs (a, b)."""
+    parent = np.arange(m)
+    count = m
+    for k in range(len(a)):
+        x, y = _find(parent, a[k]), _find(parent, b[k])
+        if x != y:
+            parent[max(x, y)] = min(x, y)
+            count -= 1
+    return count
+
+
+@numba.njit(cache=True)
+def _kruskal(m, a, b, order, want):
+    """The minimum spanning forest edges among the pairs ``order`` (sorted by height, ties by index):
+    their positions, or fewer than ``want`` when these pairs do not span the link graph."""
+    parent = np.arange(m)
+    tree = np.empty(want, np.int64)
+    t = 0
+    for k in order:
+        x, y = _find(parent, a[k]), _find(parent, b[k])
+        if x != y:
+            parent[max(x, y)] = min(x, y)
+            tree[t] = k
+            t += 1
+            if t == want:
+                break
+    return tree[:t]
 
 
 def single_linkage(m: int, pairs: LinkPairs, progress: bool = False) -> np.ndarray:
-    """Single-linkage tree of ``m`` links from their pair similarities (via the MST)."""
+    """Single-linkage tree of ``m`` links from their pair similarities (via the minimum spanning forest).
+
+    Kruskal over the lowest pairs only: the k lowest heights (all pairs tied with the k-th included)
+    are sorted, ties by pair index, and scanned until they span as many links as all pairs do (k = 32 m,
+    x4 until they do). The forest is the unique one under the order (height, pair index); its edges are
+    merged in (height, first link) order."""
     height = 1.0 - pairs.s
-    # scipy's MST drops explicit zeros: a height-0 pair (similarity 1) gets the smallest positive float
-    weight = np.where(height > 0, height, np.finfo(np.float64).smallest_subnormal)
-    graph = sp.csr_array((weight, (pairs.a, pairs.b)), shape=(m, m))
-    tree = sp.coo_array(minimum_spanning_tree(graph))
-    h = np.where(tree.data < np.finfo(np.float64).tiny, 0.0, tree.data)
-    order = np.lexsort((np.minimum(tree.row, tree.col), h))
-    return _kruskal_linkage(m, tree.row[order].tolist(), tree.col[order].tolist(), h[order].tolist(), progress)
+    a, b = pairs.a, pairs.b
+    want = m - _components(m, a, b)
+    k = min(len(height), 32 * m)
+    while True:
+        if k < len(height):
+            cut = np.partition(height, k - 1)[k - 1]
+            candidates = np.flatnonzero(height <= cut)
+        else:
+            candidates = np.arange(len(height))
+        order = candidates[np.argsort(height[candidates], kind="stable")]
+        tree = _kruskal(m, a, b, order, want)
+        if len(tree) == want or k >= len(height):
+            break
+        k = min(len(height), 4 * k)
+    u, v, h = a[tree], b[tree], height[tree]
+    first = np.lexsort((np.minimum(u, v), h))
+    from tqdm.auto import tqdm
+
+    with tqdm(total=m - 1, disable=not progress, desc="single linkage", unit="merge") as bar:
+        rows = _union_rows(m, u[first], v[first], h[first])
+        bar.update(m - 1)
+    return rows
 
 
-def _reciprocal_rounds(m: int, pairs: LinkPairs, limit: int, merges: list, bar):
-    """Merge reciprocal nearest neighbours on the sparse cluster graph until <= limit clusters."""
-    ids = np.arange(m)
-    size = np.ones(m)
-    sim = sp.csr_array((pairs.s, (pairs.a, pairs.b)), shape=(m, m))
-    sim = (sim + sim.T).tocsr()
-    next_id = m
-    while len(ids) > limit and sim.nnz:
-        k = len(ids)
-        sim.sort_indices()
-        counts = np.diff(sim.indptr)
-        r = np.repeat(np.arange(k), counts)
-        c = sim.indices.astype(np.int64)
-        avg = sim.data / (size[r] * size[c])
-        rows = np.flatnonzero(counts)
-        row_max = np.maximum.reduceat(avg, sim.indptr[rows])
-        top = np.flatnonzero(avg == np.repeat(row_max, counts[rows]))
-        first = top[np.r_[True, r[top][1:] != r[top][:-1]]]  # lowest column among a row's maxima
-        best = np.full(k, -1)
-        best_val = np.zeros(k)
-        best[r[first]], best_val[r[first]] = c[first], avg[first]
-        x = np.flatnonzero(best >= 0)
-        x = x[(best[best[x]] == x) & (x < best[x])]
+@numba.njit(cache=True)
+def _round(k, r, c, w, size, ids, next_id, ma, mb, mh, t):  # noqa: C901  one compiled pass per step
+    """One round on the cluster graph (pairs r < c with summed similarity w, k clusters): merge every
+    pair of reciprocal nearest neighbours (average similarity, ties to the lowest index). Appends the
+    merges to (ma, mb, mh) from row t; returns the contracted graph, sizes, ids, next id and t."""
+    best = np.full(k, -1, np.int64)
+    best_val = np.full(k, -1.0)
+    for e in range(len(r)):
+        x, y = r[e], c[e]
+        val = w[e] / (size[x] * size[y])
+        if val > best_val[x] or (val == best_val[x] and y < best[x]):
+            best_val[x], best[x] = val, y
+        if val > best_val[y] or (val == best_val[y] and x < best[y]):
+            best_val[y], best[y] = val, x
+    coarse = np.empty(k, np.int64)
+    keep = 0
+    for x in range(k):
         y = best[x]
-        slot = np.arange(k)
-        slot[y] = x
-        new_ids = next_id + np.arange(len(x))
-        merges.extend(zip(ids[x].tolist(), ids[y].tolist(), (1.0 - best_val[x]).tolist()))
-        next_id += len(x)
-        ids = ids.copy()
-        ids[x] = new_ids
-        keep = np.ones(k, bool)
-        keep[y] = False
-        coarse = (np.cumsum(keep) - 1)[slot]  # old cluster -> new cluster index
-        k_new = int(keep.sum())
-        size = np.bincount(coarse, size, k_new)
-        cr, cc = coarse[r], coarse[c]
-        off = cr != cc
-        sim = sp.csr_array((sim.data[off], (cr[off], cc[off])), shape=(k_new, k_new))  # sums duplicates
-        ids = ids[keep]
-        bar.update(len(x))
-    return ids, size, sim, next_id
+        if y >= 0 and x > y and best[y] == x:  # x merges into y < x
+            continue
+        coarse[x] = keep
+        keep += 1
+    new_size = np.zeros(keep)
+    new_ids = np.empty(keep, np.int64)
+    for x in range(k):
+        y = best[x]
+        if y >= 0 and x > y and best[y] == x:
+            coarse[x] = coarse[y]
+            continue
+        new_ids[coarse[x]] = ids[x]
+    for x in range(k):
+        y = best[x]
+        if y >= 0 and x < y and best[y] == x:
+            ma[t], mb[t], mh[t] = ids[x], ids[y], 1.0 - best_val[x]
+            new_ids[coarse[x]] = next_id
+            next_id += 1
+            t += 1
+        new_size[coarse[x]] += size[x]
+    # contract: bucket the surviving pairs by their new first cluster, then sum duplicates in place
+    count = np.zeros(keep + 1, np.int64)
+    for e in range(len(r)):
+        x, y = coarse[r[e]], coarse[c[e]]
+        if x != y:
+            count[min(x, y) + 1] += 1
+    start = np.cumsum(count)
+    fill = start[:-1].copy()
+    nr = np.empty(start[-1], np.int32)
+    nc = np.empty(start[-1], np.int32)
+    nw = np.empty(start[-1])
+    for e in range(len(r)):
+        x, y = coarse[r[e]], coarse[c[e]]
+        if x != y:
+            lo, hi = min(x, y), max(x, y)
+            f = fill[lo]
+            nr[f], nc[f], nw[f] = lo, hi, w[e]
+            fill[lo] = f + 1
+    mark = np.full(keep, -1, np.int64)
+    pos = np.empty(keep, np.int64)
+    out = 0
+    for row in range(keep):
+        for e in range(start[row], start[row + 1]):
+            col = nc[e]
+            if mark[col] != row:
+                mark[col], pos[col] = row, out
+                nr[out], nc[out], nw[out] = row, col, nw[e]
+                out += 1
+            else:
+                nw[pos[col]] += nw[e]
+    return keep, nr[:out].copy(), nc[:out].copy(), nw[:out].copy(), new_size, new_ids, next_id, t
 
 
-def _nn_chain(ids, size, sim, next_id: int, merges: list, bar) -> None:
+def _reciprocal_rounds(m: int, pairs: LinkPairs, limit: int, merges, bar):
+    """Merge reciprocal nearest neighbours on the sparse cluster graph until <= limit clusters."""
+    ma, mb, mh = merges
+    k, r, c, w = m, pairs.a, pairs.b, pairs.s
+    size, ids, next_id, t = np.ones(m), np.arange(m, dtype=np.int64), m, 0
+    while k > limit and len(r):
+        before = t
+        k, r, c, w, size, ids, next_id, t = _round(k, r, c, w, size, ids, next_id, ma, mb, mh, t)
+        bar.update(t - before)
+    return k, r, c, w, size, ids, next_id, t
+
+
+@numba.njit(cache=True)
+def _nn_chain(k, r, c, w, size, ids, next_id, ma, mb, mh, t):
     """Nearest-neighbour chain UPGMA on a dense cluster-by-cluster matrix of summed similarities."""
-    total = sim.toarray() if sp.issparse(sim) else np.asarray(sim, dtype=np.float64)
-    size = np.asarray(size, dtype=np.float64).copy()
-    ids = [int(i) for i in ids]
-    k = len(ids)
-    active = np.ones(k, bool)
-    chain: list[int] = []
+    total = np.zeros((k, k))
+    for e in range(len(r)):
+        total[r[e], c[e]] += w[e]
+        total[c[e], r[e]] += w[e]
+    size = size.copy()
+    ids = ids.copy()
+    active = np.ones(k, np.bool_)
+    chain = np.empty(k, np.int64)
+    depth = 0
     left = k
+    first = 0
     while left > 1:
-        if not chain:
-            chain.append(int(np.flatnonzero(active)[0]))
-        x = chain[-1]
-        row = total[x] / (size[x] * size)
-        row[~active] = -1.0
-        row[x] = -1.0
-        y = int(np.argmax(row))
-        if len(chain) > 1 and row[chain[-2]] >= row[y]:
-            y = chain[-2]
-        if len(chain) > 1 and y == chain[-2]:
-            chain.pop()
-            chain.pop()
-            merges.append((ids[x], ids[y], 1.0 - float(row[y])))
-            total[x] += total[y]
-            total[:, x] = total[x]
+        if depth == 0:
+            while not active[first]:
+                first += 1
+            chain[0] = first
+            depth = 1
+        x = chain[depth - 1]
+        y, best = -1, -np.inf
+        for j in range(k):
+            val = total[x, j] / (size[x] * size[j]) if active[j] and j != x else -1.0
+            if val > best:
+                y, best = j, val
+        if depth > 1:
+            prev = chain[depth - 2]
+            val = total[x, prev] / (size[x] * size[prev])
+            if val >= best:
+                y, best = prev, val
+        if depth > 1 and y == chain[depth - 2]:
+            depth -= 2
+            ma[t], mb[t], mh[t] = ids[x], ids[y], 1.0 - best
+            t += 1
+            for j in range(k):
+                total[x, j] += total[y, j]
+            for j in range(k):
+                total[j, x] = total[x, j]
             total[x, x] = 0.0
-            total[y] = 0.0
-            total[:, y] = 0.0
+            for j in range(k):
+                total[y, j] = 0.0
+                total[j, y] = 0.0
             size[x] += size[y]
             active[y] = False
             ids[x] = next_id
             next_id += 1
             left -= 1
-            bar.update(1)
         else:
-            chain.append(y)
+            chain[depth] = y
+            depth += 1
+    return t
 
 
-def _sorted_linkage(m: int, merges: list) -> np.ndarray:
-    """Merges in creation order (ids: leaves 0..m-1, then m, m+1, ...) -> scipy's sorted Z."""
-    a = np.array([r[0] for r in merges], dtype=np.int64)
-    b = np.array([r[1] for r in merges], dtype=np.int64)
-    h = np.array([r[2] for r in merges], dtype=np.float64)
+@numba.njit(cache=True)
+def _sizes_and_heights(m, a, b, h):
+    """Sizes of the tree nodes, and heights clamped so that a parent is never below a child."""
     count = np.ones(2 * m - 1)
     hh = np.zeros(2 * m - 1)
-    for t in range(m - 1):  # sizes, and clamp float noise so a parent is never below a child
+    for t in range(m - 1):
         node = m + t
         count[node] = count[a[t]] + count[b[t]]
-        hh[node] = max(h[t], hh[a[t]], hh[b[t]])
+        hh[node] = max(h[t], max(hh[a[t]], hh[b[t]]))
+    return count, hh
+
+
+def _sorted_linkage(m: int, merges) -> np.ndarray:
+    """Merges in creation order (ids: leaves 0..m-1, then m, m+1, ...) -> scipy's sorted Z."""
+    a, b, h = merges
+    count, hh = _sizes_and_heights(m, a, b, h)
     h = hh[m:]
     order = np.argsort(h, kind="stable")
     rank = np.empty(m - 1, np.int64)
@@ -190,19 +308,19 @@ def _sorted_linkage(m: int, merges: list) -> np.ndarray:
 def average_linkage(m: int, pairs: LinkPairs, progress: bool = False, dense_limit: int | None = None) -> np.ndarray:
     """Exact UPGMA tree of ``m`` links, absent pairs counting as similarity 0."""
     dense_limit = DENSE_CLUSTER_LIMIT if dense_limit is None else dense_limit
-    merges: list = []
+    merges = (np.empty(m - 1, np.int64), np.empty(m - 1, np.int64), np.empty(m - 1))
     from tqdm.auto import tqdm
 
     with tqdm(total=m - 1, disable=not progress, desc="average linkage", unit="merge", mininterval=0.5) as bar:
-        ids, size, sim, next_id = _reciprocal_rounds(m, pairs, dense_limit, merges, bar)
-        if len(ids) > dense_limit:  # nothing similar is left: the rest joins at height 1
+        k, r, c, w, size, ids, next_id, t = _reciprocal_rounds(m, pairs, dense_limit, merges, bar)
+        if k > dense_limit:  # nothing similar is left: the rest joins at height 1
             current = int(ids[0])
             for other in ids[1:].tolist():
-                merges.append((current, other, 1.0))
-                current, next_id = next_id, next_id + 1
-                bar.update(1)
+                merges[0][t], merges[1][t], merges[2][t] = current, other, 1.0
+                current, next_id, t = next_id, next_id + 1, t + 1
         else:
-            _nn_chain(ids, size, sim, next_id, merges, bar)
+            t = _nn_chain(k, r, c, w, size, ids, next_id, *merges, t)
+        bar.update(m - 1 - bar.n)
     return _sorted_linkage(m, merges)
 
 
