@@ -27,6 +27,9 @@ from pathlib import Path
 
 import numpy as np
 
+# issue 32's entry point: the variance components of any rewards table (task, topology, family, seed, reward)
+from brain_topokit.variance import variance_components as variance_components
+
 MOTIF_COLUMNS = tuple(f"motif{m}" for m in range(1, 14))
 OTHER_FEATURES = ("density", "ei_ratio", "n_nodes", "n_edges", "n_input", "n_motor", "path_mean", "path_connected")
 FEATURES = MOTIF_COLUMNS + OTHER_FEATURES
