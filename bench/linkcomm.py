@@ -1,7 +1,8 @@
 """Benchmarks of topokit.linkcomm against its code before issue 34 and a heap-based implementation of
 Ahn et al.'s algorithm.
 
-Issue 34 targets: the connectome, every mode, single linkage <= 0.35 s, average <= 0.8 s, peak
+Each measured call follows one call on a 6-link graph in the same process (``warmup_call_s``: the
+first call of a process loads numba's cached machine code, ~0.5 s once). Issue 34 targets: the connectome, every mode, single linkage <= 0.35 s, average <= 0.8 s, peak
 <= 500 MB, the same bits for 1 and 2 numba threads; the 1M-edge random graph single linkage <= 15 s
 and <= 3 GB, average linkage reported; peak memory at 10k, 100k and 1M links. ``before`` is the code
 of ``--baseline-ref`` (``git archive`` of its ``topokit`` into a temporary folder), run the same way
@@ -73,6 +74,13 @@ def measure(spec: dict) -> dict:
     from topokit.linkcomm import link_communities, select_links
 
     graph = _graph(spec)
+    warmup = None
+    if spec["impl"] in ("topokit", "before"):  # a process's first call loads numba's compiled code (ours)
+        from topokit.examples import bowtie
+
+        t0 = time.perf_counter()
+        link_communities(bowtie(), mode=spec["mode"], linkage=spec["linkage"])
+        warmup = time.perf_counter() - t0
     rss_before = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
     t0 = time.perf_counter()
     if spec["impl"] in ("topokit", "before"):
@@ -88,7 +96,7 @@ def measure(spec: dict) -> dict:
         extra = {"n_links": links.m, "levels": len(curve)}
     seconds = time.perf_counter() - t0
     peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
-    return {"seconds": seconds, "peak_rss_mb": peak, "rss_before_mb": rss_before, **extra}
+    return {"seconds": seconds, "peak_rss_mb": peak, "rss_before_mb": rss_before, "warmup_call_s": warmup, **extra}
 
 
 def _before_dir(ref: str = BASELINE_REF) -> str:

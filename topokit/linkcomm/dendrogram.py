@@ -28,6 +28,7 @@ from topokit.errors import UnknownNameError
 from topokit.linkcomm.similarity import LinkPairs
 
 LINKAGES = ("single", "average")
+KRUSKAL_CANDIDATES = 32  # single linkage sorts this many pairs per link first (x4 until they span)
 DENSE_CLUSTER_LIMIT = 1024  # clusters; the dense n x n phase stays in cache (8 MB)
 
 
@@ -121,7 +122,7 @@ def single_linkage(m: int, pairs: LinkPairs, progress: bool = False) -> np.ndarr
     height = 1.0 - pairs.s
     a, b = pairs.a, pairs.b
     want = m - _components(m, a, b)
-    k = min(len(height), 32 * m)
+    k = min(len(height), KRUSKAL_CANDIDATES * m)
     while True:
         if k < len(height):
             cut = np.partition(height, k - 1)[k - 1]

@@ -1,0 +1,62 @@
+"""The compiled dendrograms: single linkage over the lowest pairs only equals scipy's single linkage
+on the full distance matrix at every height (also when the first candidates do not span), and
+neither linkage depends on the numba thread count."""
+
+from __future__ import annotations
+
+from unittest import mock
+
+import numba
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from scipy.cluster.hierarchy import fcluster, linkage
+from scipy.spatial.distance import squareform
+
+from topokit.linkcomm import LinkPairs, link_communities
+from topokit.linkcomm.dendrogram import single_linkage
+
+import atlas
+
+
+def partitions(Z, heights):
+    return [frozenset(frozenset(np.flatnonzero(lab == c).tolist()) for c in np.unique(lab))
+            for lab in (fcluster(Z, t=h, criterion="distance") for h in heights)]
+
+
+@settings(max_examples=40, deadline=None)
+@given(m=st.integers(2, 30), density=st.floats(0.05, 1), values=st.sampled_from([4, 1000]),
+       factor=st.sampled_from([1, 32]), seed=st.integers(0, 2**32 - 1))
+def test_single_linkage_equals_scipy_on_the_full_matrix(m, density, values, factor, seed):
+    rng = np.random.default_rng(seed)
+    a, b = np.triu_indices(m, 1)
+    keep = rng.random(len(a)) < density
+    a, b = a[keep].astype(np.int32), b[keep].astype(np.int32)
+    s = rng.integers(1, values + 1, len(a)) / values  # few distinct values: many exact ties
+    with mock.patch("topokit.linkcomm.dendrogram.KRUSKAL_CANDIDATES", factor):
+        Z = single_linkage(m, LinkPairs(a, b, s))
+    S = np.zeros((m, m))
+    S[a, b] = S[b, a] = s
+    D = 1.0 - S
+    np.fill_diagonal(D, 0.0)
+    ref = linkage(squareform(D, checks=False), "single")
+    assert np.allclose(np.sort(Z[:, 2]), np.sort(ref[:, 2]), atol=1e-12, rtol=0)
+    heights = np.unique(np.r_[Z[:, 2], ref[:, 2]])
+    assert partitions(Z, heights) == partitions(ref, heights)
+
+
+@pytest.mark.skipif(numba.config.NUMBA_NUM_THREADS < 2, reason="numba has one thread here")
+@pytest.mark.parametrize("linkage_", ["single", "average"])
+def test_one_and_two_threads_give_the_same_bits(linkage_):
+    g = atlas.presets.net46().to_graph()
+    before = numba.get_num_threads()
+    try:
+        runs = []
+        for threads in (1, 2):
+            numba.set_num_threads(threads)
+            runs.append(link_communities(g, linkage=linkage_))
+    finally:
+        numba.set_num_threads(before)
+    assert runs[0].dendrogram.tobytes() == runs[1].dendrogram.tobytes()
+    assert runs[0].partition_density.tobytes() == runs[1].partition_density.tobytes()
