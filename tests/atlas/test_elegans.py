@@ -89,10 +89,11 @@ def test_select_on_the_worm(worm):
 
 def test_feed_forward_loops_are_enriched(worm):
     """Milo et al. 2002 (Science 298:824): the feed-forward loop (030T) is a motif of the worm's
-    neuronal network against degree-preserving nulls."""
-    profile = topokit.motif_profile(worm, nulls=20, null_model="degree", seed=0)
+    neuronal network against degree-preserving nulls. Its P is about 0.01-0.03 (z about 2.2), so 20
+    nulls (where P = 0 held only for some seeds) are too few to ask for P = 0: 200 nulls, P < 0.05."""
+    profile = topokit.motif_profile(worm, nulls=200, null_model="degree", seed=0)
     ffl = profile.to_frame().set_index("triad").loc["030T"]
-    assert ffl.p == 0 and ffl.z > 2
+    assert ffl.p < 0.05 and ffl.z > 2
 
 
 # -- roles_from_table ----------------------------------------------------------------------------
