@@ -9,8 +9,11 @@
 - memory: peak resident memory of a NET-46 HalfCheetah training run (target <= 2 GB);
 - learning: MountainCarContinuous-v0 NET-46 final evaluation over seeds (target >= 90 in 8 of 10
   seeds within 300k steps) and HalfCheetah-v5 NET-46 final reward vs the paper's 2468.18 +- 962.36.
+- physics floor (``--physics-floor``, :mod:`bench.envbatch`): ARS rollouts on Humanoid-v4,
+  HumanoidStandup-v4 and HalfCheetah-v5 vs a bare ``mj_step`` (+ ``mj_rnePostConstraint``) loop, side
+  by side (results: bench/results/envbatch.json).
 
-    python -m bench.snn [--quick] [--mc-seeds N] [--hc-seeds N] [--hc-steps N] [--jobs N]
+    python -m bench.snn [--quick] [--mc-seeds N] [--hc-seeds N] [--hc-steps N] [--jobs N] [--physics-floor]
 """
 
 from __future__ import annotations
@@ -169,7 +172,13 @@ def main(argv=None) -> int:
     ap.add_argument("--compare-seeds", type=int, default=2)
     ap.add_argument("--compare-steps", type=int, default=300_000)
     ap.add_argument("--perf-only", action="store_true", help="throughput, workers, network and memory only")
+    ap.add_argument("--physics-floor", action="store_true",
+                    help="only the MuJoCo tasks' rollouts vs bare mj_step (bench.envbatch) -> envbatch.json")
     args = ap.parse_args(argv)
+    if args.physics_floor:
+        from bench import envbatch
+
+        return envbatch.main(["--seconds", "1", "--rounds", "1", "--out", "envbatch_quick"] if args.quick else [])
     if args.quick:
         args.mc_seeds, args.hc_seeds, args.hc_steps = 2, 1, 20_000
 
