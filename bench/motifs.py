@@ -76,7 +76,7 @@ def load(key: str):
     return presets.net46().to_graph() if key == "net46" else atlas.load_connectome("ipsi", "nonzero").graph
 
 
-def baseline_times(ref: str, nulls: dict) -> dict:
+def baseline_times(ref: str, nulls: dict, keys=("net46", "ipsi")) -> dict:
     """``motif_profile`` wall seconds per 1000 nulls, per graph and model, under the code of ``ref`` (in a
     subprocess; ``nulls[key]`` nulls timed and scaled: that code's cost grows linearly with them)."""
     root = Path(__file__).resolve().parent.parent
@@ -86,7 +86,8 @@ def baseline_times(ref: str, nulls: dict) -> dict:
         script = (f"import json, sys, time; sys.path[:0] = [{tmp!r}, {str(root)!r}]\n"
                   "import topokit; assert topokit.__file__.startswith(" + repr(tmp) + ")\n"
                   "from bench.motifs import load, MODELS, GRAPHS\nout = {}\n"
-                  "for name, key in GRAPHS.items():\n    g = load(key)\n    for model in MODELS:\n"
+                  f"for name, key in GRAPHS.items():\n    if key not in {tuple(keys)!r}: continue\n    g = load(key)\n"
+                  "    for model in MODELS:\n"
                   f"        k = {nulls!r}[key]\n"
                   "        t = time.perf_counter(); p = topokit.motif_profile(g, k, model, seed=0)\n"
                   "        out[f'{name}|{model}'] = [(time.perf_counter() - t) * 1000 / k, p.accepted_swaps_per_edge, k]\n"
@@ -156,6 +157,7 @@ def case(name, graph, nulls: int, baseline_nulls: int, seed: int = 0, before: di
     scale = 1000 / nulls
     row["speedup_vs_networkx"] = row["networkx_route_s_per_1000"] / (row["ours_degree_s"] * scale)
     row["speedup_vs_igraph"] = row["igraph_route_s_per_1000"] / (row["ours_degree_s"] * scale)
+    row["load_average_after"] = os.getloadavg()
     return row
 
 
@@ -164,18 +166,24 @@ def main(argv=None) -> int:
     parser.add_argument("--quick", action="store_true", help="fewer baseline nulls")
     parser.add_argument("--no-baseline", action="store_true", help="skip the code before issue 34")
     parser.add_argument("--baseline-ref", default=BASELINE_REF, help="git commit of the 'before' code")
+    parser.add_argument("--graph", choices=("net46", "ipsi", "all"), default="all",
+                        help="rerun one graph's row, keeping the other from bench/results/motifs.json")
     args = parser.parse_args(argv)
     import topokit
 
-    net46, whole = load("net46"), load("ipsi")
+    from bench._common import RESULTS
+
+    keys = ("net46", "ipsi") if args.graph == "all" else (args.graph,)
     load_before = os.getloadavg()
     # the old connectome nulls ran in batches of 22: 110 of them (5 batches), scaled to 1000
-    before = None if args.no_baseline else baseline_times(args.baseline_ref, {"net46": 1000, "ipsi": 110})
+    before = None if args.no_baseline else baseline_times(args.baseline_ref, {"net46": 1000, "ipsi": 110}, keys)
     t0 = time.perf_counter()
-    topokit.motif_profile(net46, 10, "degree_reciprocal")  # compile (numba caches it on disk)
+    topokit.motif_profile(load("net46"), 10, "degree_reciprocal")  # compile (numba caches it on disk)
     first_call = time.perf_counter() - t0
-    rows = [case("NET-46 (connectome)", net46, 1000, 5 if args.quick else 20, before=before),
-            case("ipsi connectome", whole, 1000, 1 if args.quick else 2, before=before)]
+    old_rows = {} if args.graph == "all" else {r["graph"]: r for r in json.loads((RESULTS / "motifs.json").read_text())["cases"]}
+    rows = [case(name, load(key), 1000, (5 if args.quick else 20) if key == "net46" else (1 if args.quick else 2),
+                 before=before) if key in keys else {**old_rows[name], "from_an_earlier_run": True}
+            for name, key in GRAPHS.items()]
     targets = {
         "NET-46 1000 degree nulls with census <= 0.3 s (wall)": rows[0]["ours_degree_s"] <= 0.3,
         "ipsi connectome 1000 degree nulls with census <= 5 s (wall)": rows[1]["ours_degree_s"] <= 5,
