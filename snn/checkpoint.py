@@ -34,13 +34,17 @@ def _digest(arrays: dict) -> str:
     return h.hexdigest()
 
 
-def save(path, arrays: dict) -> Path:
-    """Write ``arrays`` (name -> array) atomically with a checksum."""
+#: What reading a damaged or foreign ``.npz`` raises (numpy and zipfile between them).
+READ_ERRORS = (OSError, ValueError, EOFError, zipfile.BadZipFile, KeyError)
+
+
+def write_npz(path, arrays: dict, *, compressed: bool = False) -> Path:
+    """Write ``arrays`` (name -> array) and their SHA-256 as one ``.npz``, atomically and synced to disk."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     arrays = {k: np.asarray(v) for k, v in arrays.items()}
     buf = io.BytesIO()
-    np.savez(buf, _sha256=np.array(_digest(arrays)), **arrays)
+    (np.savez_compressed if compressed else np.savez)(buf, _sha256=np.array(_digest(arrays)), **arrays)
     with atomic_path(path) as tmp, open(tmp, "wb") as fh:
         fh.write(buf.getbuffer())
         fh.flush()
@@ -48,16 +52,28 @@ def save(path, arrays: dict) -> Path:
     return path
 
 
+def read_npz(path) -> tuple[dict, bool]:
+    """The arrays of a :func:`write_npz` file and whether they pass its checksum; :data:`READ_ERRORS`
+    when the file cannot be read at all."""
+    with np.load(path, allow_pickle=False) as data:
+        arrays = {k: data[k] for k in data.files}
+    stored = str(arrays.pop("_sha256", ""))
+    return arrays, stored == _digest(arrays)
+
+
+def save(path, arrays: dict) -> Path:
+    """Write ``arrays`` (name -> array) atomically with a checksum."""
+    return write_npz(path, arrays)
+
+
 def load(path, config_hash: str | None = None) -> dict:
     """Read a checkpoint; verify its checksum and (if given) that it was written for ``config_hash``."""
     path = Path(path)
     try:
-        with np.load(path, allow_pickle=False) as data:
-            arrays = {k: data[k] for k in data.files}
-    except (OSError, ValueError, EOFError, zipfile.BadZipFile, KeyError) as exc:
+        arrays, intact = read_npz(path)
+    except READ_ERRORS as exc:
         raise CheckpointError(f"checkpoint {path} cannot be read ({exc})", "delete it to start that run afresh") from exc
-    stored = str(arrays.pop("_sha256", ""))
-    if stored != _digest(arrays):
+    if not intact:
         raise CheckpointError(f"checkpoint {path} fails its checksum (damaged or edited)", "delete it to start afresh")
     if config_hash is not None and str(arrays.get("config_hash", "")) != config_hash:
         raise CheckpointError(f"checkpoint {path} belongs to another configuration", "delete it or pick another path")

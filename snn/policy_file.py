@@ -30,18 +30,13 @@ algorithm version (its numbers would not be reproduced). Spiking networks and th
 
 from __future__ import annotations
 
-import hashlib
-import io
 import json
-import os
-import zipfile
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 
-from topokit.files import atomic_path
-
+from snn.checkpoint import READ_ERRORS, read_npz, write_npz
 from snn.errors import PolicyFileError
 
 FORMAT = "topokit-policy"
@@ -141,17 +136,6 @@ def _versions() -> dict:
         except PackageNotFoundError:  # pragma: no cover - both are dependencies
             out[dist] = None
     return out
-
-
-def _digest(arrays: dict) -> str:
-    h = hashlib.sha256()
-    for key in sorted(arrays):
-        arr = np.ascontiguousarray(arrays[key])
-        h.update(key.encode())
-        h.update(str(arr.dtype).encode())
-        h.update(repr(arr.shape).encode())
-        h.update(arr.tobytes())
-    return h.hexdigest()
 
 
 def _policy_parts(policy) -> tuple[dict, dict]:
@@ -264,15 +248,7 @@ def save_policy(trained, path, *, policy=None) -> Path:
                    "obs_mean": np.asarray(trained.obs_mean, np.float64), "obs_std": np.asarray(trained.obs_std, np.float64),
                    "eval_steps": np.asarray(curve[0], np.int64), "eval_mean": np.asarray(curve[1], np.float64),
                    "eval_std": np.asarray(curve[2], np.float64)})
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    buf = io.BytesIO()
-    np.savez_compressed(buf, _sha256=np.array(_digest(arrays)), **arrays)
-    with atomic_path(path) as tmp, open(tmp, "wb") as fh:
-        fh.write(buf.getbuffer())
-        fh.flush()
-        os.fsync(fh.fileno())
-    return path
+    return write_npz(path, arrays, compressed=True)
 
 
 def load_policy(path) -> TrainedPolicy:
@@ -315,16 +291,14 @@ def load_policy(path) -> TrainedPolicy:
     if not path.is_file():
         raise PolicyFileError(f"no policy file at {path}", "give a policy .npz or a `topokit train` run folder")
     try:
-        with np.load(path, allow_pickle=False) as data:
-            arrays = {k: data[k] for k in data.files}
-    except (OSError, ValueError, EOFError, zipfile.BadZipFile, KeyError) as exc:
+        arrays, intact = read_npz(path)
+    except READ_ERRORS as exc:
         raise PolicyFileError(f"{path} cannot be read as a policy file ({type(exc).__name__}: {exc}): truncated, "
                               "damaged or not a policy .npz", "write it again (topokit train or snn.save_policy)") from None
-    stored = str(arrays.pop("_sha256", ""))
     if "meta" not in arrays:
         raise PolicyFileError(f"{path} is not a topokit policy file (no 'meta' member)",
                               "give a file written by `topokit train` or snn.save_policy")
-    if stored != _digest(arrays):
+    if not intact:
         raise PolicyFileError(f"{path} fails its checksum (damaged or edited)",
                               "write it again (topokit train or snn.save_policy)")
     try:
