@@ -30,6 +30,22 @@ def ars_config(args):
     return ars_overrides(args) or None
 
 
+def add_network_arguments(p: argparse.ArgumentParser) -> None:
+    """What ``score`` and ``train`` both take: ``--task``, ``--optimizer`` and the SNN options
+    (``--train``, ``--unfolds``, ``--netrand-seed``; read back by :func:`snn_options`)."""
+    p.add_argument("--task", default="MountainCarContinuous-v0", help="gymnasium task (default MountainCarContinuous-v0)")
+    p.add_argument("--optimizer", default="ars", choices=("ars", "hillclimb"), help="ARS V2-t or the authors' hill-climber")
+    p.add_argument("--train", nargs="+", default=[], choices=("leak", "sigma", "mu"),
+                   help="also train these SNN neuron/synapse parameters (default: weights and projections only)")
+    p.add_argument("--unfolds", type=int, default=6, help="ODE unfolds per environment step (default 6)")
+    p.add_argument("--netrand-seed", type=int, default=0, help="seed of the NET-Rand topology (default 0)")
+
+
+def snn_options(args) -> dict:
+    """The ``snn_options`` of :func:`snn.score` from :func:`add_network_arguments`' flags."""
+    return {"train": tuple(args.train), "unfolds": args.unfolds}
+
+
 def add_protocol_arguments(p: argparse.ArgumentParser, steps: int = 300_000) -> None:
     g = p.add_argument_group("protocol (default: the paper's)")
     g.add_argument("--steps", type=int, default=steps, help=f"training environment steps per job (default {steps:,})")

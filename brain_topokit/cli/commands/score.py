@@ -15,10 +15,12 @@ from pathlib import Path
 from brain_topokit.cli.training import (
     add_ars_arguments,
     add_execution_arguments,
+    add_network_arguments,
     add_protocol_arguments,
     ars_config,
     check_training_arguments,
     protocol,
+    snn_options,
 )
 from brain_topokit.topologies import PRESET_NAMES, resolve_many
 
@@ -33,16 +35,11 @@ def register(subparsers) -> None:
     p.add_argument("graphs", nargs="+", metavar="GRAPH",
                    help=f"preset ({', '.join(PRESET_NAMES)}), ARS baseline (linear, mlp, lstm), SB3 baseline "
                    "(ppo, recurrent-ppo; optional extra), LayeredGraph .json/.graphml or a `topokit select` folder")
-    p.add_argument("--task", default="MountainCarContinuous-v0", help="gymnasium task (default MountainCarContinuous-v0)")
     p.add_argument("--seeds", type=int, default=10, help="number of seeds 0..n-1 (default 10, the paper's)")
-    p.add_argument("--optimizer", default="ars", choices=("ars", "hillclimb"), help="ARS V2-t or the authors' hill-climber")
+    add_network_arguments(p)
     add_protocol_arguments(p)
     add_ars_arguments(p)
     add_execution_arguments(p)
-    p.add_argument("--train", nargs="+", default=[], choices=("leak", "sigma", "mu"),
-                   help="also train these SNN neuron/synapse parameters (default: weights and projections only)")
-    p.add_argument("--unfolds", type=int, default=6, help="ODE unfolds per environment step (default 6)")
-    p.add_argument("--netrand-seed", type=int, default=0, help="seed of the NET-Rand topology (default 0)")
     p.add_argument("--out", type=Path, default=None, help="write the table (CSV) and curves (<stem>_curves.csv) here")
     p.add_argument("--plot", type=Path, default=None, help="save the learning curves as a PNG")
     p.set_defaults(run=run)
@@ -62,7 +59,7 @@ def run(args) -> int:
     table = score(graphs, task=args.task, seeds=args.seeds, protocol=protocol(args), ars=ars_config(args),
                   optimizer=args.optimizer,
                   jobs=args.jobs, workers=args.workers, backend=args.backend, cache_dir=args.cache,
-                  progress=not args.quiet, snn_options={"train": tuple(args.train), "unfolds": args.unfolds})
+                  progress=not args.quiet, snn_options=snn_options(args))
     frame = table.to_frame()
     print(frame.to_string(index=False, float_format=lambda x: f"{x:.2f}"))
     if args.out is not None:

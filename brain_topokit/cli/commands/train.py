@@ -10,7 +10,15 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from brain_topokit.cli.training import add_ars_arguments, add_protocol_arguments, ars_config, check_training_arguments, protocol
+from brain_topokit.cli.training import (
+    add_ars_arguments,
+    add_network_arguments,
+    add_protocol_arguments,
+    ars_config,
+    check_training_arguments,
+    protocol,
+    snn_options,
+)
 from brain_topokit.topologies import PRESET_NAMES
 
 HELP = "train one spiking network (or ARS baseline) and write its policy file (play it with `topokit play`)"
@@ -24,16 +32,11 @@ def register(subparsers) -> None:
         "versions, checksum) and OUT/result.json. Resumable from OUT/train.ckpt.npz.")
     p.add_argument("graph", metavar="GRAPH",
                    help=f"preset ({', '.join(PRESET_NAMES)}), ARS baseline (linear, mlp, lstm) or a LayeredGraph .json/.graphml")
-    p.add_argument("--task", default="MountainCarContinuous-v0", help="gymnasium task (default MountainCarContinuous-v0)")
     p.add_argument("--seed", type=int, default=0, help="training seed (default 0)")
     p.add_argument("--out", type=Path, required=True, help="run folder: policy.npz, result.json, train.ckpt.npz")
-    p.add_argument("--optimizer", default="ars", choices=("ars", "hillclimb"), help="ARS V2-t or the authors' hill-climber")
+    add_network_arguments(p)
     add_protocol_arguments(p)
     add_ars_arguments(p)
-    p.add_argument("--train", nargs="+", default=[], choices=("leak", "sigma", "mu"),
-                   help="also train these SNN neuron/synapse parameters (default: weights and projections only)")
-    p.add_argument("--unfolds", type=int, default=6, help="ODE unfolds per environment step (default 6)")
-    p.add_argument("--netrand-seed", type=int, default=0, help="seed of the NET-Rand topology (default 0)")
     p.add_argument("--workers", type=int, default=1, help="rollout processes (default 1)")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.set_defaults(run=run, jobs=1)
@@ -61,7 +64,7 @@ def run(args) -> int:
                               f"(no policy file holds it); score it with `topokit score {entry}`")
     out = output_folder(args.out, "--out")
     (prepared,) = prepare([entry], task, ars=ars_config(args),
-                          snn_options={"train": tuple(args.train), "unfolds": args.unfolds})
+                          snn_options=snn_options(args))
     result = train(prepared.policy, task, seed=args.seed, protocol=protocol(args), ars=prepared.ars,
                    optimizer=args.optimizer, workers=args.workers, checkpoint=out / "train.ckpt.npz",
                    progress=not args.quiet)
