@@ -202,13 +202,19 @@ DOCUMENTED = [ROOT / "README.md", *sorted((ROOT / "docs").rglob("*.md")), *sorte
 
 
 def _resolves(dotted: str) -> bool:
-    """Whether ``a.b.c`` is reachable as written: the longest importable module prefix, then attributes."""
+    """Whether ``a.b.c`` is reachable as written: the longest importable module prefix, then attributes.
+    A module of ours that needs an optional extra not installed here (torch, stable-baselines3) counts
+    as reachable: only a missing module or attribute of ours is a broken path."""
     import importlib
 
     parts = dotted.split(".")
     for cut in range(len(parts), 0, -1):
         try:
             obj = importlib.import_module(".".join(parts[:cut]))
+        except ModuleNotFoundError as exc:
+            if exc.name and exc.name.split(".")[0] not in OURS:
+                return True  # exists, but its extra is not installed
+            continue
         except ImportError:
             continue
         try:

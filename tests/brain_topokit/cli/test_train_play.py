@@ -120,6 +120,7 @@ def test_play_refuses_a_video_onto_a_folder_or_into_an_unwritable_place(cheetah_
 
 
 def test_play_refuses_a_video_without_a_renderer(cheetah_policy, capsys, tmp_path, monkeypatch):
+    pytest.importorskip("imageio_ffmpeg", reason="the video extra: without it play names the extra first")
     import snn.playback
 
     monkeypatch.delenv("MUJOCO_GL", raising=False)
