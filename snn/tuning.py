@@ -1,11 +1,17 @@
 """Hyperparameter tuning of one policy family on one task with optuna (TPE sampler, median pruning on
-the learning curve), resumable from optuna's SQLite storage.
+the learning curve or successive halving over seeds), resumable from optuna's SQLite storage.
 
 Every trial trains the policy on each of ``seeds`` (use seeds 1000+ for tuning and report on other seeds)
 with the same budget ``steps``; the trial's value is the mean over seeds of the final evaluation
-(``metric="final"``) or of the curve's area (``metric="auc"``). After every evaluation of seed k
-the trial reports the current evaluation reward at step ``k * steps + trained steps``, so the
-pruner compares trials on the same seed at the same point of training.
+(``metric="final"``) or of the curve's area (``metric="auc"``). Two pruners stop weak trials early:
+
+- ``"median"``: after every evaluation of seed k the trial reports the current evaluation reward at
+  step ``k * steps + trained steps``, so optuna's median pruner compares trials on the same seed at
+  the same point of training;
+- ``"halving"``: successive halving over seeds (asynchronous, Li et al. 2020): after seed k < last
+  the trial reports the mean of its first k + 1 seeds at step k + 1, and goes on to the next seed
+  only if that mean is in the best half of the trials that reached the same rung (rungs after 1, 2,
+  4, ... seeds), so a trial costs 1 + 1/2 + 1/4 ... seeds on average instead of ``len(seeds)``.
 
 A search-space entry maps a parameter name to a range:
 
@@ -38,6 +44,7 @@ from topokit.validation import Boolean, InstanceOf, Interval, Options, Seeds, va
 
 from snn.tasks import ARSConfig, Protocol, get_task
 
+PRUNERS = ("median", "halving", "none")
 ARS_PARAMS = ("n_directions", "top_directions", "top_fraction", "step_size", "noise")
 #: the ARS search space used for every family in the learner study (docs/learner/findings.md)
 #: (N <= 4 keeps >= 37 updates in 300k steps of 1000-step episodes)
@@ -153,21 +160,20 @@ def _suggest_one(trial, name, dist):
                  ars=InstanceOf(ARSConfig, "an ARSConfig", none_ok=True),
                  policy_kwargs=InstanceOf(dict, "a dict of fixed options", none_ok=True),
                  protocol=InstanceOf(Protocol, "a Protocol", none_ok=True), metric=Options(("final", "auc"), "tuning metric"),
-                 prune=Boolean(), sampler_seed=Interval(Integral, 0), startup_trials=Interval(Integral, 0),
+                 pruner=Options(PRUNERS, "pruner"), sampler_seed=Interval(Integral, 0), startup_trials=Interval(Integral, 0),
                  progress=Boolean())
 def tune(policy, task, *, n_trials: int, steps: int, seeds=(1000,), space: dict | None = None,  # noqa: C901  (split it: see the closing note of issue 30)
          storage: str | None = None, study_name: str | None = None, ars: ARSConfig | None = None,
          policy_kwargs: dict | None = None, protocol: Protocol | None = None, metric: str = "final",
-         prune: bool = True, sampler_seed: int = 0, startup_trials: int = 5, enqueue=(), progress: bool = True,
+         pruner: str = "median", sampler_seed: int = 0, startup_trials: int = 5, enqueue=(), progress: bool = True,
          callback=None):
     """Tune the ARS and policy hyperparameters of one policy family (or PPO's) on one task with optuna.
 
     Every trial trains the policy (:func:`snn.train`, or :func:`snn.sb3.train_sb3` for PPO) on each
     of ``seeds`` with ``steps`` steps;
     its value is the mean over seeds of the final evaluation (``metric="final"``) or of the curve's
-    area (``"auc"``). TPE samples the ``space`` (random for the first ``startup_trials`` trials); a
-    median pruner compares trials on the same seed at the same point of training and stops the
-    weak ones early. A study in ``storage`` is resumable: calling again with the same arguments
+    area (``"auc"``). TPE samples the ``space`` (random for the first ``startup_trials`` trials); the
+    ``pruner`` stops weak trials early (this module's docstring). A study in ``storage`` is resumable: calling again with the same arguments
     runs only the missing trials. The search-space syntax is in this module's docstring.
 
     Parameters
@@ -202,8 +208,10 @@ def tune(policy, task, *, n_trials: int, steps: int, seeds=(1000,), space: dict 
         ``steps // 10`` steps.
     metric : {'final', 'auc'}, default 'final'
         What a trial's value averages over seeds.
-    prune : bool, default True
-        Stop weak trials early (optuna's median pruner).
+    pruner : {'median', 'halving', 'none'}, default 'median'
+        ``"median"``: optuna's median pruner on the learning curve of each seed; ``"halving"``:
+        successive halving over seeds (each rung keeps the better half; needs >= 2 seeds to prune
+        anything); ``"none"``: every trial runs every seed.
     sampler_seed : int, default 0
         Seed of the TPE sampler.
     startup_trials : int, default 5
@@ -239,6 +247,8 @@ def tune(policy, task, *, n_trials: int, steps: int, seeds=(1000,), space: dict 
        hyper-parameter optimization. NeurIPS 24.
     .. [3] Mania, H., Guy, A. & Recht, B. (2018). Simple random search provides a competitive
        approach to reinforcement learning. arXiv:1803.07055 (NeurIPS 2018).
+    .. [4] Li, L., Jamieson, K., Rostamizadeh, A., Gonina, E., Ben-tzur, J., Hardt, M., Recht, B. &
+       Talwalkar, A. (2020). A system for massively parallel hyperparameter tuning. MLSys 2020.
 
     Examples
     --------
@@ -295,14 +305,14 @@ def tune(policy, task, *, n_trials: int, steps: int, seeds=(1000,), space: dict 
     setting = {"task": task.name, "policy": label, "steps": int(steps), "seeds": seeds, "metric": metric,
                "space": {k: repr(v) for k, v in sorted(dists.items())},
                "fixed_policy": repr(sorted(policy_kwargs.items())),
-               **({"sb3_base": repr(sorted(base.items()))} if sb3 else {"ars_base": repr(base)})}
+               **({"sb3_base": repr(sorted(base.items()))} if sb3 else {"ars_base": repr(base)}),
+               **({"pruner": pruner} if pruner != "median" else {})}  # studies made before pruners had names stay resumable
     optuna.logging.set_verbosity(optuna.logging.WARNING)
-    pruner = (optuna.pruners.MedianPruner(n_startup_trials=3, n_warmup_steps=max(1, steps // 3))
-              if prune else optuna.pruners.NopPruner())
+    pruner_ = _pruner(pruner, steps)
     name = study_name or f"{label}-{task.name}"
     study = optuna.create_study(storage=storage, study_name=name, direction="maximize", load_if_exists=True,
                                 sampler=optuna.samplers.TPESampler(seed=sampler_seed, n_startup_trials=startup_trials),
-                                pruner=pruner)
+                                pruner=pruner_)
     stored = study.user_attrs.get("setting")
     if stored is None:
         study.set_user_attr("setting", setting)
@@ -312,8 +322,9 @@ def tune(policy, task, *, n_trials: int, steps: int, seeds=(1000,), space: dict 
                 raise UnknownNameError("enqueued tuning parameter", unknown[0], dists)
             study.enqueue_trial(dict(params))
     elif stored != setting:
-        diff = sorted(k for k in setting if stored.get(k) != setting[k])
-        raise ConstraintError(f"the stored study {name!r} was run with another setting (differs in {diff}); "
+        diff = "; ".join(f"{k}: stored {stored.get(k)!r}, given {setting.get(k)!r}"
+                         for k in sorted(set(setting) | set(stored)) if stored.get(k) != setting.get(k))
+        raise ConstraintError(f"the stored study {name!r} was run with another setting ({diff}); "
                               "resume it with the same arguments or give another study_name (nothing was changed)")
 
     def learner(trial):
@@ -337,9 +348,13 @@ def tune(policy, task, *, n_trials: int, steps: int, seeds=(1000,), space: dict 
                 trial.report(mean, k * steps + int(step))
                 if step > 0 and trial.should_prune():
                     raise optuna.TrialPruned()
-            res = fit(seed, report)
+            res = fit(seed, report if pruner == "median" else None)
             values.append(res.final_mean if metric == "final" else res.auc)
             trial.set_user_attr(f"seed{seed}", values[-1])
+            if pruner == "halving" and k + 1 < len(seeds):
+                trial.report(sum(values) / len(values), k + 1)
+                if trial.should_prune():
+                    raise optuna.TrialPruned()
         return float(sum(values) / len(values))
 
     done = sum(t.state in (optuna.trial.TrialState.COMPLETE, optuna.trial.TrialState.PRUNED) for t in study.trials)
@@ -350,6 +365,17 @@ def tune(policy, task, *, n_trials: int, steps: int, seeds=(1000,), space: dict 
             callbacks.append(_printer(done, n_trials))
         study.optimize(objective, n_trials=todo, callbacks=callbacks, gc_after_trial=False)
     return study
+
+
+def _pruner(name: str, steps: int):
+    """The optuna pruner called ``name`` (this module's docstring)."""
+    import optuna
+
+    if name == "median":
+        return optuna.pruners.MedianPruner(n_startup_trials=3, n_warmup_steps=max(1, steps // 3))
+    if name == "halving":
+        return optuna.pruners.SuccessiveHalvingPruner(min_resource=1, reduction_factor=2, min_early_stopping_rate=0)
+    return optuna.pruners.NopPruner()
 
 
 def _smallest(dist, default: int) -> int:

@@ -137,13 +137,13 @@ def score_arguments(grid: Grid, task: str, architecture: str, seeds) -> dict:
     """The arguments of :func:`snn.score` that train ``architecture`` on ``task`` for ``seeds`` in this
     grid. MLP/LSTM are sized to the reference network's (NET-46's) parameter count on the task."""
     entry = resolve(architecture, grid.netrand_seed)
-    baseline_params = _reference_params(task, grid.netrand_seed) if isinstance(entry, str) else None
+    baseline_params = reference_params(task, grid.netrand_seed) if isinstance(entry, str) else None
     return {"graphs": {architecture: entry}, "task": task, "seeds": list(seeds), "protocol": grid.protocol,
             "ars": grid.ars_config(task, entry if isinstance(entry, str) else "snn"), "baseline_params": baseline_params}
 
 
 @cache
-def _reference_params(task: str, netrand_seed: int) -> int:
+def reference_params(task: str, netrand_seed: int) -> int:
     """The reference network's SNN parameter count on ``task`` (built, with its calibration, once per task)."""
     from snn.policies import SNNPolicy
     from snn.tasks import get_task

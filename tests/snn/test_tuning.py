@@ -133,3 +133,47 @@ def test_ppo_tuning_bad_input():
 
     with pytest.raises(UnknownNameError, match="did you mean 'n_steps'"):
         train_sb3("ppo", "MountainCarContinuous-v0", options={"n_step": 64})
+
+
+def _asha_keeps(value, competing):
+    """Asynchronous successive halving's promotion rule, written out (reduction factor 2, maximise):
+    keep a trial whose value is among the best half of the values that reached the rung (itself
+    included); of fewer than two, only the best."""
+    ranked = sorted(competing, reverse=True)
+    return value >= ranked[max(len(ranked) // 2 - 1, 0)]
+
+
+def test_halving_pruner_follows_successive_halving_over_seeds(tmp_path):
+    seeds = (1000, 1001, 1002)
+    study = tune("linear", "MountainCarContinuous-v0", n_trials=8, steps=2000, seeds=seeds, space=SPACE,
+                 ars=ARSConfig(4, 2, 0.02, 0.3), protocol=SHORT, pruner="halving", startup_trials=8,
+                 progress=False)
+    reached = {1: [], 2: []}           # rung (seeds done) -> mean rewards of the trials that reached it
+    n_pruned = 0
+    for t in study.trials:              # trials ran one after another, in this order
+        values = [t.user_attrs[f"seed{s}"] for s in seeds if f"seed{s}" in t.user_attrs]
+        for k in (1, 2):
+            if len(values) < k:
+                break
+            mean = sum(values[:k]) / k
+            reached[k].append(mean)
+            kept = _asha_keeps(mean, reached[k])
+            assert kept == (len(values) > k), (t.number, k, values, reached[k])
+            if not kept:
+                break
+        assert (t.state.name == "PRUNED") == (len(values) < 3)
+        n_pruned += t.state.name == "PRUNED"
+        if t.state.name == "COMPLETE":
+            assert t.value == pytest.approx(sum(values) / 3)
+    assert n_pruned >= 2 and study.user_attrs["setting"]["pruner"] == "halving"
+
+
+def test_resume_with_another_seed_set_names_the_difference(tmp_path):
+    storage = f"sqlite:///{tmp_path / 'study.db'}"
+    kw = dict(n_trials=1, steps=2000, space=SPACE, storage=storage, study_name="mc",
+              ars=ARSConfig(4, 2, 0.02, 0.3), protocol=SHORT, progress=False)
+    tune("linear", "MountainCarContinuous-v0", seeds=(1000,), **kw)
+    with pytest.raises(ConstraintError, match=r"seeds: stored \[1000\], given \[1000, 1001\]"):
+        tune("linear", "MountainCarContinuous-v0", seeds=(1000, 1001), **kw)
+    with pytest.raises(ConstraintError, match=r"pruner: stored None, given 'halving'"):
+        tune("linear", "MountainCarContinuous-v0", seeds=(1000,), pruner="halving", **kw)

@@ -24,11 +24,20 @@ from pathlib import Path
 
 from brain_topokit.cli.training import add_ars_arguments, ars_overrides
 
+TUNE_DOC = """``topokit study tune``: tune every row of Table 1 on a task by one protocol
+(brain_topokit.study.tuning): the same search space per optimiser family, the same trials, the
+paper's 300k steps per trial, three tuning seeds (1000-1002, never reported), the mean final reward
+as the objective, successive halving over seeds. Resumable: the records are OUT/<task>.db and
+OUT/<task>/<row>.json, rewritten after every trial (commit them to continue on another machine).
+
+    topokit study tune --tasks MountainCarContinuous --architectures NET-46 NET-Rand MLP-ARS
+"""
 HELP = "reproduce the paper's experiments (Table 1, Figures 5-7) as a resumable study"
 
 
 def register(subparsers) -> None:
     from brain_topokit.study.grid import DEFAULT_SELECT_TOP, GYM_VERSIONS, PAPER_ARCHITECTURES, PAPER_TASKS
+    from brain_topokit.study.tuning import N_TRIALS, TUNING_SEEDS
     from snn.jobs import JOB_BACKENDS
 
     p = subparsers.add_parser("study", help=HELP,
@@ -63,6 +72,42 @@ def register(subparsers) -> None:
     q.add_argument("--nulls", type=int, default=1000, help="null graphs per motif profile in the report (default 1000)")
     q.add_argument("--quiet", action="store_true", help="no progress bars")
     q.set_defaults(run=run)
+    t = which.add_parser("tune", help="tune every row of Table 1 by one protocol (same space, trials, budget, seeds)",
+                         description=TUNE_DOC, formatter_class=argparse.RawDescriptionHelpFormatter)
+    t.add_argument("--tasks", nargs="+", metavar="TASK", required=True,
+                   help=f"paper task names ({', '.join(PAPER_TASKS)}) or gymnasium ids")
+    t.add_argument("--architectures", nargs="+", metavar="NAME", default=list(PAPER_ARCHITECTURES),
+                   help=f"the rows to tune (default the paper's: {', '.join(PAPER_ARCHITECTURES)})")
+    t.add_argument("--trials", type=int, default=N_TRIALS, help=f"finished trials per row (default {N_TRIALS})")
+    t.add_argument("--steps", type=int, default=300_000, help="training steps per trial and seed (default 300k)")
+    t.add_argument("--seeds", type=int, nargs="+", default=list(TUNING_SEEDS),
+                   help=f"tuning seeds of every trial (default {' '.join(map(str, TUNING_SEEDS))}; never report them)")
+    t.add_argument("--gym-version", default="v4", choices=GYM_VERSIONS, help="gymnasium MuJoCo version (default v4)")
+    t.add_argument("--out", type=Path, default=Path("docs/study/tuning"),
+                   help="tuning folder: OUT/<task>.db and OUT/<task>/<row>.json (default docs/study/tuning)")
+    t.add_argument("--quiet", action="store_true", help="no progress")
+    t.set_defaults(run=run_tune)
+
+
+def run_tune(args) -> int:
+    from brain_topokit.cli.checks import at_least, output_folder
+    from brain_topokit.study.grid import check_architecture, task_id
+    from brain_topokit.study.tuning import tune_row
+
+    for flag in ("--trials", "--steps"):
+        at_least(flag, getattr(args, flag[2:]), 1)
+    for seed in args.seeds:
+        at_least("--seeds", seed, 0)
+    tasks = [task_id(t, args.gym_version) for t in args.tasks]
+    for name in args.architectures:
+        check_architecture(name)
+    output_folder(args.out)
+    for task in tasks:
+        for name in args.architectures:
+            study = tune_row(task, name, args.out, n_trials=args.trials, steps=args.steps, seeds=args.seeds,
+                             progress=not args.quiet)
+            print(f"{task} {name}: best {study.best_value:.2f} {study.best_params} ({len(study.trials)} trials)")
+    return 0
 
 
 def run(args) -> int:

@@ -1,6 +1,6 @@
 """``topokit tune GRAPH --task --trials --steps --storage``: tune the ARS setting (and policy options)
 of one topology or baseline on one task, or PPO's options (``ppo``, ``recurrent-ppo``), with optuna
-(:func:`snn.tuning.tune`: TPE, median pruning on the learning curve), resumable from the SQLite file
+(:func:`snn.tuning.tune`: TPE, median pruning on the learning curve or successive halving over seeds), resumable from the SQLite file
 given by ``--storage``. Tune on seeds you will not report (default 1000); compare families only with
 the same trials, steps and seeds.
 
@@ -32,6 +32,8 @@ def register(subparsers) -> None:
                    "\"log\"] | {\"choices\": [...]}} (default snn.tuning.DEFAULT_SPACE; for ppo and recurrent-ppo "
                    "snn.tuning.SB3_SPACE)")
     p.add_argument("--metric", default="final", choices=("final", "auc"), help="trial value (default final reward)")
+    p.add_argument("--pruner", default="median", choices=("median", "halving", "none"),
+                   help="stop weak trials: median on the learning curve (default), successive halving over seeds, none")
     p.add_argument("--storage", type=Path, required=True, help="optuna SQLite file; an existing study resumes")
     p.add_argument("--study-name", default=None, help="study name inside the storage (default from graph and task)")
     p.add_argument("--netrand-seed", type=int, default=0, help="seed of the `netrand` preset (default 0)")
@@ -63,7 +65,7 @@ def run(args) -> int:
     entry = resolve(args.graph, args.netrand_seed)
     study = tune(entry, args.task, n_trials=args.trials, steps=args.steps, seeds=args.seeds,
                  space=read_space(args.space) if args.space else None, storage=f"sqlite:///{args.storage}",
-                 study_name=args.study_name, metric=args.metric, progress=not args.quiet)
+                 study_name=args.study_name, metric=args.metric, pruner=args.pruner, progress=not args.quiet)
     best = study.best_trial
     setting = {key: best.user_attrs[key] for key in ("ars", "options") if key in best.user_attrs}
     print(json.dumps({"best_value": best.value, "best_params": best.params, **setting, "trials": len(study.trials)},

@@ -1,0 +1,163 @@
+"""One tuning protocol for every row of Table 1, so that no row wins by being the only one tuned.
+
+Every row (architecture) of a task gets the same :func:`snn.tune` study: the same search space per
+optimiser family (:func:`search_space`: ARS's step size, noise, directions and top fraction for the
+SNNs and the -ARS baselines; :data:`snn.tuning.SB3_SPACE` for MLP-PPO and LSTM-PPO), the same
+points tried first (:func:`enqueued`: every ARS family's current default on the task, for every ARS
+row alike; rl-baselines3-zoo's entry for PPO), the same number of trials, the paper's budget per
+trial (300k steps) and three tuning seeds, 1000-1002, that no report uses. A trial's value is the
+mean final reward over its seeds (5 noise-free episodes after training); the mean, not a lower
+quantile, because the study reports means and a quantile of three values is their minimum, the
+noisiest estimate. Successive halving over seeds (``pruner="halving"``) keeps each trial's second
+and third seed only while its mean is in the better half of the trials that got as far, so a trial
+costs about 1.75 seeds instead of 3 and a tuning run less than a study.
+
+Records, resumable on any machine (commit them): ``OUT/<task>.db`` (optuna's SQLite storage, one
+study per row, named by the row) and ``OUT/<task>/<row>.json`` (every trial's parameters, per-seed
+rewards and state, and the best setting), rewritten after every trial.
+"""
+
+from __future__ import annotations
+
+import json
+from dataclasses import asdict, dataclass
+from numbers import Integral
+from pathlib import Path
+
+from topokit.validation import Interval, Seeds, validate_params
+
+from brain_topokit.study.grid import check_architecture, resolve, rule
+from snn.tasks import Protocol, get_task
+
+TUNING_SEEDS = (1000, 1001, 1002)
+N_TRIALS = 16
+#: the ARS noise range per task (rewards of different scales need perturbations of different sizes:
+#: MountainCar's sparse reward is only reached by large ones, the Humanoids fall under large ones)
+_NOISE = {"MountainCarContinuous": (0.05, 1.0, "log"), "HalfCheetah": (0.01, 0.3, "log"),
+          "Humanoid": (0.003, 0.1, "log"), "HumanoidStandup": (0.003, 0.1, "log")}
+
+
+@dataclass(frozen=True)
+class TuningPlan:
+    """What every row of a task gets: trials, budget per trial and seed, tuning seeds, final evaluation."""
+
+    n_trials: int = N_TRIALS
+    steps: int = 300_000
+    seeds: tuple[int, ...] = TUNING_SEEDS
+    eval_episodes: int = 5
+
+    def protocol(self) -> Protocol:
+        """One evaluation, at the end of training (successive halving needs no learning curve)."""
+        return Protocol(steps=self.steps, eval_every=self.steps, eval_episodes=self.eval_episodes)
+
+
+def task_family(task: str) -> str:
+    """The paper's task name of a gymnasium id (``HalfCheetah-v4`` -> ``HalfCheetah``)."""
+    return get_task(task).name.rsplit("-", 1)[0]
+
+
+def search_space(task: str, architecture: str) -> dict:
+    """The search space of ``architecture``'s optimiser family on ``task`` (the same for every row of the family)."""
+    from snn.tuning import SB3_SPACE
+
+    if rule(architecture) != "ARS":
+        return dict(SB3_SPACE)
+    return {"step_size": (0.005, 0.2, "log"), "noise": _NOISE[task_family(task)], "n_directions": [2, 4],
+            "top_fraction": [0.5, 1.0]}
+
+
+def enqueued(task: str, architecture: str) -> list[dict]:
+    """The points every row of the family tries first: for ARS every family's current default on the
+    task (the same list for every ARS row), for PPO rl-baselines3-zoo's entry (within the space)."""
+    from snn.sb3 import sb3_options
+
+    task_ = get_task(task)
+    space = search_space(task, architecture)
+    if rule(architecture) != "ARS":
+        zoo = sb3_options(resolve(architecture), task_)
+        return [{k: v for k, v in zoo.items() if k in space}] if zoo else []
+    points = []
+    for family in (None, *sorted(task_.family_ars)):
+        a = task_.ars_for(family)
+        point = {"step_size": a.step_size, "noise": a.noise, "n_directions": a.n_directions,
+                 "top_fraction": a.top_directions / a.n_directions}
+        if point not in points:
+            points.append(point)
+    return points
+
+
+def _policy_kwargs(task: str, architecture: str) -> dict:
+    """Fixed options: an MLP or LSTM is sized to NET-46's parameter count on the task, as in the study."""
+    from brain_topokit.study.run import reference_params
+
+    entry = resolve(architecture)
+    return {"n_params": reference_params(get_task(task).name, 0)} if entry in ("mlp", "lstm") else {}
+
+
+@validate_params(n_trials=Interval(Integral, 1), steps=Interval(Integral, 1), seeds=Seeds(count_ok=False))
+def tune_row(task: str, architecture: str, out, *, n_trials: int = N_TRIALS, steps: int = 300_000,
+             seeds=TUNING_SEEDS, progress: bool = True):
+    """Tune one row of Table 1 on one task by the shared protocol (this module's docstring).
+
+    Parameters
+    ----------
+    task : str
+        A gymnasium id of :data:`snn.TASKS`.
+    architecture : str
+        A study architecture (:func:`brain_topokit.study.grid.check_architecture`).
+    out : path-like
+        The tuning folder: ``OUT/<task>.db`` and ``OUT/<task>/<architecture>.json``.
+    n_trials, steps, seeds
+        The plan (:class:`TuningPlan`); compare rows only under the same plan. Resuming a study with
+        another plan is refused, naming the difference.
+
+    Returns
+    -------
+    optuna.study.Study
+        The row's study.
+    """
+    from snn.tuning import tune
+
+    task = get_task(task).name
+    check_architecture(architecture)
+    plan = TuningPlan(n_trials=int(n_trials), steps=int(steps), seeds=tuple(int(s) for s in seeds))
+    out = Path(out)
+    (out / task).mkdir(parents=True, exist_ok=True)
+    summary = out / task / f"{architecture}.json"
+
+    def record(study, _trial):
+        write_summary(summary, study, plan, task, architecture)
+
+    study = tune(resolve(architecture), task, n_trials=plan.n_trials, steps=plan.steps, seeds=plan.seeds,
+                 space=search_space(task, architecture), storage=f"sqlite:///{out / (task + '.db')}",
+                 study_name=architecture, policy_kwargs=_policy_kwargs(task, architecture),
+                 protocol=plan.protocol(), pruner="halving", enqueue=enqueued(task, architecture),
+                 progress=progress, callback=record)
+    write_summary(summary, study, plan, task, architecture)
+    return study
+
+
+def write_summary(path: Path, study, plan: TuningPlan, task: str, architecture: str) -> None:
+    """``path``: the row's trials as JSON (text beside the SQLite file, so a diff shows what a run added)."""
+    from topokit.files import write_text_atomic
+
+    finished = [t for t in study.trials if t.state.name in ("COMPLETE", "PRUNED")]
+    complete = [t for t in finished if t.state.name == "COMPLETE"]
+    best = max(complete, key=lambda t: t.value) if complete else None
+    data = {"task": task, "architecture": architecture, "plan": asdict(plan), "study": study.study_name,
+            "space": study.user_attrs.get("setting", {}).get("space"),
+            "n_finished": len(finished), "n_pruned": len(finished) - len(complete),
+            "seeds_run": sum(sum(f"seed{s}" in t.user_attrs for s in plan.seeds) for t in finished),
+            "best": None if best is None else {"trial": best.number, "value": best.value, "params": best.params,
+                                               **{k: best.user_attrs[k] for k in ("ars", "options") if k in best.user_attrs}},
+            "trials": [{"number": t.number, "state": t.state.name, "value": t.value, "params": t.params,
+                        "seed_values": {str(s): t.user_attrs[f"seed{s}"] for s in plan.seeds if f"seed{s}" in t.user_attrs},
+                        "wall_s": (t.datetime_complete - t.datetime_start).total_seconds()
+                        if t.datetime_complete and t.datetime_start else None}
+                       for t in finished]}
+    write_text_atomic(path, json.dumps(data, indent=1) + "\n")
+
+
+def read_summaries(out) -> dict[tuple[str, str], dict]:
+    """Every row summary under ``out``: ``{(task, architecture): summary}``."""
+    return {(p.parent.name, p.stem): json.loads(p.read_text()) for p in sorted(Path(out).glob("*/*.json"))}
