@@ -6,6 +6,7 @@ import lazy_loader
 
 __getattr__, __dir__, __all__ = lazy_loader.attach(__name__, submodules=["export"], submod_attrs={
     "ars": ["ARS"],
+    "efficiency": ["Efficiency", "energy_nj", "layer_macs", "measure", "sb3_layer_macs"],
     "errors": ["CheckpointError", "PolicyFileError", "RendererError", "ScoreError", "SpecMismatchError"],
     "hillclimb": ["HillClimb"],
     "jobs": ["JOB_BACKENDS", "run_jobs"],
