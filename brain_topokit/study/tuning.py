@@ -2,7 +2,8 @@
 
 Every row (architecture) of a task gets the same :func:`snn.tune` study: the same search space per
 optimiser family (:func:`search_space`: ARS's step size, noise, directions and top fraction for the
-SNNs and the -ARS baselines; :data:`snn.tuning.SB3_SPACE` for MLP-PPO and LSTM-PPO), the same
+SNNs and the -ARS baselines; :data:`snn.tuning.SB3_SPACE` widened to hold rl-baselines3-zoo's
+entries for MLP-PPO and LSTM-PPO), the same
 points tried first (:func:`enqueued`: every ARS family's current default on the task, for every ARS
 row alike; rl-baselines3-zoo's entry for PPO), the same number of trials, the paper's budget per
 trial (300k steps) and three tuning seeds, 1000-1002, that no report uses. A trial's value is the
@@ -58,12 +59,28 @@ def task_family(task: str) -> str:
 
 def search_space(task: str, architecture: str) -> dict:
     """The search space of ``architecture``'s optimiser family on ``task`` (the same for every row of the family)."""
-    from snn.tuning import SB3_SPACE
-
     if rule(architecture) != "ARS":
-        return dict(SB3_SPACE)
+        return _ppo_space(get_task(task).name)
     return {"step_size": (0.005, 0.2, "log"), "noise": _NOISE[task_family(task)], "n_directions": [2, 4],
             "top_fraction": [0.5, 1.0]}
+
+
+def _ppo_space(task: str) -> dict:
+    """:data:`snn.tuning.SB3_SPACE` widened to hold rl-baselines3-zoo's entries of PPO and RecurrentPPO
+    on ``task`` (a range stretched to the zoo's value, a zoo choice added), so both can be enqueued."""
+    from snn.sb3 import sb3_options
+    from snn.tuning import SB3_SPACE
+
+    space = dict(SB3_SPACE)
+    for kind in ("ppo", "recurrent-ppo"):
+        for name, value in sb3_options(kind, get_task(task)).items():
+            spec = space.get(name)
+            if isinstance(spec, list) and value not in spec:
+                space[name] = sorted([*spec, value])
+            elif isinstance(spec, tuple):
+                low, high, *log = spec
+                space[name] = (min(low, value), max(high, value), *log)
+    return space
 
 
 def enqueued(task: str, architecture: str) -> list[dict]:

@@ -42,3 +42,15 @@ def test_ppo_space_names_sb3_options(tmp_path, capsys):
     assert main(["tune", "ppo", "--storage", str(tmp_path / "p.db"), "--space", str(space), *TINY]) == 2
     err = capsys.readouterr().err.strip()
     assert len(err.splitlines()) == 1 and "'step_size'" in err and "n_steps" in err, err
+
+
+def test_study_tune_bad_input_is_one_line(tmp_path, capsys):
+    base = ["study", "tune", "--out", str(tmp_path / "t"), "--quiet"]
+    for argv, match in (([*base, "--tasks", "CartPole", "--trials", "1"], "CartPole"),
+                        ([*base, "--tasks", "MountainCarContinuous", "--trials", "0"], "--trials"),
+                        ([*base, "--tasks", "MountainCarContinuous", "--seeds", "-1"], "--seeds"),
+                        ([*base, "--tasks", "MountainCarContinuous", "--architectures", "NET-47"], "NET-47")):
+        assert main(argv) == 2
+        err = capsys.readouterr().err.strip()
+        assert len(err.splitlines()) == 1 and "Traceback" not in err and match in err, err
+    assert not (tmp_path / "t" / "MountainCarContinuous-v0.db").exists()   # refused before any work

@@ -1,0 +1,64 @@
+"""brain_topokit.study.tuning: one protocol for every row (same space and enqueued points per optimiser
+family, the zoo's entry inside the PPO space), records after every trial, no silent mixing on resume."""
+
+import json
+
+import pytest
+
+pytest.importorskip("optuna")
+
+from topokit.errors import ConstraintError
+
+from brain_topokit.study.grid import PAPER_ARCHITECTURES, rule
+from brain_topokit.study.tuning import enqueued, search_space, tune_row
+from snn.tasks import get_task
+from snn.tuning import _distribution
+
+TASKS = ("MountainCarContinuous-v0", "HalfCheetah-v4", "Humanoid-v4", "HumanoidStandup-v4")
+ARS_ROWS = [a for a in PAPER_ARCHITECTURES if rule(a) == "ARS"]
+PPO_ROWS = [a for a in PAPER_ARCHITECTURES if rule(a) != "ARS"]
+
+
+@pytest.mark.parametrize("task", TASKS)
+def test_every_row_of_a_family_gets_the_same_space_and_first_points(task):
+    for rows in (ARS_ROWS, PPO_ROWS):
+        assert len({repr(search_space(task, a)) for a in rows}) == 1
+    assert len({repr(enqueued(task, a)) for a in ARS_ROWS}) == 1
+    points = enqueued(task, "NET-46")
+    # every ARS family's current default is tried first, by every ARS row
+    for family in ("snn", "mlp", "lstm", "linear"):
+        a = get_task(task).ars_for(family)
+        assert {"step_size": a.step_size, "noise": a.noise, "n_directions": a.n_directions,
+                "top_fraction": a.top_directions / a.n_directions} in points
+
+
+@pytest.mark.parametrize("task", TASKS)
+@pytest.mark.parametrize("row", ["NET-46", *PPO_ROWS])
+def test_enqueued_points_lie_in_the_space(task, row):
+    pytest.importorskip("stable_baselines3")
+    space = search_space(task, row)
+    for point in enqueued(task, row):
+        for name, value in point.items():
+            dist = _distribution(name, space[name])
+            assert dist._contains(dist.to_internal_repr(value)), (name, value, space[name])
+
+
+def test_zoo_entry_of_mountaincar_is_enqueued_for_ppo():
+    pytest.importorskip("stable_baselines3")
+    (point,) = enqueued("MountainCarContinuous-v0", "MLP-PPO")
+    # rl-baselines3-zoo hyperparams/ppo.yml, MountainCarContinuous-v0
+    assert point["n_steps"] == 8 and point["gamma"] == 0.9999 and point["learning_rate"] == pytest.approx(7.77e-05)
+
+
+def test_tune_row_records_every_trial_and_refuses_another_plan(tmp_path):
+    kw = dict(n_trials=2, steps=8000, seeds=(1000, 1001), progress=False)
+    study = tune_row("MountainCarContinuous-v0", "MLP-ARS", tmp_path, **kw)
+    summary = json.loads((tmp_path / "MountainCarContinuous-v0" / "MLP-ARS.json").read_text())
+    assert (tmp_path / "MountainCarContinuous-v0.db").stat().st_size > 0
+    assert summary["n_finished"] == 2 == len(study.trials) and summary["plan"]["seeds"] == [1000, 1001]
+    first = summary["trials"][0]
+    assert first["params"] == enqueued("MountainCarContinuous-v0", "MLP-ARS")[0]   # the shared first point
+    assert first["state"] == "COMPLETE" and first["value"] == pytest.approx(sum(first["seed_values"].values()) / 2)
+    assert summary["seeds_run"] == sum(len(t["seed_values"]) for t in summary["trials"])
+    with pytest.raises(ConstraintError, match=r"seeds: stored \[1000, 1001\], given \[1000, 1001, 1002\]"):
+        tune_row("MountainCarContinuous-v0", "MLP-ARS", tmp_path, **{**kw, "seeds": (1000, 1001, 1002)})
