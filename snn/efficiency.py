@@ -189,14 +189,13 @@ def layer_macs(policy) -> dict[str, int]:
 
     if isinstance(policy, SNNPolicy):
         return _spiking_parts(policy)[2]
-    o, a = policy.obs_dim, policy.act_dim
     if isinstance(policy, MLPPolicy):
-        return {"hidden": policy.hidden * o, "output": a * policy.hidden}
+        return {"hidden": policy.hidden * policy.obs_dim, "output": policy.act_dim * policy.hidden}
     if isinstance(policy, LSTMPolicy):
         h = policy.hidden
-        return {"lstm": 4 * h * (o + h), "output": a * h}
+        return {"lstm": 4 * h * (policy.obs_dim + h), "output": policy.act_dim * h}
     if isinstance(policy, LinearPolicy):
-        return {"output": a * o}
+        return {"output": policy.act_dim * policy.obs_dim}
     raise ConstraintError(f"cannot count the operations of a {type(policy).__name__}; give an SNNPolicy or a "
                           "baseline of snn.make_baseline (SB3 networks: snn.sb3_layer_macs)")
 
