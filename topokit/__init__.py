@@ -24,6 +24,7 @@ __getattr__, __dir__, __all__ = lazy_loader.attach(__name__, submod_attrs={
                "plot_motif_classes"],
     "netrand": ["net_rand"],
     "nulls": ["NULL_MODELS", "null_graphs"],
+    "populations": ["motor_populations"],
     "roles": ["roles_from_table"],
     "selection": ["Rules", "Selection", "select"],
     "wirings": ["from_ncps"],

@@ -32,13 +32,33 @@ def ars_config(args):
 
 def add_network_arguments(p: argparse.ArgumentParser) -> None:
     """What ``score`` and ``train`` both take: ``--task``, ``--optimizer`` and the SNN options
-    (``--train``, ``--unfolds``, ``--netrand-seed``; read back by :func:`snn_options`)."""
+    (``--train``, ``--unfolds``, ``--netrand-seed``, ``--motor-population``; read back by :func:`snn_options`
+    and :func:`motor_population`)."""
     p.add_argument("--task", default="MountainCarContinuous-v0", help="gymnasium task (default MountainCarContinuous-v0)")
     p.add_argument("--optimizer", default="ars", choices=("ars", "hillclimb"), help="ARS V2-t or the authors' hill-climber")
     p.add_argument("--train", nargs="+", default=[], choices=("leak", "sigma", "mu"),
                    help="also train these SNN neuron/synapse parameters (default: weights and projections only)")
     p.add_argument("--unfolds", type=int, default=6, help="ODE unfolds per environment step (default 6)")
     p.add_argument("--netrand-seed", type=int, default=0, help="seed of the NET-Rand topology (default 0)")
+    p.add_argument("--motor-population", type=int, default=1, metavar="K",
+                   help="neurons per motor region (default 1, the paper's; topokit.motor_populations, beyond the paper)")
+
+
+def motor_population(entry, args):
+    """``entry`` with ``--motor-population K`` motor neurons per motor region (a graph), or as it is for K = 1."""
+    from topokit.errors import ConstraintError
+    from topokit.layered import LayeredGraph
+    from topokit.populations import motor_populations
+
+    from brain_topokit.cli.checks import at_least
+
+    at_least("--motor-population", args.motor_population, 1)
+    if args.motor_population == 1:
+        return entry
+    if not isinstance(entry, LayeredGraph):
+        raise ConstraintError(f"--motor-population gives a spiking network's motor regions K neurons each; the "
+                              f"baseline {entry!r} has no motor regions (leave the flag out for it)")
+    return motor_populations(entry, args.motor_population)
 
 
 def snn_options(args) -> dict:

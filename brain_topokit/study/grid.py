@@ -7,6 +7,8 @@ sb3-contrib RecurrentPPO, truncated BPTT through the LSTM inside PPO, the closes
 for control to the paper's BPTT), the same networks trained by our ARS (``MLP-ARS``, ``LSTM-ARS``,
 ``Linear-ARS``: sized to NET-46's parameter count on each task), and ``SELECT-k``: the k-th
 candidate :func:`topokit.select` finds on the shipped connectome with its default (paper) rules.
+Beyond the paper, ``<topology>-M<k>`` (e.g. ``NET-46-M4``) gives each motor region of a topology
+k >= 2 LIF neurons (:func:`topokit.motor_populations`: region-level wiring kept, weights split).
 Every architecture has the rule that trains it (:func:`rule`) and the paper's Table 1 row it is
 compared with (:func:`paper_row`).
 Tasks: MountainCarContinuous, HalfCheetah, Humanoid, HumanoidStandup, run as gymnasium's ``-v4``
@@ -35,6 +37,7 @@ from snn.training import config_hash
 PAPER_ARCHITECTURES = ("NET-31", "NET-46", "NET-49", "NET-Rand", "MLP-PPO", "LSTM-PPO", "MLP-ARS", "LSTM-ARS")
 EXTRA_ARCHITECTURES = ("NET-46-authors",)  # the authors' own 720-edge NET-46 (atlas.presets.net46(edges="authors"))
 SELECT_PREFIX = "SELECT-"
+POPULATION_MARK = "-M"   # NET-46-M4: NET-46 with 4 neurons per motor region
 # study name -> (what snn.score trains, the rule that trains it, the paper's Table 1 row it stands beside)
 BASELINES = {
     "MLP-PPO": ("ppo", "PPO", "MLP"),
@@ -116,13 +119,26 @@ def task_id(name: str, gym_version: str = "v4") -> str:
     return "MountainCarContinuous-v0" if paper == "MountainCarContinuous" else f"{paper}-{gym_version}"
 
 
+def motor_population(name: str) -> tuple[str, int]:
+    """``(base architecture, neurons per motor region)``: ``("NET-46", 4)`` for ``NET-46-M4``, ``(name, 1)``
+    for a name without the mark."""
+    base, mark, k = name.rpartition(POPULATION_MARK)
+    if mark and k.isdigit() and int(k) >= 2 and base not in BASELINES:
+        return base, int(k)
+    return name, 1
+
+
 def check_architecture(name: str) -> str:
     """``name`` if it is a known architecture, else :class:`UnknownNameError` listing the known ones."""
+    base, k = motor_population(name)
+    if k > 1 and check_architecture(base):
+        return name
     if name in PAPER_ARCHITECTURES or name in EXTRA_ARCHITECTURES or name in BASELINES:
         return name
     if name.startswith(SELECT_PREFIX) and name[len(SELECT_PREFIX):].isdigit() and int(name[len(SELECT_PREFIX):]) >= 1:
         return name
-    known = tuple(dict.fromkeys(PAPER_ARCHITECTURES + EXTRA_ARCHITECTURES + tuple(BASELINES))) + ("SELECT-1", "SELECT-2", "...")
+    known = tuple(dict.fromkeys(PAPER_ARCHITECTURES + EXTRA_ARCHITECTURES + tuple(BASELINES))) + (
+        "SELECT-1", "SELECT-2", "...", "NET-46-M4 (any topology, -M<k>, k >= 2)")
     raise UnknownNameError("architecture", name, known)
 
 
@@ -168,6 +184,8 @@ def rule(name: str) -> str:
 def paper_row(name: str) -> str | None:
     """The paper's Table 1 row that architecture ``name`` stands beside (``MLP-PPO`` -> ``MLP``), or None."""
     check_architecture(name)
+    if motor_population(name)[1] > 1:
+        return None                       # beyond the paper: no Table 1 row
     return BASELINES[name][2] if name in BASELINES else name
 
 
@@ -177,6 +195,11 @@ def _topology(name: str, netrand_seed: int):
 
     from atlas import presets
 
+    base, k = motor_population(name)
+    if k > 1:
+        from topokit.populations import motor_populations
+
+        return motor_populations(_topology(base, netrand_seed), k, name=name)
     if name in ("NET-31", "NET-46", "NET-49"):
         return presets.preset(name)
     if name == "NET-46-authors":
@@ -210,6 +233,9 @@ def describe(name: str, netrand_seed: int = 0) -> str:
         return (("stable-baselines3 PPO, MlpPolicy" if kind == "ppo" else
                  "sb3-contrib RecurrentPPO, MlpLstmPolicy with whole-sequence LSTM passes (snn.recurrent_policy)")
                 + " with rl-baselines3-zoo's hyperparameters for the task (snn.sb3)")
+    base, k = motor_population(name)
+    if k > 1:
+        return f"{describe(base, netrand_seed)}, with {k} LIF neurons per motor region (beyond the paper)"
     if name == "NET-Rand":
         return f"G(n, m) random rewiring of NET-46 (topokit.net_rand, erdos_renyi: layers and edge count kept, seed {netrand_seed})"
     if name == "NET-46-authors":

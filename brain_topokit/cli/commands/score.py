@@ -19,6 +19,7 @@ from brain_topokit.cli.training import (
     add_protocol_arguments,
     ars_config,
     check_training_arguments,
+    motor_population,
     protocol,
     snn_options,
 )
@@ -55,7 +56,7 @@ def run(args) -> int:
     for flag in ("--out", "--plot"):
         if getattr(args, flag[2:]) is not None:
             output_file(getattr(args, flag[2:]), flag)
-    graphs = resolve_many(args.graphs, args.netrand_seed)
+    graphs = {name: motor_population(entry, args) for name, entry in resolve_many(args.graphs, args.netrand_seed).items()}
     table = score(graphs, task=args.task, seeds=args.seeds, protocol=protocol(args), ars=ars_config(args),
                   optimizer=args.optimizer,
                   jobs=args.jobs, workers=args.workers, backend=args.backend, cache_dir=args.cache,

@@ -16,6 +16,7 @@ from brain_topokit.cli.training import (
     add_protocol_arguments,
     ars_config,
     check_training_arguments,
+    motor_population,
     protocol,
     snn_options,
 )
@@ -58,7 +59,7 @@ def run(args) -> int:
     at_least("--seed", args.seed, 0)
     at_least("--unfolds", args.unfolds, 1)
     task = get_task(args.task)
-    entry = resolve(args.graph, args.netrand_seed)
+    entry = motor_population(resolve(args.graph, args.netrand_seed), args)
     if isinstance(entry, str) and entry in SB3_BASELINES:
         raise ConstraintError(f"topokit train trains spiking networks and ARS baselines, not the SB3 baseline {entry!r} "
                               f"(no policy file holds it); score it with `topokit score {entry}`")

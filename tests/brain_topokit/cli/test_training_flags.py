@@ -49,3 +49,14 @@ def test_counts_and_names_are_refused_before_any_stage_runs(argv, expected, caps
     behaved like 0, an unknown ``--score-task`` was found only after the link-community stage."""
     _one_line_error(capsys, [*argv, "--out", str(tmp_path / "out")], expected)
     assert not any((tmp_path / "out").glob("*")) if (tmp_path / "out").exists() else True
+
+
+@pytest.mark.parametrize("argv, expected", [
+    (["score", "net46", "--motor-population", "0"], "--motor-population must be 1 or more, got 0"),
+    (["score", "mlp", "--motor-population", "4"], "the baseline 'mlp' has no motor regions"),
+    (["train", "net46", "--motor-population", "-3"], "--motor-population must be 1 or more, got -3")])
+def test_motor_population_flag_is_checked_before_training(argv, expected, capsys, tmp_path):
+    _one_line_error(capsys, [*argv, "--task", "MountainCarContinuous-v0", "--steps", "1000",
+                             *(["--cache", str(tmp_path / "c")] if argv[0] == "score" else ["--out", str(tmp_path / "o")])],
+                    expected)
+    assert not (tmp_path / "o" / "policy.npz").exists()

@@ -111,3 +111,19 @@ def test_ars_overrides():
     assert grid.fingerprint() != plain.fingerprint()
     with pytest.raises(UnknownNameError, match="ARS setting"):
         paper_grid(ars={"directions": 8})
+
+
+def test_motor_population_architectures_are_beyond_the_paper():
+    from topokit.populations import motor_populations
+
+    from atlas.presets import net46
+    from brain_topokit.study.grid import check_architecture, describe, paper_row, resolve
+
+    big = resolve("NET-46-M4")
+    ref = motor_populations(net46(), 4)
+    assert big.name == "NET-46-M4" and big.edge_set() == ref.edge_set() and big.n_nodes == 52
+    assert paper_row("NET-46-M4") is None and "4 LIF neurons per motor region" in describe("NET-46-M4")
+    assert resolve("NET-Rand-M16").n_nodes == 46 + 15 * 2
+    for bad in ("NET-46-M1", "NET-46-M0", "MLP-ARS-M4", "NET-47-M4"):
+        with pytest.raises(UnknownNameError):
+            check_architecture(bad)
