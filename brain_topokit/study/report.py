@@ -21,6 +21,7 @@ from topokit.files import write_atomic, write_text_atomic
 
 from brain_topokit.markdown import markdown_table, save_figure
 from brain_topokit.study import stats
+from brain_topokit.study.efficiency import efficiency_text, per_step_means, study_efficiency
 from brain_topokit.study.grid import REFERENCE, Grid, describe, is_topology, paper_row, resolve, rule
 from brain_topokit.study.paper import CLAIMS, PAPER_N_SEEDS, PAPER_TASK_SPACES, paper_score, paper_task
 from brain_topokit.study.run import JobRecord, read_job_record, record_path
@@ -61,14 +62,16 @@ def _sparsity(name: str, grid: Grid):
     return g.sparsity, g.n_edges
 
 
-def table1(results: StudyResults):
+def table1(results: StudyResults, efficiency: dict | None = None):
     """One row per (task, architecture): the rule that trained it, seeds done (``n_seeds``) and failed,
     mean +- std (ddof 1) of the final reward, the paper's cell of the same row (``MLP-PPO`` and
     ``MLP-ARS`` both stand beside the paper's MLP), Welch p against it when the paper trained that
-    row by the same rule, Welch and Mann-Whitney p against NET-46, sparsity, size, time."""
+    row by the same rule, Welch and Mann-Whitney p against NET-46, sparsity, size, time, and the
+    mean over seeds of each job's operations per step (``efficiency``: ``{job: snn.Efficiency}``,
+    :func:`~brain_topokit.study.efficiency.study_efficiency`; NaN where none)."""
     import pandas as pd
 
-    grid, rows = results.grid, []
+    grid, rows, efficiency = results.grid, [], efficiency or {}
     for task in grid.tasks:
         ref = results.finals(task, REFERENCE) if REFERENCE in grid.architectures else np.array([])
         for arch in grid.architectures:
@@ -95,6 +98,7 @@ def table1(results: StudyResults):
                 # from snn.score's cache took no time here
                 "wall_s_per_job": float(np.mean([r.result.wall_s for r in done])) if done else np.nan,
                 "train_steps_per_s": float(np.mean([r.result.steps_per_s for r in done])) if done else np.nan,
+                **per_step_means([efficiency[r.job] for r in done if r.job in efficiency]),
             })
     return pd.DataFrame(rows)
 
@@ -346,7 +350,8 @@ def write_report(grid: Grid, out, *, report_dir=None, nulls: int = 1000, motifs:
     results = collect(grid, out)
     folder = Path(report_dir) if report_dir is not None else Path(out) / "report"
     folder.mkdir(parents=True, exist_ok=True)
-    frame = table1(results)
+    efficiency = study_efficiency(results, folder / "efficiency.json")
+    frame = table1(results, efficiency)
     claims = claims_table(frame)
     for name, table in (("table1.csv", frame), ("claims.csv", claims)):
         write_atomic(folder / name, partial(table.to_csv, index=False))
@@ -370,6 +375,7 @@ def write_report(grid: Grid, out, *, report_dir=None, nulls: int = 1000, motifs:
              "and `MLP-ARS` / `LSTM-ARS` are the same kinds of network trained by our ARS, sized to NET-46. A "
              "paper cell trained by another rule than our row is marked \"by RULE\" and not tested against.", "",
              TUNING_TEXT, "",
+             *efficiency_text(frame, efficiency),
              "## The paper's claims", "",
              "Each claim the paper makes about NET-46 (Figure 5, Table 1, Section 4.4 with its P-values; "
              "`brain_topokit/study/data/wang2024_claims.csv`) against each of our rows standing for the rival, the "
