@@ -128,6 +128,9 @@ API_PACKAGES = {
     "atlas": "The shipped Allen mouse connectome, its regions and meshes, and the NET-31/46/49 presets.",
     "snn": "The spiking network, its policies and baselines, ARS, training, scoring and the race.",
     "atlas.viewer": "The 3D connectome browser (viser), its views, screenshots and standalone HTML export.",
+    "snn.export": "Trained spiking policies as a PyTorch module (exact) and a NIR graph (exact for "
+                  "``snn.policies.LIF_CURRENT``, linearised for the conductance network), and the NIR graph's "
+                  "fidelity in snnTorch; needs the ``export`` extra.",
 }
 
 

@@ -40,9 +40,12 @@ def tanh(x):  # pragma: no cover - compiled
 
 @numba.njit(cache=True, nogil=True, error_model="numpy")
 def advance(v, fired, drive, leak, w, in_ptr, in_edges, sources, reversal, spiking, threshold, reset,  # noqa: C901  one fused numba kernel
-            half_sigma, mu, per_synapse, cm_dt, unfolds, spikes, v_sum):  # pragma: no cover - compiled
+            half_sigma, mu, per_synapse, cm_dt, unfolds, spikes, v_sum, conductance=True):  # pragma: no cover - compiled
     """Advance ``v`` and ``fired`` (n, B) in place by ``unfolds`` steps; adds the spike counts and
     potentials of every unfold to ``spikes`` and ``v_sum`` (n, B).
+
+    ``conductance=False`` makes every synapse current-based: ``sum w g E`` enters the numerator and
+    ``sum w g`` stays out of the denominator (``V <- (cm/dt V + drive + sum w g E) / (cm/dt + gleak)``).
 
     ``drive`` = gleak vleak + I and ``leak`` = cm/dt + gleak (n, B); ``w`` (m, B) synaptic weights;
     edges of target ``t`` are ``in_edges[in_ptr[t]:in_ptr[t + 1]]``; ``spiking`` (n,) marks LIF
@@ -73,12 +76,14 @@ def advance(v, fired, drive, leak, w, in_ptr, in_edges, sources, reversal, spiki
                     for b in range(batch):
                         wg = w[e, b] * (_HALF + _HALF * tanh(half_sigma[e, b] * (v[j, b] - mu[e, b])))
                         num[b] += wg * rev
-                        den[b] += wg
+                        if conductance:
+                            den[b] += wg
                 else:
                     for b in range(batch):
                         wg = w[e, b] * gate[j, b]
                         num[b] += wg * rev
-                        den[b] += wg
+                        if conductance:
+                            den[b] += wg
             for b in range(batch):
                 new_v[t, b] = num[b] / den[b]
         for t in range(n):

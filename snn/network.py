@@ -28,6 +28,7 @@ from snn.kernel import advance
 from snn.neurons import NEURON_MODELS, NeuronConstants
 
 DEFAULT_MODELS = {"input": "lif", "hidden": "li", "motor": "lif"}
+SYNAPSES = ("conductance", "current")  # Eq. 5's w g (E - V_post), or the current w g E of Eq. 6
 WEIGHT_NORMS = ("mean", "none")
 F32 = np.float32
 
@@ -87,11 +88,17 @@ class Network:
         ``(n,)`` potentials after a spike.
     unfolds : int, default 6
         Euler steps per environment step (>= 1).
+    synapse : {'conductance', 'current'}, default 'conductance'
+        ``conductance``: synapse k injects ``w_k g_k (E_k - V_post)`` (Eq. 5); ``current``: it
+        injects ``w_k g_k E_k``, independent of the postsynaptic potential (Eq. 6's current-based
+        LIF input), so ``E_k = +-1`` is the synapse's sign.
 
     Raises
     ------
     topokit.errors.ConstraintError
         ``unfolds`` that is not a whole number >= 1.
+    topokit.errors.UnknownNameError
+        An unknown ``synapse``.
 
     See Also
     --------
@@ -130,6 +137,7 @@ class Network:
     threshold: np.ndarray            # (n,) +inf for leaky integrators
     reset: np.ndarray                # (n,)
     unfolds: int = 6
+    synapse: str = "conductance"
     _in_ptr: np.ndarray = field(init=False, repr=False)      # CSR over targets: edges of neuron t are
     _in_edges: np.ndarray = field(init=False, repr=False)    # _in_edges[_in_ptr[t]:_in_ptr[t + 1]]
     _spiking: np.ndarray = field(init=False, repr=False)     # (n,) LIF neurons (finite threshold)
@@ -138,6 +146,7 @@ class Network:
 
     def __post_init__(self):
         check_number("unfolds", self.unfolds, low=1, integer=True)
+        check_choice("synapse", self.synapse, SYNAPSES)
         targets = self.graph.targets
         object.__setattr__(self, "_spiking", np.isfinite(self.threshold))
         object.__setattr__(self, "_in_edges", np.argsort(targets, kind="stable").astype(np.int64))
@@ -160,7 +169,8 @@ class Network:
 
     @classmethod
     def from_layered(cls, graph: LayeredGraph, *, models: dict[str, str] | None = None, unfolds: int = 6,
-                     constants: NeuronConstants = NeuronConstants(), weight_norm: str = "mean") -> Network:
+                     constants: NeuronConstants = NeuronConstants(), weight_norm: str = "mean",
+                     synapse: str = "conductance") -> Network:
         """Build the spiking network of a LayeredGraph.
 
         Excitatory edges get reversal potential ``e_excitatory``, inhibitory ones ``e_inhibitory``;
@@ -181,6 +191,8 @@ class Network:
             ``mean`` scales the graph's weights (relative strengths kept) so that a neuron's summed
             input weight is 1 on average, comparable to its leak conductance; ``none`` uses them as
             they are.
+        synapse : {'conductance', 'current'}, default 'conductance'
+            Conductance synapses (Eq. 5) or current synapses (see :class:`Network`).
 
         Returns
         -------
@@ -226,7 +238,7 @@ class Network:
             sigma=np.full(m, c.sigma, F32), mu=np.full(m, c.mu, F32),
             cm=np.full(n, c.cm, F32), gleak=np.full(n, c.gleak, F32), vleak=np.full(n, c.vleak, F32),
             threshold=np.where(lif, c.threshold, np.inf).astype(F32), reset=np.full(n, c.reset, F32),
-            unfolds=unfolds,
+            unfolds=unfolds, synapse=synapse,
         )
 
     # -- sizes ----------------------------------------------------------------------------------
@@ -271,7 +283,7 @@ class Network:
 
         Each of the ``unfolds`` Euler steps computes the gates, then the semi-implicit update
         ``V <- (cm/dt V + gleak vleak + sum w g E + I) / (cm/dt + gleak + sum w g)`` and the spike
-        rule. A synapse from a leaky integrator conducts ``g = sigmoid(sigma (V_pre - mu))``
+        rule (with ``synapse="current"`` the ``sum w g`` stays out of the denominator). A synapse from a leaky integrator conducts ``g = sigmoid(sigma (V_pre - mu))``
         (Eq. 5); a synapse from a spiking (LIF) neuron conducts ``g = 1`` in the unfold after a
         spike, else 0. A copy's result does not depend on the batch it runs in.
 
@@ -329,7 +341,7 @@ class Network:
         spikes, v_sum = np.zeros((n, batch), F32), np.zeros((n, batch), F32)
         advance(v, fired, drive, leak, w, self._in_ptr, self._in_edges, self.graph.sources, self.reversal,
                 self._spiking, self.threshold, self.reset, half_sigma, mu, per_synapse, cm_dt, self.unfolds,
-                spikes, v_sum)
+                spikes, v_sum, self.synapse == "conductance")
         return Step(v, spikes, v_sum / F32(self.unfolds), fired)
 
     def dense_weights(self, weights=None) -> np.ndarray:

@@ -146,7 +146,8 @@ def _policy_parts(policy) -> tuple[dict, dict]:
         net = policy.network
         options = {"kind": "snn", "obs_dim": policy.obs_dim, "act_dim": policy.act_dim, "train": list(policy.train),
                    "input_scale": policy.input_scale, "output_gain": policy.output_gain, "tonic": policy.tonic,
-                   "readout": policy.readout, "models": list(net.models), "unfolds": int(net.unfolds)}
+                   "readout": policy.readout, "models": list(net.models), "unfolds": int(net.unfolds),
+                   "synapse": net.synapse}
         arrays = {f"network/{k}": np.asarray(getattr(net, k)) for k in NETWORK_ARRAYS}
         arrays["graph"] = np.array(net.graph.to_json())
         arrays["readout_mean"] = np.asarray(policy.readout_mean, np.float64)
@@ -172,6 +173,7 @@ def _rebuild(options: dict, arrays: dict, where: str):
                               "load it with the toolkit version that wrote it")
     graph = LayeredGraph.from_json(str(arrays["graph"]))
     net = Network(graph=graph, models=tuple(options["models"]), unfolds=int(options["unfolds"]),
+                  synapse=options.get("synapse", "conductance"),
                   **{k: arrays[f"network/{k}"] for k in NETWORK_ARRAYS})
     policy = SNNPolicy(net, int(options["obs_dim"]), int(options["act_dim"]), train=tuple(options["train"]),
                        input_scale=options["input_scale"], output_gain=options["output_gain"], tonic=options["tonic"],

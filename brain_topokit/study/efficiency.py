@@ -42,7 +42,8 @@ def _study_entry(grid: Grid, task: str, architecture: str):
     from snn.scoring import prepare
 
     args = score_arguments(grid, task, architecture, [])
-    (entry,) = prepare(args["graphs"], task, ars=args["ars"], baseline_params=args["baseline_params"])
+    (entry,) = prepare(args["graphs"], task, ars=args["ars"], snn_options=args["snn_options"],
+                       baseline_params=args["baseline_params"])
     return entry
 
 

@@ -35,7 +35,9 @@ from snn.tasks import TASKS, ARSConfig, Protocol, get_task
 from snn.training import config_hash
 
 PAPER_ARCHITECTURES = ("NET-31", "NET-46", "NET-49", "NET-Rand", "MLP-PPO", "LSTM-PPO", "MLP-ARS", "LSTM-ARS")
-EXTRA_ARCHITECTURES = ("NET-46-authors",)  # the authors' own 720-edge NET-46 (atlas.presets.net46(edges="authors"))
+# the authors' own 720-edge NET-46 (atlas.presets.net46(edges="authors")); NET-46 with every neuron LIF and
+# current synapses (snn.policies.LIF_CURRENT), the family snn.export.to_nir exports exactly
+EXTRA_ARCHITECTURES = ("NET-46-authors", "NET-46-LIF")
 SELECT_PREFIX = "SELECT-"
 POPULATION_MARK = "-M"   # NET-46-M4: NET-46 with 4 neurons per motor region
 # study name -> (what snn.score trains, the rule that trains it, the paper's Table 1 row it stands beside)
@@ -174,6 +176,17 @@ def resolve(name: str, netrand_seed: int = 0):
     return _topology(name, netrand_seed)
 
 
+def snn_options(name: str) -> dict:
+    """The :class:`snn.SNNPolicy` options architecture ``name`` is built with (``NET-46-LIF``:
+    :data:`snn.policies.LIF_CURRENT`; every other: none)."""
+    check_architecture(name)
+    if name != "NET-46-LIF":
+        return {}
+    from snn.policies import LIF_CURRENT
+
+    return LIF_CURRENT
+
+
 def rule(name: str) -> str:
     """The rule that trains architecture ``name``: ``ARS`` (the SNNs and the ``-ARS`` baselines), ``PPO``
     or ``BPTT`` (RecurrentPPO), as the paper's Table 1 names its rules."""
@@ -204,6 +217,8 @@ def _topology(name: str, netrand_seed: int):
         return presets.preset(name)
     if name == "NET-46-authors":
         return presets.net46(edges="authors")
+    if name == "NET-46-LIF":
+        return replace(presets.net46(), name=name)
     if name == "NET-Rand":
         return net_rand(presets.net46(), seed=netrand_seed, name="NET-Rand")
     rank = int(name[len(SELECT_PREFIX):])
@@ -240,6 +255,8 @@ def describe(name: str, netrand_seed: int = 0) -> str:
         return f"G(n, m) random rewiring of NET-46 (topokit.net_rand, erdos_renyi: layers and edge count kept, seed {netrand_seed})"
     if name == "NET-46-authors":
         return "the authors' 720-edge NET-46"
+    if name == "NET-46-LIF":
+        return "NET-46, LIF hidden, NIR-exact (every neuron LIF, current synapses: snn.policies.LIF_CURRENT)"
     if name.startswith(SELECT_PREFIX):
         c = _selection()[int(name[len(SELECT_PREFIX):]) - 1]
         return f"topokit.select candidate {c.layered.name} (height {c.height:g}, {c.n_links} community links)"

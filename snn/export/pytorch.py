@@ -437,6 +437,9 @@ class SpikingPolicyModule(nn.Module):
         if not isinstance(policy, SNNPolicy):
             raise ConstraintError(f"to_torch exports spiking policies (SNNPolicy); got {type(policy).__name__} "
                                   "(the linear, MLP and LSTM baselines are plain torch models already)")
+        if policy.network.synapse != "conductance":
+            raise ConstraintError("to_torch rebuilds conductance synapses; this policy has current synapses "
+                                  "(snn.policies.LIF_CURRENT): export it with snn.export.to_nir, exact for it")
         if policy is not trained:
             theta = trained.theta if theta is None else theta
             obs_mean = getattr(trained, "obs_mean", None) if obs_mean is None else obs_mean

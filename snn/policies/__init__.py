@@ -15,6 +15,7 @@ normalised observations to B actions in [-1, 1] and keeps any recurrent state pe
   mean potential (:func:`centre_gates`), and motor activity is decoded as ``(z - mean) / std``
   (:func:`calibrate_readout`). Without them, signals fade within two synapses and ARS sees no
   gradient (measured: motor activity explained by the observation, R^2 ~0.01 on a toy graph).
+  :data:`LIF_CURRENT` is the family whose neurons are all LIF with current synapses (NIR-exact).
 - :class:`LinearPolicy` -- ARS's own ``u = M x``.
 - :class:`MLPPolicy` / :class:`LSTMPolicy` -- tanh MLP / LSTM baselines; :func:`hidden_size_for`
   picks the hidden size that matches a parameter count.
@@ -23,8 +24,8 @@ normalised observations to B actions in [-1, 1] and keeps any recurrent state pe
 
 from snn.policies.base import Controller, Layout, Policy
 from snn.policies.baselines import BASELINES, LinearPolicy, LSTMPolicy, MLPPolicy, hidden_size_for, make_baseline
-from snn.policies.spiking import READOUTS, SNN_OPTIONAL, SNNController, SNNPolicy, calibrate_readout, centre_gates
+from snn.policies.spiking import LIF_CURRENT, READOUTS, SNN_OPTIONAL, SNNController, SNNPolicy, calibrate_readout, centre_gates
 
-__all__ = ["BASELINES", "READOUTS", "SNN_OPTIONAL", "Controller", "Layout", "LSTMPolicy", "LinearPolicy", "MLPPolicy",
+__all__ = ["BASELINES", "LIF_CURRENT", "READOUTS", "SNN_OPTIONAL", "Controller", "Layout", "LSTMPolicy", "LinearPolicy", "MLPPolicy",
            "Policy", "SNNController", "SNNPolicy", "calibrate_readout", "centre_gates", "hidden_size_for",
            "make_baseline"]

@@ -18,6 +18,10 @@ from snn.policies.base import F32, Controller, Layout, Policy, check_sizes
 
 SNN_OPTIONAL = ("leak", "sigma", "mu", "bias")
 READOUTS = ("motor", "all")
+# The NIR-exact family: every neuron LIF (Eq. 6, ``cm dV/dt = gleak (vleak - V) + sum_k w_k E_k s_k + I``)
+# with current synapses; ``SNNPolicy.from_graph(graph, obs_dim, act_dim, **LIF_CURRENT)``. It is a linear
+# recurrent network of LIF neurons, which NIR holds exactly (:func:`snn.export.to_nir`).
+LIF_CURRENT = {"models": {"input": "lif", "hidden": "lif", "motor": "lif"}, "synapse": "current"}
 
 
 class SNNPolicy(Policy):
@@ -116,7 +120,8 @@ class SNNPolicy(Policy):
     def from_graph(cls, graph: LayeredGraph, obs_dim: int, act_dim: int, *, models=None, unfolds: int = 6,
                    weight_norm: str = "mean", train=(), input_scale: float = 1.0,
                    output_gain: float = 1.0, tonic: float = 1.0, calibrate: bool = True,
-                   constants: NeuronConstants = NeuronConstants(), readout: str = "motor") -> SNNPolicy:
+                   constants: NeuronConstants = NeuronConstants(), readout: str = "motor",
+                   synapse: str = "conductance") -> SNNPolicy:
         """Build the spiking network of a LayeredGraph (:meth:`Network.from_layered`) and its policy.
 
         Parameters
@@ -147,6 +152,9 @@ class SNNPolicy(Policy):
             Neuron and synapse constants.
         readout : {'motor', 'all'}, default 'motor'
             Which neurons are decoded into actions.
+        synapse : {'conductance', 'current'}, default 'conductance'
+            Conductance (Eq. 5) or current synapses, as :class:`Network`; :data:`LIF_CURRENT` gives
+            current synapses between LIF neurons only (the family :func:`snn.export.to_nir` exports exactly).
 
         Returns
         -------
@@ -161,7 +169,8 @@ class SNNPolicy(Policy):
         >>> policy.n_params   # 6 weights + 4 input + 1 output + 1 bias + 5 leaks + 6 slopes
         23
         """
-        net = Network.from_layered(graph, models=models, unfolds=unfolds, weight_norm=weight_norm, constants=constants)
+        net = Network.from_layered(graph, models=models, unfolds=unfolds, weight_norm=weight_norm, constants=constants,
+                                   synapse=synapse)
         return cls(net, obs_dim, act_dim, train=train, input_scale=input_scale, output_gain=output_gain, tonic=tonic,
                    calibrate=calibrate, readout=readout)
 
@@ -230,7 +239,7 @@ class SNNPolicy(Policy):
         -------
         dict
             ``kind`` (``"snn"``), the graph's name and a SHA-256 over its structure and the network's
-            constants, ``unfolds``, ``train``, ``input_scale``, ``output_gain``, ``tonic``, the
+            constants, ``unfolds``, ``synapse`` (when not ``conductance``), ``train``, ``input_scale``, ``output_gain``, ``tonic``, the
             readout calibration, ``obs_dim`` and ``act_dim``.
         """
         net, g = self.network, self.network.graph
@@ -242,6 +251,7 @@ class SNNPolicy(Policy):
         return {"kind": "snn", "graph": g.name, "graph_sha256": digest.hexdigest(), "unfolds": net.unfolds,
                 "train": list(self.train), "input_scale": self.input_scale, "output_gain": self.output_gain, "tonic": self.tonic,
                 **({"readout_neurons": self.readout} if self.readout != "motor" else {}),
+                **({"synapse": net.synapse} if net.synapse != "conductance" else {}),
                 "readout": np.round(np.r_[self.readout_mean, self.readout_std], 6).tolist(), "obs_dim": self.obs_dim,
                 "act_dim": self.act_dim}
 
