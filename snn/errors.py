@@ -56,3 +56,7 @@ class ScoreError(TopokitError, RuntimeError):
 
 class FewUpdatesWarning(UserWarning):
     """A training budget that allows only a few ARS updates (2N episodes each): it will barely learn."""
+
+
+class UntunedDefaultWarning(UserWarning):
+    """Training with a task's ARS default for a policy family that no tuning study produced (:attr:`snn.Task.provenance`)."""

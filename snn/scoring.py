@@ -33,7 +33,7 @@ from snn.errors import CheckpointError, ScoreError
 from snn.jobs import JOB_BACKENDS
 from snn.policies import BASELINES, SNNPolicy, make_baseline
 from snn.sb3 import SB3_BASELINES, sb3_config, train_sb3
-from snn.tasks import ARSOverrides, Protocol, get_task
+from snn.tasks import ARSConfig, ARSOverrides, Protocol, get_task
 from snn.training import OPTIMIZERS, TrainResult, config_hash, run_config, train
 
 DEFAULT_CACHE = Path(os.environ.get("SNN_CACHE", Path.home() / ".cache" / "topokit" / "score"))
@@ -443,7 +443,10 @@ def prepare(graphs, task, *, ars=None, snn_options=None, baseline_params=None) -
         sb3 = isinstance(entry, str) and entry in SB3_BASELINES
         policy = None if sb3 else (policies[name] if name in policies else
                                    build_policy(entry, obs_dim, act_dim, snn_options, n_params))
-        family_ars = task_obj.ars_for(None if sb3 else policy.config().get("kind"))
+        family = None if sb3 else policy.config().get("kind")
+        family_ars = task_obj.ars_for(family)
+        if not sb3 and not isinstance(ars, ARSConfig):
+            task_obj.warn_if_untuned(family, stacklevel=4)
         entry_ars = replace(family_ars, **ars) if isinstance(ars, dict) else (ars or family_ars)
         out.append(Entry(name, entry, policy, entry_ars))
     return tuple(out)

@@ -15,6 +15,10 @@ learns to stop pushing; measured here, nu = 0.1-0.3 reach it in every seed tried
 300k training steps, an evaluation of 10 noise-free episodes every 10k steps, 10 seeds, at most
 1000 steps per episode. The -v4 versions are closer to the paper's -v2 environments.
 
+Provenance: every default says where it comes from (:attr:`Task.provenance`: which tuning study and
+trial); one without a line was never tuned, and :func:`snn.train` / :func:`snn.score` warn
+(:class:`snn.errors.UntunedDefaultWarning`) naming the ``topokit study tune`` command that tunes it.
+
 Budget: :func:`updates_within` is the arithmetic; :func:`snn.train` warns (FewUpdatesWarning) when
 a budget allows fewer than 10 updates.
 """
@@ -206,6 +210,10 @@ class Task:
     family_ars : dict of {str: ARSConfig}, optional
         Per policy family (``Policy.config()["kind"]``: ``snn``, ``linear``, ``mlp``, ``lstm``) an
         ARS default that replaces ``ars``. Default: none.
+    provenance : dict of {str: str}, optional
+        Where each default comes from (which tuning study and trial), one line per family with its
+        own default and ``"default"`` for ``ars``; a default without a line was never tuned, and
+        :func:`snn.train` warns when it uses one (:class:`snn.errors.UntunedDefaultWarning`).
 
     References
     ----------
@@ -231,6 +239,22 @@ class Task:
     max_episode_steps: int = 1000
     env_kwargs: dict = field(default_factory=dict)
     family_ars: dict = field(default_factory=dict)   # policy family ("snn", "mlp", ...) -> its ARS default
+    provenance: dict = field(default_factory=dict)   # "default" or a family of family_ars -> where it comes from
+
+    def provenance_of(self, family: str | None) -> str | None:
+        """Where the ARS default of ``family`` (:meth:`ars_for`) comes from, or None if it was never tuned."""
+        return self.provenance.get(family if family in self.family_ars else "default")
+
+    def warn_if_untuned(self, family: str | None, stacklevel: int = 3) -> None:
+        """Warn (:class:`snn.errors.UntunedDefaultWarning`) if the default of ``family`` was never tuned."""
+        if self.provenance_of(family) is None:
+            from snn.errors import UntunedDefaultWarning
+
+            row = _STUDY_ROW.get(family, "NET-46")
+            warnings.warn(UntunedDefaultWarning(
+                f"the ARS default of the {family or 'default'} family on {self.name} was never tuned; "
+                f"`topokit study tune --tasks {self.name} --architectures {row}` tunes one "
+                "(or give ars= / the ARS flags)"), stacklevel=stacklevel)
 
     def ars_for(self, family: str | None) -> ARSConfig:
         """Return the default ARS setting of a policy family on this task.
@@ -348,10 +372,21 @@ _HUMANOID = ARSConfig(4, 4, 0.02, 0.0075, reward_shift=5.0)  # ARS paper's alpha
 _STANDUP = ARSConfig(4, 4, 0.02, 0.0075)                     # (unmeasured)
 _MOUNTAINCAR = ARSConfig(4, 2, 0.02, 0.3)                    # N=8 -> 4 (37 updates)
 
+_HALFCHEETAH_PROVENANCE = {"snn": "experiments/learner/results/tune.db, NET-46-HalfCheetah-v4-300000-r2 trial 7 "
+                                   "(1 tuning seed), rounded"}
+_MOUNTAINCAR_PROVENANCE = {"default": "experiments/learner/results/tune.db, *-MountainCarContinuous-v0-300000-mc "
+                                      "trial 0 (enqueued; the tuned winners scored lower on seeds 0-9, findings.md)"}
+
+#: the study row that tunes each policy family's default (brain_topokit.study.tuning)
+_STUDY_ROW = {"snn": "NET-46", "mlp": "MLP-ARS", "lstm": "LSTM-ARS", "linear": "Linear-ARS"}
+
 TASKS = {t.name: t for t in (
-    Task("MountainCarContinuous-v0", "MountainCarContinuous-v0", _MOUNTAINCAR, max_episode_steps=999),
-    Task("HalfCheetah-v5", "HalfCheetah-v5", _HALFCHEETAH, family_ars=_HALFCHEETAH_FAMILY),
-    Task("HalfCheetah-v4", "HalfCheetah-v4", _HALFCHEETAH, family_ars=_HALFCHEETAH_FAMILY),
+    Task("MountainCarContinuous-v0", "MountainCarContinuous-v0", _MOUNTAINCAR, max_episode_steps=999,
+         provenance=_MOUNTAINCAR_PROVENANCE),
+    Task("HalfCheetah-v5", "HalfCheetah-v5", _HALFCHEETAH, family_ars=_HALFCHEETAH_FAMILY,
+         provenance=_HALFCHEETAH_PROVENANCE),
+    Task("HalfCheetah-v4", "HalfCheetah-v4", _HALFCHEETAH, family_ars=_HALFCHEETAH_FAMILY,
+         provenance=_HALFCHEETAH_PROVENANCE),
     Task("Humanoid-v5", "Humanoid-v5", _HUMANOID),
     Task("Humanoid-v4", "Humanoid-v4", _HUMANOID),
     Task("HumanoidStandup-v5", "HumanoidStandup-v5", _STANDUP),

@@ -307,6 +307,8 @@ def train(policy, task, *, seed: int = 0, protocol: Protocol = Protocol(), ars: 
     (4, 10, True)
     """
     task = get_task(task)
+    if ars is None:
+        task.warn_if_untuned(policy.config().get("kind"))
     ars = ars or task.ars_for(policy.config().get("kind"))
     max_steps = min(protocol.max_episode_steps, task.max_episode_steps)
     n_updates = updates_within(ars, protocol.steps, max_steps)

@@ -5,9 +5,9 @@ import warnings
 
 import pytest
 
-from snn.errors import FewUpdatesWarning
-from snn.policies import LinearPolicy
-from snn.tasks import DEFAULT_BUDGET, MIN_DEFAULT_UPDATES, TASKS, ARSConfig, Protocol, updates_within
+from snn.errors import FewUpdatesWarning, UntunedDefaultWarning
+from snn.policies import LinearPolicy, make_baseline
+from snn.tasks import DEFAULT_BUDGET, MIN_DEFAULT_UPDATES, TASKS, ARSConfig, Protocol, get_task, updates_within
 from snn.training import train
 
 
@@ -63,3 +63,29 @@ def test_train_uses_the_policy_familys_default():
                                                                         max_episode_steps=30),
                    env_factory=Tracking, progress=False)
     assert result.config["ars"]["n_directions"] == 2 and result.config["ars"]["step_size"] == 0.05
+
+
+def test_a_default_without_provenance_warns_naming_the_command_that_tunes_it():
+    for task in TASKS.values():
+        for family in ("snn", "mlp", "lstm", "linear"):
+            with warnings.catch_warnings(record=True) as caught:
+                warnings.simplefilter("always")
+                task.warn_if_untuned(family)
+            untuned = [w for w in caught if issubclass(w.category, UntunedDefaultWarning)]
+            assert bool(untuned) == (task.provenance_of(family) is None)
+            if untuned:
+                assert f"topokit study tune --tasks {task.name} --architectures" in str(untuned[0].message)
+    # the getting-started task has a tuned default for every family: a first run does not warn
+    assert all(TASKS["MountainCarContinuous-v0"].provenance_of(f) for f in ("snn", "mlp", "lstm", "linear"))
+
+
+def test_train_warns_only_when_it_uses_an_untuned_default():
+    task = get_task("HalfCheetah-v4")
+    assert task.provenance_of("linear") is None
+    short = Protocol(steps=200, eval_every=200, eval_episodes=1, max_episode_steps=20)
+    policy = make_baseline("linear", *task.spaces())
+    with pytest.warns(UntunedDefaultWarning, match="linear family on HalfCheetah-v4"):
+        train(policy, task, protocol=short, progress=False)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", UntunedDefaultWarning)
+        train(policy, task, protocol=short, progress=False, ars=ARSConfig(2, 1, 0.02, 0.03))
