@@ -48,7 +48,26 @@ SB3_DEFAULTS = {"net_arch": {"pi": [64, 64]}, "lstm_hidden_size": 256, "n_lstm_l
 
 
 def energy_nj(synops, macs):
-    """Energy in nJ of ``synops`` accumulates and ``macs`` multiply-accumulates: ``(0.9 synops + 4.6 macs) / 1000``."""
+    """Energy in nJ of ``synops`` accumulates and ``macs`` multiply-accumulates: ``(0.9 synops + 4.6 macs) / 1000``.
+
+    Parameters
+    ----------
+    synops : array_like
+        Synaptic events (one 32-bit float add each, 0.9 pJ).
+    macs : array_like
+        Multiply-accumulates (a multiply and an add each, 3.7 + 0.9 pJ).
+
+    Returns
+    -------
+    numpy.ndarray or float
+        Energy in nJ, Horowitz 2014's 45 nm costs.
+
+    Examples
+    --------
+    >>> from snn import energy_nj
+    >>> round(float(energy_nj(1000, 1000)), 6)   # 0.9 nJ of events + 4.6 nJ of MACs
+    5.5
+    """
     return (E_ADD_PJ * np.asarray(synops, np.float64) + E_MAC_PJ * np.asarray(macs, np.float64)) / 1000.0
 
 

@@ -7,7 +7,8 @@ normaliser, no reward shift, the protocol's episode limit, all episodes in locks
 :class:`snn.RolloutWorker` batch. So with as many episodes as an evaluation has, the rewards are
 the final evaluation's, bit for bit, and their mean is :attr:`snn.TrainResult.final_mean`.
 
-Filming renders every environment after its reset and after every step (``render_mode="rgb_array"``;
+Filming renders every environment after its reset and after every step (``render_mode="rgb_array"``, from the
+model's tracking camera ``track``, so the body stays in the frame;
 the dynamics are the same, so the rewards are too), each episode streamed into its own MP4, then
 the episodes are joined one after the other (ffmpeg's concat, no re-encoding) into a temporary file
 moved into place: a failure leaves nothing half-written. The renderer is ``$MUJOCO_GL`` when set,
@@ -33,6 +34,7 @@ from topokit.files import atomic_path
 from snn.errors import RendererError
 
 OFFSCREEN = {"egl": "EGL", "osmesa": "OSMesa"}
+TRACKING_CAMERA = "track"  # the camera of HalfCheetah's and the Humanoids' models that follows the body (trackcom)
 VIDEO_EXTRA = "pip install 'brain-topokit[video]'"
 
 
@@ -167,7 +169,7 @@ def _render_factory(task, width: int, height: int):
         with _drop_native_stderr_lines("settotalmass"), warnings.catch_warnings():
             warnings.filterwarnings("ignore", message=".*is out of date", category=DeprecationWarning)
             return gym.make(task.env_id, render_mode="rgb_array", width=width, height=height,
-                            **task.env_kwargs).unwrapped
+                            camera_name=TRACKING_CAMERA, **task.env_kwargs).unwrapped
     return make
 
 
