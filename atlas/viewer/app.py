@@ -47,10 +47,11 @@ OUTLINE_COLOR, OUTLINE_OPACITY, REGION_OPACITY = (150, 150, 160), 0.12, 0.45
 LIGHT_GROUND, LIGHT_INTENSITY = (180, 180, 190), 2.5  # the hemisphere light that replaces the environment map
 
 
-def check_options(threshold: float, color_by: str, camera: str) -> None:
-    """Raise on a bad threshold, colouring or camera preset (before any server is started)."""
+def check_options(threshold: float, color_by: str | None, camera: str) -> None:
+    """Raise on a bad threshold, colouring (None: each view's default) or camera preset (before any server is started)."""
     check_threshold(threshold)
-    check_choice("colouring", color_by, scene.COLOR_BY)
+    if color_by is not None:
+        check_choice("colouring", color_by, scene.COLOR_BY)
     check_choice("camera preset", camera, scene.CAMERA_PRESETS)
 
 
@@ -216,6 +217,11 @@ class Viewer:
     sets the camera; :meth:`show` draws a view. Every method is safe to call from GUI callbacks
     (one lock guards the scene). :meth:`start` makes one on a new server.
 
+    A click anywhere in the scene selects the centroid sphere, else the region mesh, under the
+    pointer (picked on the server from the click's ray). Hovering shows nothing: viser reports
+    clicks to Python but not hovers, and outlines a hovered clickable node whole (the one merged
+    mesh of every region), so no scene node is made clickable.
+
     Parameters
     ----------
     server : viser.ViserServer
@@ -226,9 +232,12 @@ class Viewer:
     threshold : float, optional
         Edges weaker than this are not drawn, >= 0 (0 draws every edge); default
         :data:`atlas.viewer.scene.DEFAULT_THRESHOLD` (0.05).
-    color_by : {"role", "allen", "division"}, optional
+    color_by : {"role", "allen", "division"} or None, optional
         How regions are coloured: by role (a LayeredGraph's layers), by the Allen atlas colours or
-        by brain division; default ``"role"`` (the only one for a graph placed by hand).
+        by brain division (the only one for a graph placed by hand is role). Default None: each view
+        in its own default (:attr:`atlas.viewer.views.View.default_color_by`: division for the
+        whole connectome and other graphs without layers, role for a LayeredGraph) until
+        :meth:`set_color_by` chooses one.
     camera : {"oblique", "dorsal", "lateral", "anterior"}, optional
         The camera preset; default ``"oblique"``.
     page_camera : bool, optional
@@ -272,12 +281,13 @@ class Viewer:
     >>> viewer.stop()
     """
 
-    def __init__(self, server, client=None, *, threshold: float = scene.DEFAULT_THRESHOLD, color_by: str = "role",
+    def __init__(self, server, client=None, *, threshold: float = scene.DEFAULT_THRESHOLD, color_by: str | None = None,
                  camera: str = "oblique", page_camera: bool = False, meshes: bool = True, panel_px: int = PANEL_PX):
         check_options(threshold, color_by, camera)
         self.server, self.client = server, client
         self.api = server if client is None else client  # where the scene and the GUI go
-        self.threshold, self.color_by, self.camera, self.panel_px = float(threshold), color_by, camera, panel_px
+        self.threshold, self.camera, self.panel_px = float(threshold), camera, panel_px
+        self._chosen_color, self.color_by = color_by, color_by or "role"  # chosen colouring (None: each view's), current
         self._page_camera = bool(page_camera and client is not None)  # presets wait for a choice
         self.show_meshes, self.show_centroids, self.show_edges = bool(meshes), True, True
         self.hemisphere, self.hidden = "both", frozenset()
@@ -303,6 +313,7 @@ class Viewer:
         self._add(self.api.scene.add_mesh_simple(
             "/brain", vertices, faces, color=OUTLINE_COLOR, opacity=OUTLINE_OPACITY, side="back",
             cast_shadow=False, receive_shadow=False))
+        self.api.scene.on_click()(self._clicked)
         if not self._page_camera:
             self.set_camera(camera)
 
@@ -337,7 +348,7 @@ class Viewer:
         topokit.errors.UnknownNameError
             When ``color_by`` or ``camera`` is not one of its choices.
         """
-        check_options(options.get("threshold", scene.DEFAULT_THRESHOLD), options.get("color_by", "role"),
+        check_options(options.get("threshold", scene.DEFAULT_THRESHOLD), options.get("color_by"),
                       options.get("camera", "oblique"))
         viewer = cls(start_server(host, port, quiet=quiet), **options)
         viewer._quiet = quiet
@@ -373,8 +384,8 @@ class Viewer:
         """
         t0 = time.perf_counter()
         with self._lock:
-            if not view.allen and self.color_by != "role":
-                self.color_by = "role"  # a graph placed by hand has no Allen colours
+            # a graph placed by hand has no Allen colours
+            self.color_by = (self._chosen_color or view.default_color_by) if view.allen else "role"
             places, self._positions = layout(view)
             self.hidden = self.hidden & frozenset(view.nodes)
             self.view, self._places, self.selected = view, places, None
@@ -404,11 +415,10 @@ class Viewer:
         self._sphere_rows = rows = np.flatnonzero(self.shown)  # the region each sphere instance draws
         if not len(rows):
             return
-        spheres = self._add(self.api.scene.add_batched_meshes_simple(
+        self._add(self.api.scene.add_batched_meshes_simple(
             "/regions/centroids", vertices, faces, batched_wxyzs=np.tile([1.0, 0, 0, 0], (len(rows), 1)),
             batched_positions=self._positions[rows], batched_colors=colors[rows], lod="off", cast_shadow=False,
             receive_shadow=False, visible=self.show_centroids))
-        spheres.on_click(self._clicked_sphere)
         self._draw_meshes(colors)
         if self.view.n_nodes <= DETAIL_REGIONS:
             for node, p in zip(self._places.node[rows], self._positions[rows]):
@@ -418,10 +428,9 @@ class Viewer:
     def _draw_meshes(self, colors) -> None:
         if self._meshes is None or not self.shown.any():
             return
-        handle = self._add(self.api.scene.add_glb(
+        self._add(self.api.scene.add_glb(
             "/regions/meshes", self._meshes.glb(colors, shown=self.shown), cast_shadow=False, receive_shadow=False,
             visible=self.show_meshes))
-        handle.on_click(self._clicked_mesh)
 
     def _draw_context(self) -> None:
         """The context view's edges (the connectome under a community), thin and grey."""
@@ -520,7 +529,7 @@ class Viewer:
             if self.view is not None and not self.view.allen and by != "role":  # refused before anything changes
                 raise ConstraintError(f"{self.view.name or 'this graph'!r} is not placed on the Allen atlas: it has no "
                                       "Allen or division colours; colour it by role")
-            self.color_by = by
+            self._chosen_color = self.color_by = by
             if self.view is not None:
                 colors = scene.region_colors(self._places, by)
                 if "/regions/centroids" in self._nodes:
@@ -650,18 +659,19 @@ class Viewer:
         """
         self._on_change.append(callback)
 
-    def _clicked_sphere(self, event) -> None:
-        i = event.instance_index
-        if i is None:
-            i = scene.pick_region(event.ray_origin, event.ray_direction, self._positions[self._sphere_rows],
-                                  SPHERE_RADIUS_MM * 1.5)
-        if i is not None:
-            self.select(self.view.nodes[int(self._sphere_rows[i])])
-
-    def _clicked_mesh(self, event) -> None:
-        i = self._meshes.pick(event.ray_origin, event.ray_direction, self.shown)
-        if i is not None:
-            self.select(self.view.nodes[i])
+    def _clicked(self, event) -> None:
+        """A click in the scene: select the region whose centroid sphere, else whose mesh, its ray meets
+        first (of those drawn); a click on nothing changes nothing."""
+        with self._lock:
+            row = None
+            if self.view is not None and self.show_centroids and len(self._sphere_rows):
+                i = scene.pick_region(event.ray_origin, event.ray_direction, self._positions[self._sphere_rows],
+                                      SPHERE_RADIUS_MM * 1.5)
+                row = None if i is None else int(self._sphere_rows[i])
+            if row is None and self._meshes is not None and self.show_meshes:
+                row = self._meshes.pick(event.ray_origin, event.ray_direction, self.shown)
+            if row is not None:
+                self.select(self.view.nodes[row])
 
     def drawn_summary(self) -> dict:
         """Edges drawn at the current threshold and the strongest edge (for the status line).

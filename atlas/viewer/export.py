@@ -1,8 +1,8 @@
 """A view's 3D scene as one standalone HTML file: viser's scene serialiser
 (``server.scene.as_html()``) writes its whole browser client (one inline page) with the scene's
 messages embedded, so the file opens from disk in a browser, with no server and no network: the
-meshes, spheres, edges, arrowheads and labels can be orbited and zoomed; the control panel, the
-legend and clicks need the live viewer.
+meshes, spheres, edges, arrowheads and labels can be orbited and zoomed, with the viewer's legend in
+a corner (:func:`atlas.viewer.legend.legend_html`); the control panel and clicks need the live viewer.
 
 viser serialises what is drawn on a server's shared scene, not a tab's own, so the scene is drawn
 anew on a private loopback server and serialised there.
@@ -16,10 +16,13 @@ from topokit.files import write_text_atomic
 
 from atlas.viewer import scene
 
+LEGEND_STYLE = ("position:fixed;top:0.6em;left:0.6em;z-index:10;max-width:22em;padding:0.5em 0.7em;"
+                "background:rgba(255,255,255,0.88);border-radius:4px;font-family:sans-serif;color:#222")
 
-def scene_html(view, *, camera: str = "oblique", pose=None, color_by: str = "role",
+
+def scene_html(view, *, camera: str = "oblique", pose=None, color_by: str | None = None,
                threshold: float = scene.DEFAULT_THRESHOLD, meshes: bool = True, hidden=(),
-               hemisphere: str = "both") -> str:
+               hemisphere: str = "both", selected: str | None = None) -> str:
     """The standalone HTML document of a view's scene.
 
     Parameters
@@ -29,25 +32,30 @@ def scene_html(view, *, camera: str = "oblique", pose=None, color_by: str = "rol
     camera : str
         The camera preset the page opens with (:data:`atlas.viewer.scene.CAMERA_PRESETS`).
     pose : dict, optional
-        A camera of its own instead: ``position``, ``look_at`` and ``up`` triples (a tab's camera).
+        A camera of its own instead: ``position``, ``look_at`` and ``up`` triples and optionally
+        ``fov`` in radians (a tab's camera).
     color_by, threshold, meshes
         As :class:`~atlas.viewer.app.Viewer`.
     hidden, hemisphere
         As :meth:`~atlas.viewer.app.Viewer.set_hidden`.
+    selected : str, optional
+        A region to draw in focus (its out- and in-edges in two colours, the others dimmed), as
+        :meth:`~atlas.viewer.app.Viewer.select`; default none.
 
     Returns
     -------
     str
-        A complete HTML document (about 0.8 MB of viser client plus the scene).
+        A complete HTML document (about 0.8 MB of viser client plus the scene) with the legend.
 
     Examples
     --------
     >>> from atlas.viewer import views
-    >>> html = scene_html(views.preset("net31"), meshes=False, hidden={"MOp"})
-    >>> html.startswith("<!doctype html>"), "__VISER_EMBED_DATA__" in html
-    (True, True)
+    >>> html = scene_html(views.preset("net31"), meshes=False, hidden={"MOp"}, selected="MOs")
+    >>> html.startswith("<!doctype html>"), "__VISER_EMBED_DATA__" in html, "out of MOs" in html
+    (True, True, True)
     """
     from atlas.viewer.app import Viewer
+    from atlas.viewer.legend import legend_html
     from atlas.viewer.server import LOOPBACK
 
     viewer = Viewer.start(LOOPBACK, 0, quiet=True, camera=camera, color_by=color_by, threshold=threshold,
@@ -55,10 +63,15 @@ def scene_html(view, *, camera: str = "oblique", pose=None, color_by: str = "rol
     try:
         viewer.show(view)
         viewer.set_hidden(set(hidden) & set(view.nodes), hemisphere=hemisphere)
+        if selected is not None:
+            viewer.select(selected)
         if pose is not None:
             initial = viewer.server.initial_camera
+            initial.fov = pose.get("fov", initial.fov)
             initial.position, initial.look_at, initial.up_direction = (tuple(pose[k]) for k in ("position", "look_at", "up"))
-        return viewer.server.scene.as_html()
+        page = viewer.server.scene.as_html()
+        head, tail = page.rsplit("</body>", 1)
+        return f'{head}<div id="topokit-legend" style="{LEGEND_STYLE}">{legend_html(viewer)}</div></body>{tail}'
     finally:
         viewer.stop()
 

@@ -15,9 +15,11 @@ import math
 from pathlib import Path
 
 from topokit.errors import TopokitError, UnknownNameError
+from topokit.linkcomm import link_communities
 from topokit.validation import check_choice
 
 from atlas.viewer import scene, share, views
+from atlas.viewer.legend import legend_html
 from atlas.viewer.regiontree import RegionTree
 
 LABELS = {"connectome": "Whole connectome (213)", "both-hemispheres": "Both hemispheres (426)", "net31": "NET-31", "net46": "NET-46", "net49": "NET-49",
@@ -30,45 +32,6 @@ STATE_KEYS = ("source", "height", "community", "rank", "seed", "color_by", "mesh
 GIVEN = "given"  # the source of a panel built for one fixed view
 
 
-def _swatch(rgb, text: str) -> str:
-    return (f'<span style="display:inline-block;width:0.8em;height:0.8em;background:{scene.rgb_to_hex(rgb)};'
-            f'margin-right:0.3em;border-radius:2px"></span>{text}')
-
-
-def legend_html(viewer) -> str:
-    """The legend of what the viewer draws now: region colours, edge colours, direction."""
-    v = viewer.view
-    if v is None:
-        return ""
-    rows = [f"<b>Regions by {viewer.color_by}</b>"]
-    if viewer.color_by == "allen":
-        rows.append("each region in its Allen CCF colour")
-    else:
-        rows += [_swatch(rgb, name) for name, rgb in scene.region_legend(viewer.regions, viewer.color_by)]
-    if viewer.color_by == "role":
-        rows.append("<i>the network roles of Wang et al. 2024 (the SNN's input / hidden / motor layers), not "
-                    "anatomy: colour by division for Allen's anatomy</i>")
-    rows.append("<b>Edges</b>")
-    lo, hi = max(viewer.threshold, scene.threshold_range(v.weights)[0]), viewer.drawn_summary()["strongest"]
-    if viewer.selected is not None:
-        node = viewer.selected.node
-        rows += [_swatch(scene.FOCUS_COLORS["out"], f"out of {node}"), _swatch(scene.FOCUS_COLORS["in"], f"into {node}"),
-                 _swatch(scene.DIM_COLOR, "other edges")]
-    elif v.signs is None:
-        stops = ", ".join(scene.rgb_to_hex(c) for c in scene.STRENGTH_MAP)
-        rows += ["strength (log scale; the data has no signs)",
-                 f'<div style="height:0.7em;background:linear-gradient(to right,{stops})"></div>'
-                 f'<div style="display:flex;justify-content:space-between"><span>{lo:.3g}</span>'
-                 f'<span>{hi:.3g}</span></div>']
-    else:
-        rows += [_swatch(scene.SIGN_COLORS[1], "excitatory"), _swatch(scene.SIGN_COLORS[-1], "inhibitory"),
-                 f"fainter = weaker ({lo:.3g} to {hi:.3g}); {v.signs_legend}"]
-    if v.context is not None:
-        rows.append(_swatch(scene.DIM_COLOR, f"{v.context.name} (context, unsigned)"))
-    rows.append("arrowhead at the target; A&rarr;B and B&rarr;A side by side")
-    return '<div style="font-size:0.8em;line-height:1.35">' + "<br>".join(rows) + "</div>"
-
-
 def status_text(viewer, seconds: float | None = None) -> str:
     """``NET-46: 46 regions, 1771 edges, 1104 drawn at >= 0.05`` (and the time the view took)."""
     v, summary = viewer.view, viewer.drawn_summary()
@@ -78,7 +41,7 @@ def status_text(viewer, seconds: float | None = None) -> str:
     return text + (f"  \n{v.note}" if v.note else "")
 
 
-def build_gui(viewer, *, initial: str = "connectome", path=None, height: float = 0.8, community_k: int = 1,  # noqa: C901  one panel, built top to bottom
+def build_gui(viewer, *, initial: str = "connectome", path=None, height: float = 0.8, community_k: int | None = None,  # noqa: C901  one panel, built top to bottom
               rank: int = 1, seed: int = 0, view: views.View | None = None) -> dict:
     """Add the control panel to ``viewer``'s tab (or server) and show the ``initial`` source.
 
@@ -92,7 +55,9 @@ def build_gui(viewer, *, initial: str = "connectome", path=None, height: float =
         A graph file the panel offers as a source.
     height, community_k, rank, seed
         The first cut height, community number, candidate rank and NET-Rand seed
-        (see :func:`atlas.viewer.views.build`).
+        (see :func:`atlas.viewer.views.build`); ``community_k`` None (the default): the largest
+        community a person can read (:func:`atlas.viewer.views.readable_community`), found when the
+        community view is first shown.
     view : atlas.viewer.views.View, optional
         Show only this view (e.g. a graph placed by hand); the panel then offers no other source.
 
@@ -125,7 +90,8 @@ def build_gui(viewer, *, initial: str = "connectome", path=None, height: float =
         w["height"] = gui.add_slider("Cut height", 0.0, 1.0, 0.01, views.check_height(height), visible=allen,
                                      hint="link-community cut (1 - similarity) for the community view and the "
                                      "region panel; the paper cuts at 0.8")
-        w["community"] = gui.add_number("Community #", community_k, min=1, step=1, visible=False, hint="1 = largest")
+        w["community"] = gui.add_number("Community #", community_k or 1, min=1, step=1, visible=False,
+                                        hint="1 = largest")
         w["rank"] = gui.add_number("Candidate #", rank, min=1, step=1, visible=False, hint="1 = best ranked")
         w["seed"] = gui.add_number("NET-Rand seed", seed, min=0, step=1, visible=False)
         w["status"] = gui.add_markdown("")
@@ -158,7 +124,9 @@ def build_gui(viewer, *, initial: str = "connectome", path=None, height: float =
             w["restore"] = gui.add_upload_button("Restore view (JSON)", mime_type="application/json")
             w["link"] = gui.add_button("Link to this view", hint="puts the view in the address bar and below")
             w["url"] = gui.add_text("Link", "", hint="open this URL (another tab, another person) to see this view")
-    syncing = []  # non-empty while the panel itself moves the threshold widgets
+    syncing = []  # non-empty while the panel itself moves its widgets to follow the viewer
+    readable = [community_k is None]  # the community number is still to be worked out
+    own: dict = {}  # a graph file's own link communities, found on the first click
 
     def sync_threshold() -> None:
         lo, hi = scene.threshold_range(viewer.view.weights)
@@ -188,7 +156,13 @@ def build_gui(viewer, *, initial: str = "connectome", path=None, height: float =
                                     f"{len(viewer.hidden)} regions hidden): show both hemispheres or fewer hidden regions")
         w["reveal"].visible = by_threshold
         w["legend"].content = legend_html(viewer)
-        w["info"].content = viewer.selected.to_markdown() if viewer.selected else PROMPT
+        w["info"].content = viewer.selected.to_markdown() + communities_note() if viewer.selected else PROMPT
+        if w["color_by"].value != viewer.color_by:  # each view's default colouring
+            syncing.append(True)
+            try:
+                w["color_by"].value = viewer.color_by
+            finally:
+                syncing.pop()
         for key in ("meshes", "centroids", "edges"):  # after a set_visible from Python
             if w[key].value != getattr(viewer, f"show_{key}"):
                 w[key].value = getattr(viewer, f"show_{key}")
@@ -198,6 +172,13 @@ def build_gui(viewer, *, initial: str = "connectome", path=None, height: float =
         source = labels[w["source"].value]
         for key, used_by in (("community", "community"), ("rank", "candidate"), ("seed", "netrand")):
             w[key].visible = source == used_by
+        if source == "community" and readable:
+            readable.clear()
+            syncing.append(True)
+            try:
+                w["community"].value = views.readable_community(w["height"].value)
+            finally:
+                syncing.pop()
         try:
             shown = view if source == GIVEN else views.build(
                 source, height=w["height"].value, community_k=int(w["community"].value), rank=int(w["rank"].value),
@@ -227,13 +208,13 @@ def build_gui(viewer, *, initial: str = "connectome", path=None, height: float =
             viewer.select(viewer.selected.node)  # its memberships at the new height
 
     for key in ("source", "community", "rank", "seed"):
-        w[key].on_update(show)
+        w[key].on_update(lambda _: syncing or show())
     w["height"].on_update(height)
     w["labels"] = labels
     w["log_threshold"].on_update(lambda _: syncing or set_threshold(_floor3(10 ** w["log_threshold"].value)))
     w["threshold"].on_update(lambda _: syncing or set_threshold(max(0.0, float(w["threshold"].value))))
     w["reveal"].on_click(lambda _: set_threshold(_floor3(viewer.drawn_summary()["strongest"])))
-    w["color_by"].on_update(lambda _: viewer.set_color_by(w["color_by"].value))
+    w["color_by"].on_update(lambda _: syncing or viewer.set_color_by(w["color_by"].value))
     for key in ("meshes", "centroids", "edges"):
         w[key].on_update(lambda _, key=key: viewer.set_visible(**{key: w[key].value}))
     w["search"].on_update(search)
@@ -258,36 +239,65 @@ def build_gui(viewer, *, initial: str = "connectome", path=None, height: float =
             share.show_in_address_bar(client, query)
 
         w["link"].on_click(link)
+    def cut():
+        """The partition whose link communities the region panel lists: a graph file's own, else
+        the shipped connectome's, at the chosen height; None for a file with too few links."""
+        height = round(w["height"].value, 4)
+        if labels[w["source"].value] != "file":
+            return views.community_cut(height)
+        if "found" not in own:
+            try:
+                own["found"] = link_communities(viewer.view.graph)
+            except TopokitError:
+                own["found"] = None
+        return None if own["found"] is None else own["found"].cut(height)
+
+    def memberships(node):
+        part, own_graph = cut(), labels[w["source"].value] == "file"
+        return () if part is None else views.memberships(part, [node], viewer.view.nodes if own_graph else None)[node]
+
+    def communities_note() -> str:
+        if labels[w["source"].value] != "file":
+            return f" (of the shipped connectome at h={w['height'].value:g})"
+        if cut() is None:
+            return f" ({Path(path).name} has too few links for link communities)"
+        return f" (of {Path(path).name} itself at h={w['height'].value:g})"
+
     viewer.on_change(refresh)
-    # the panel lists a region's link communities at the chosen height (of the shipped connectome)
     if allen:
-        viewer.memberships = lambda node: views.memberships(views.community_cut(round(w["height"].value, 4)),
-                                                            [node])[node]
+        viewer.memberships = memberships
     show()
     return w
 
 
 def scene_html(viewer) -> str:
-    """The standalone HTML of what ``viewer`` draws now, from its tab's camera (:mod:`atlas.viewer.export`)."""
+    """The standalone HTML of what ``viewer`` draws now (its focus and legend too), from its tab's
+    camera (:mod:`atlas.viewer.export`)."""
     from atlas.viewer import export
 
-    camera = viewer.client.camera if viewer.client is not None else None
-    pose = None if camera is None else {"position": camera.position, "look_at": camera.look_at,
-                                        "up": camera.up_direction}
-    return export.scene_html(viewer.view, camera=viewer.camera, pose=pose, color_by=viewer.color_by,
+    return export.scene_html(viewer.view, camera=viewer.camera, pose=camera_pose(viewer), color_by=viewer.color_by,
                              threshold=viewer.threshold, meshes=viewer.show_meshes, hidden=viewer.hidden,
-                             hemisphere=viewer.hemisphere)
+                             hemisphere=viewer.hemisphere, selected=viewer.selected and viewer.selected.node)
+
+
+def camera_pose(viewer) -> dict | None:
+    """The tab's camera as ``position``, ``look_at``, ``up`` (lists) and ``fov`` (radians); None for a
+    viewer on a whole server."""
+    if viewer.client is None:
+        return None
+    camera = viewer.client.camera
+    pose = {k: [float(x) for x in getattr(camera, attr)]
+            for k, attr in (("position", "position"), ("look_at", "look_at"), ("up", "up_direction"))}
+    return {**pose, "fov": float(camera.fov)}
 
 
 def view_state(viewer, w: dict) -> dict:
     """What a saved view holds: the panel's choices, the threshold, the selection, the tab's camera."""
     state = {k: w[k].value for k in STATE_KEYS[1:]}
-    state.update(source=w["labels"][w["source"].value], threshold=viewer.threshold,
+    state.update(source=w["labels"][w["source"].value], threshold=viewer.threshold, color_by=viewer.color_by,
                  selected=viewer.selected.node if viewer.selected else None, hidden=sorted(viewer.hidden))
     if viewer.client is not None:
-        camera = viewer.client.camera
-        state["camera"] = {k: [float(x) for x in getattr(camera, attr)]
-                           for k, attr in (("position", "position"), ("look_at", "look_at"), ("up", "up_direction"))}
+        state["camera"] = camera_pose(viewer)
     return state
 
 
@@ -306,8 +316,10 @@ def restore_view(viewer, w: dict, state: dict) -> None:
     if state.get("selected") in viewer.view.nodes:
         viewer.select(state["selected"])
     if "camera" in state and viewer.client is not None:
-        camera = viewer.client.camera
-        camera.position, camera.look_at, camera.up_direction = (tuple(state["camera"][k]) for k in ("position", "look_at", "up"))
+        camera, pose = viewer.client.camera, state["camera"]
+        if "fov" in pose:
+            camera.fov = pose["fov"]
+        camera.position, camera.look_at, camera.up_direction = (tuple(pose[k]) for k in ("position", "look_at", "up"))
 
 
 def serve_tabs(server, options: dict, **gui_args) -> dict:

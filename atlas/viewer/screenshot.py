@@ -175,7 +175,7 @@ def screenshot(viewer, path, width: int = 1280, height: int = 800, *, timeout: f
     return path
 
 
-def snapshot(obj, path, *, width: int = 1280, height: int = 800, camera: str = "oblique", color_by: str = "role",
+def snapshot(obj, path, *, width: int = 1280, height: int = 800, camera: str = "oblique", color_by: str | None = None,
              threshold: float | None = None, meshes: bool = True, timeout: float = 120.0) -> Path:
     """PNG of a :class:`~atlas.viewer.views.View`, :class:`topokit.LayeredGraph` or :class:`topokit.Graph`.
 
@@ -197,7 +197,8 @@ def snapshot(obj, path, *, width: int = 1280, height: int = 800, camera: str = "
     camera : {"oblique", "dorsal", "lateral", "anterior"}, optional
         The camera preset; default ``"oblique"``.
     color_by : {"role", "allen", "division"}, optional
-        How regions are coloured; default ``"role"``.
+        How regions are coloured; default None: the view's own default
+        (:attr:`atlas.viewer.views.View.default_color_by`).
     threshold : float, optional
         Edges weaker than this are not drawn, >= 0; default None:
         :data:`atlas.viewer.scene.DEFAULT_THRESHOLD` (0.05).

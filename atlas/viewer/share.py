@@ -2,8 +2,9 @@
 
 ``http://127.0.0.1:8080/?source=net46&threshold=0.1&color_by=division&selected=MOp&hidden=CP,ACB
 &hemisphere=right&initialCameraPosition=21.3,-35.5,23.7&...``. The camera travels under viser's own
-parameter names (``initialCameraPosition``, ``initialCameraLookAt``, ``initialCameraUp``, which
-viser's page reads as it loads), the rest is applied by the server when the tab connects.
+parameter names (``initialCameraPosition``, ``initialCameraLookAt``, ``initialCameraUp`` and
+``initialCameraFov`` in radians, which viser's page reads as it loads), the rest is applied by the
+server when the tab connects.
 
 viser hands the server no page URL, so the tab is asked for it: a line of JavaScript (viser's
 ``RunJavascriptMessage``, sent on the tab's own connection) copies ``window.location.search`` into
@@ -15,6 +16,7 @@ localStorage handle); the browser test ``test_a_link_restores_the_view`` fails i
 from __future__ import annotations
 
 import json
+import math
 from urllib.parse import parse_qsl, urlencode
 
 from topokit.errors import ConstraintError
@@ -22,7 +24,9 @@ from topokit.errors import ConstraintError
 FIELDS = {"source": str, "height": float, "community": int, "rank": int, "seed": int, "color_by": str,
           "meshes": bool, "centroids": bool, "edges": bool, "threshold": float, "hemisphere": str,
           "selected": str, "hidden": list}
-CAMERA_PARAMS = {"position": "initialCameraPosition", "look_at": "initialCameraLookAt", "up": "initialCameraUp"}
+CAMERA_PARAMS = {"position": "initialCameraPosition", "look_at": "initialCameraLookAt", "up": "initialCameraUp",
+                 "fov": "initialCameraFov"}
+POSE = ("position", "look_at", "up")  # a link's camera needs these three; its fov is optional
 STORAGE_PREFIX = "viser-user:"  # viser's LocalStorageHandle keeps its keys under this prefix
 TRUE, FALSE = ("1", "true", "yes", "on"), ("0", "false", "no", "off")
 
@@ -34,7 +38,7 @@ def to_query(state: dict) -> str:
     ----------
     state : dict
         The panel's choices (:data:`FIELDS`; None values are left out) and optionally ``camera``,
-        a dict of ``position``, ``look_at`` and ``up`` triples.
+        a dict of ``position``, ``look_at`` and ``up`` triples and optionally ``fov`` (radians).
 
     Returns
     -------
@@ -57,8 +61,9 @@ def to_query(state: dict) -> str:
             value = ",".join(value)
         pairs.append((key, f"{value:.6g}" if isinstance(value, float) else str(value)))
     for key, param in CAMERA_PARAMS.items():
-        if key in state.get("camera", {}):
-            pairs.append((param, ",".join(f"{float(x):.6g}" for x in state["camera"][key])))
+        if key in (state.get("camera") or {}):
+            value = state["camera"][key]
+            pairs.append((param, ",".join(f"{float(x):.6g}" for x in (value if key in POSE else [value]))))
     return urlencode(pairs)
 
 
@@ -74,8 +79,8 @@ def from_query(query: str) -> dict:
     Returns
     -------
     dict
-        The state, values typed as :data:`FIELDS`, and ``camera`` when the link carries all three of
-        its parameters.
+        The state, values typed as :data:`FIELDS`, and ``camera`` when the link carries its
+        position, look-at and up (and its ``fov`` when the link has one).
 
     Raises
     ------
@@ -94,9 +99,9 @@ def from_query(query: str) -> dict:
         if key in FIELDS:
             state[key] = _typed(key, text, FIELDS[key])
         elif key in params:
-            camera[params[key]] = _triple(key, text)
-    if len(camera) == len(CAMERA_PARAMS):
-        state["camera"] = camera
+            camera[params[key]] = _numbers(key, text, 3 if params[key] in POSE else 1)
+    if all(key in camera for key in POSE):
+        state["camera"] = {**camera, **({"fov": camera["fov"][0]} if "fov" in camera else {})}
     return state
 
 
@@ -114,13 +119,14 @@ def _typed(key: str, text: str, kind):
                               f"got {text!r}") from None
 
 
-def _triple(key: str, text: str) -> tuple[float, float, float]:
+def _numbers(key: str, text: str, n: int) -> tuple[float, ...]:
     try:
         values = tuple(float(x) for x in text.split(","))
     except ValueError:
         values = ()
-    if len(values) != 3:
-        raise ConstraintError(f"link parameter {key} must be three numbers x,y,z, got {text!r}")
+    if len(values) != n or not all(map(math.isfinite, values)):
+        raise ConstraintError(f"link parameter {key} must be " + ("three numbers x,y,z" if n == 3 else "a number") +
+                              f", got {text!r}")
     return values
 
 

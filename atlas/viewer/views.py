@@ -121,6 +121,13 @@ class View:
         return isinstance(self.graph, LayeredGraph)
 
     @property
+    def default_color_by(self) -> str:
+        """The colouring a view opens in: ``"role"`` for a LayeredGraph (its layers) or a graph placed
+        by hand, ``"division"`` (Allen's anatomy) for any other graph on the atlas, whose roles are the
+        network roles of Wang et al. 2024, not anatomy."""
+        return "division" if self.allen and not self.layered else "role"
+
+    @property
     def nodes(self) -> tuple[str, ...]:
         """The node names in the graph's order (Allen acronyms, ``X_L`` for the left hemisphere)."""
         return tuple(self.graph.nodes)
@@ -429,9 +436,10 @@ def community_cut(height: float):
     return connectome_communities().cut(height)
 
 
-def memberships(part, nodes) -> dict[str, tuple[int, ...]]:
-    """For each node name, the (1-based) link communities of ``part`` that contain it."""
-    names = connectome_graph().nodes
+def memberships(part, nodes, names=None) -> dict[str, tuple[int, ...]]:
+    """For each node name, the (1-based) link communities of ``part`` that contain it; ``names``: the
+    node names of the graph ``part`` cuts (default the shipped connectome's)."""
+    names = connectome_graph().nodes if names is None else names
     out: dict[str, list[int]] = {}
     for k, members in enumerate(part.node_sets):
         for i in members:

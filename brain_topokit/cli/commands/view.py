@@ -48,7 +48,9 @@ def register(subparsers) -> None:
                    help=f"hide edges weaker than this, >= 0 (default {DEFAULT_THRESHOLD}, as in the paper, or for a view "
                    f"that would draw more than {READABLE_EDGES} edges at it, e.g. the whole connectome, the threshold of "
                    f"its {READABLE_EDGES} strongest; the slider shows more; 0 shows all)")
-    p.add_argument("--color-by", choices=COLOR_BY, default="role", help="region colours (default role)")
+    p.add_argument("--color-by", choices=COLOR_BY, default=None, help="region colours (default: division, Allen's "
+                   "anatomy, for the whole connectome and other graphs without layers; role, the network layers of "
+                   "Wang et al., for NET-31/46/49, NET-Rand and select candidates)")
     p.add_argument("--camera", choices=CAMERA_PRESETS, default="oblique", help="initial camera")
     p.add_argument("--no-meshes", action="store_true", help="centroid spheres only")
     p.add_argument("--screenshot", metavar="OUT.png", help="write a PNG of the view and exit (renders in "
@@ -89,7 +91,7 @@ def run(args) -> int:
         if getattr(args, flag[2:]):
             output_file(getattr(args, flag[2:]), flag)
     source = args.preset or ("file" if args.graph_file else "connectome")
-    if args.community is None:
+    if args.community is None and source == "community":
         args.community = views.readable_community(views.check_height(args.height))
     first = views.build(source, height=args.height, community_k=args.community, rank=args.rank, seed=args.seed,
                         path=args.graph_file)  # every check happens before a server starts

@@ -32,6 +32,11 @@ def _drawable(nodes, threshold=scene.DEFAULT_THRESHOLD):
     return sub, int((sub >= threshold).sum())
 
 
+def _click(origin, direction):
+    """A scene click as viser reports it: the ray through the clicked pixel."""
+    return SimpleNamespace(ray_origin=tuple(float(x) for x in origin), ray_direction=tuple(direction))
+
+
 @pytest.fixture(scope="module")
 def viewer():
     v = Viewer.start(server.LOOPBACK, 0, quiet=True)
@@ -143,15 +148,18 @@ def test_click_on_a_centroid_or_a_mesh_selects_its_region(viewer):
     i = int(np.argmax(gaps.min(axis=1)))  # the region farthest from all others
     assert gaps[i].min() > 0.6
     origin = positions[i] + np.array([0.0, 0.0, 0.5])  # 0.5 mm above it, looking down at it
-    viewer._clicked_sphere(SimpleNamespace(instance_index=None, ray_origin=tuple(origin),
-                                           ray_direction=(0.0, 0.0, -1.0)))
+    viewer._clicked(_click(origin, (0.0, 0.0, -1.0)))
     assert viewer.selected.node == viewer.view.nodes[i]
-    viewer._clicked_sphere(SimpleNamespace(instance_index=3, ray_origin=None, ray_direction=None))
-    assert viewer.selected.node == viewer.view.nodes[3]
     # a ray from above MOp (on the dorsal surface) straight down meets MOp's mesh first
     mop = positions[viewer.view.nodes.index("MOp")]
-    viewer._clicked_mesh(SimpleNamespace(ray_origin=tuple(mop + (0, 0, 10)), ray_direction=(0.0, 0.0, -1.0)))
+    viewer.set_visible(centroids=False)  # spheres hidden: only the meshes are picked
+    viewer._clicked(_click(mop + (0, 0, 10), (0.0, 0.0, -1.0)))
     assert viewer.selected.node == "MOp"
+    viewer._clicked(_click(mop + (0, 0, 10), (0.0, 0.0, 1.0)))  # a ray into the sky: the selection stays
+    assert viewer.selected.node == "MOp"
+    viewer.set_visible(centroids=True)
+    # no scene node is clickable: viser would outline the whole merged mesh of every region on hover
+    assert not any(handle._impl.click_cb for handle in viewer._nodes.values())
     with pytest.raises(UnknownNameError, match="MOpp"):
         viewer.select("MOpp")
 
@@ -196,6 +204,46 @@ def test_gui_switches_views_and_searches(viewer):
     expected = tuple(k + 1 for k, members in enumerate(part.node_sets)
                      if views.connectome_graph().index("MOp") in set(members.tolist()))
     assert viewer.select("MOp").clusters == expected and expected
+    assert w["info"].content.endswith("(of the shipped connectome at h=0.8)")
+
+
+def test_the_connectome_opens_in_allen_divisions_and_layered_views_in_their_roles():
+    v = Viewer.start(server.LOOPBACK, 0, quiet=True)
+    try:
+        w = gui.build_gui(v, initial="connectome")
+        assert v.color_by == w["color_by"].value == "division" and "Regions by division" in w["legend"].content
+        w["source"].value = "NET-46"  # the network layers of Wang et al.
+        assert v.color_by == w["color_by"].value == "role"
+        w["color_by"].value = "allen"  # a colouring chosen holds for the views that follow
+        w["source"].value = gui.LABELS["connectome"]
+        assert v.color_by == "allen"
+    finally:
+        v.stop()
+
+
+def test_a_graph_files_region_panel_lists_its_own_link_communities(tmp_path):
+    import topokit
+
+    nodes = ["MOp", "MOs", "SSp-ul", "CP", "GPe"]
+    w = np.zeros((5, 5))
+    for a, b in [(0, 1), (1, 0), (1, 2), (2, 0), (3, 4), (4, 3), (0, 3)]:
+        w[a, b] = 1.0
+    path = tmp_path / "mine.csv"
+    topokit.write_matrix_csv(topokit.from_numpy(w, nodes=nodes), path)
+    tiny = tmp_path / "tiny.csv"
+    topokit.write_matrix_csv(topokit.from_numpy(np.array([[0, 1.0], [0, 0]]), nodes=["MOp", "MOs"]), tiny)
+    v = Viewer.start(server.LOOPBACK, 0, quiet=True)
+    try:
+        panel = gui.build_gui(v, initial="file", path=path)
+        part = topokit.link_communities(v.view.graph).cut(0.8)
+        expected = tuple(k + 1 for k, members in enumerate(part.node_sets) if 3 in set(members.tolist()))
+        assert v.select("CP").clusters == expected and expected  # this graph's communities, not the connectome's
+        assert panel["info"].content.endswith("(of mine.csv itself at h=0.8)")
+        panel = gui.build_gui(v, initial="file", path=tiny)
+        assert v.select("MOp").clusters == ()
+        assert panel["info"].content.endswith("(tiny.csv has too few links for link communities)")
+    finally:
+        v.stop()
 
 
 def test_gui_visibility_checkboxes_and_set_visible_agree(viewer):
@@ -216,6 +264,7 @@ def test_gui_threshold_status_and_legend_follow_the_data(viewer):
     # the slider spans the data on a log scale, up to the strongest edge (20.4), not a fixed 2.0
     assert w["log_threshold"].max >= np.log10(sub.max()) > w["log_threshold"].max - 0.1
     assert "strength (log scale; the data has no signs)" in w["legend"].content
+    w["color_by"].value = "role"
     assert "network roles of Wang et al. 2024" in w["legend"].content and "not anatomy" in w["legend"].content
     assert f"{sub.max():.3g}" in w["legend"].content
     for value in (0.5, 0.0, 0.05):
@@ -386,10 +435,8 @@ def test_hidden_regions_lose_their_sphere_mesh_label_and_edges(viewer):
     assert len(viewer._meshes.shown_faces(viewer.shown)) == total - _mesh_faces("MOp") - _mesh_faces("AUDp")
     # a ray from above MOp no longer picks MOp's mesh; a click on sphere instance k is the k-th shown region
     mop = scene.ccf_to_world(viewer.regions[["ap", "dv", "ml"]].to_numpy())[view.nodes.index("MOp")].astype(float)
-    viewer._clicked_mesh(SimpleNamespace(ray_origin=tuple(mop + (0, 0, 10)), ray_direction=(0.0, 0.0, -1.0)))
+    viewer._clicked(_click(mop + (0, 0, 10), (0.0, 0.0, -1.0)))
     assert viewer.selected is None or viewer.selected.node != "MOp"
-    viewer._clicked_sphere(SimpleNamespace(instance_index=view.nodes.index("MOp"), ray_origin=None, ray_direction=None))
-    assert viewer.selected.node == keep[view.nodes.index("MOp")]
     with pytest.raises(ConstraintError, match="'CP', 'MOpp' are not in the view 'NET-46'"):
         viewer.set_hidden({"MOpp", "CP"})
     viewer.set_hidden(())
@@ -449,9 +496,11 @@ def test_link_query_round_trip_and_bad_values():
     state = {"source": "community", "height": 0.65, "community": 3, "rank": 1, "seed": 2, "color_by": "division",
              "meshes": False, "centroids": True, "edges": True, "threshold": 0.0123, "hemisphere": "right",
              "selected": "MOp", "hidden": ["CP", "ACB"],
-             "camera": {"position": (1.5, -2.0, 3.25), "look_at": (0.0, 0.0, 0.0), "up": (0.0, 0.0, 1.0)}}
+             "camera": {"position": (1.5, -2.0, 3.25), "look_at": (0.0, 0.0, 0.0), "up": (0.0, 0.0, 1.0),
+                        "fov": 0.785398}}
     query = share.to_query(state)
     assert "initialCameraPosition=1.5%2C-2%2C3.25" in query  # viser's own parameter, read by its page
+    assert "initialCameraFov=0.785398" in query
     assert share.from_query("?" + query) == state
     assert share.from_query("source=net46") == {"source": "net46"}  # a partial camera is no camera
     assert "camera" not in share.from_query("initialCameraPosition=1,2,3")
@@ -461,6 +510,8 @@ def test_link_query_round_trip_and_bad_values():
         share.from_query("edges=maybe")
     with pytest.raises(ConstraintError, match="initialCameraUp must be three numbers"):
         share.from_query("initialCameraUp=0,1")
+    with pytest.raises(ConstraintError, match="initialCameraFov must be a number, got 'nan'"):
+        share.from_query("initialCameraFov=nan")
 
 
 def test_a_link_restores_hidden_regions_and_hemisphere(viewer):
@@ -579,6 +630,18 @@ def test_topokit_view_html_is_a_standalone_scene(tmp_path, capsys):
     assert labels == sorted(views.preset("net46").nodes)  # every region named
     kinds = {m["type"] for m in messages}
     assert {"LineSegmentsMessage", "BatchedMeshesMessage", "GlbMessage", "SetCameraPositionMessage"} <= kinds
+
+
+def test_the_panels_html_export_keeps_the_focus_and_has_the_legend(viewer):
+    gui.build_gui(viewer, initial="net46")
+    viewer.select("MOp")
+    html = gui.scene_html(viewer)
+    legend = html[html.index('<div id="topokit-legend"'):]
+    assert "out of MOp" in legend and "into MOp" in legend and f"Regions by {viewer.color_by}" in legend
+    focus = [m for m in _embedded_messages(html) if m["type"] == "LineSegmentsMessage"
+             and m["name"] == "/edges/selected"]
+    assert len(focus) == 1  # MOp's out- and in-edges drawn on top, as in the tab
+    viewer.select(None)
 
 
 def test_html_export_leaves_hidden_regions_out():
