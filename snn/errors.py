@@ -59,4 +59,4 @@ class FewUpdatesWarning(UserWarning):
 
 
 class UntunedDefaultWarning(UserWarning):
-    """Training with a task's ARS default for a policy family that no tuning study produced (:attr:`snn.Task.provenance`)."""
+    """Training with a task's ARS default for a policy family that no tuning study produced (:meth:`snn.Task.provenance_of`)."""

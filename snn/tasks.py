@@ -15,7 +15,7 @@ learns to stop pushing; measured here, nu = 0.1-0.3 reach it in every seed tried
 300k training steps, an evaluation of 10 noise-free episodes every 10k steps, 10 seeds, at most
 1000 steps per episode. The -v4 versions are closer to the paper's -v2 environments.
 
-Provenance: every default says where it comes from (:attr:`Task.provenance`: which tuning study and
+Provenance: every default says where it comes from (:meth:`Task.provenance_of`: which tuning study and
 trial); one without a line was never tuned, and :func:`snn.train` / :func:`snn.score` warn
 (:class:`snn.errors.UntunedDefaultWarning`) naming the ``topokit study tune`` command that tunes it.
 

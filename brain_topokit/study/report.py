@@ -25,6 +25,7 @@ from brain_topokit.study.efficiency import efficiency_text, per_step_means, stud
 from brain_topokit.study.grid import REFERENCE, Grid, describe, is_topology, paper_row, resolve, rule
 from brain_topokit.study.paper import CLAIMS, PAPER_N_SEEDS, PAPER_TASK_SPACES, paper_score, paper_task
 from brain_topokit.study.run import JobRecord, read_job_record, record_path
+from brain_topokit.study.tuning import fairness_markdown
 
 STEP_UNIT = 10_000  # the paper's figures count training steps in units of 10k
 
@@ -375,6 +376,7 @@ def write_report(grid: Grid, out, *, report_dir=None, nulls: int = 1000, motifs:
              "and `MLP-ARS` / `LSTM-ARS` are the same kinds of network trained by our ARS, sized to NET-46. A "
              "paper cell trained by another rule than our row is marked \"by RULE\" and not tested against.", "",
              TUNING_TEXT, "",
+             "## Tuning fairness", "", fairness_markdown(Path(out) / "tuning"), "",
              *efficiency_text(frame, efficiency),
              "## The paper's claims", "",
              "Each claim the paper makes about NET-46 (Figure 5, Table 1, Section 4.4 with its P-values; "

@@ -178,3 +178,33 @@ def write_summary(path: Path, study, plan: TuningPlan, task: str, architecture: 
 def read_summaries(out) -> dict[tuple[str, str], dict]:
     """Every row summary under ``out``: ``{(task, architecture): summary}``."""
     return {(p.parent.name, p.stem): json.loads(p.read_text()) for p in sorted(Path(out).glob("*/*.json"))}
+
+
+def fairness_markdown(out) -> str:
+    """The "Tuning fairness" section: per task and row, the plan, trials finished and pruned, seeds
+    run, and the best setting with its mean over the tuning seeds (from the records in ``out``)."""
+    import pandas as pd
+
+    from brain_topokit.markdown import markdown_table
+
+    rows = []
+    for (task, architecture), s in read_summaries(out).items():
+        best = s["best"] or {}
+        setting = best.get("ars") or best.get("options") or {}
+        rows.append({"task": task, "row": architecture, "family": "ARS" if rule(architecture) == "ARS" else "PPO",
+                     "trials": s["n_finished"], "of": s["plan"]["n_trials"], "pruned": s["n_pruned"],
+                     "pruned_fraction": round(s["n_pruned"] / max(s["n_finished"], 1), 2),
+                     "seeds_run": s["seeds_run"], "steps_per_trial_seed": s["plan"]["steps"],
+                     "tuning_seeds": " ".join(map(str, s["plan"]["seeds"])),
+                     "best_trial": best.get("trial"), "best_mean": None if not best else round(best["value"], 2),
+                     "best_setting": ", ".join(f"{k}={v:.4g}" if isinstance(v, float) else f"{k}={v}"
+                                               for k, v in sorted(setting.items()))})
+    if not rows:
+        return "No row has been tuned by the shared protocol yet (`topokit study tune`)."
+    frame = pd.DataFrame(rows)
+    return ("Every row of a task is tuned by one protocol (`topokit study tune`, `brain_topokit.study.tuning`): "
+            "the same search space per optimiser family, the same first points, the same number of trials, the "
+            "budget per trial and seed below, on tuning seeds no table reports; value = mean final reward over the "
+            "seeds a trial ran (5 noise-free episodes after training); successive halving over seeds prunes a "
+            "trial whose mean is not in the better half at its rung. A row with fewer trials than `of` is still "
+            "being tuned: compare rows only at the same count.\n\n" + markdown_table(frame))
