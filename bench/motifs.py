@@ -4,16 +4,18 @@ networkx and igraph routes.
 Targets (issue 34, the mixing criterion of issue 15): NET-46 1000 degree-preserving nulls with
 censuses <= 0.3 s; the whole ipsilateral connectome (16,864 edges without self-loops) 1000 degree
 nulls <= 5 s; ``degree_reciprocal`` within 1.5x of ``degree``; 2 threads >= 1.7x one thread, the
-same bits. Baselines in the same run: the code of ``--baseline-ref`` (the commit before issue 34;
-its ``topokit`` extracted with ``git archive`` into a temporary folder and timed in a subprocess),
+same bits. Baselines in the same run: the code of ``--baseline-ref`` (the commit before issue 34)
+and of ``--previous-ref`` (the first compiled nulls, before the bit-row chains), each ``topokit``
+extracted with ``git archive`` into a temporary folder and timed in a subprocess,
 networkx ``directed_edge_swap`` + ``triadic_census`` per null (as many accepted swaps as ours
 accepted), and igraph ``rewire`` (10 x edges trials) + igraph's C ``triad_census``; slow baselines run
-a few nulls and are scaled to 1000. The incremental census (kept up to date switch by switch) is
-timed against the recount at the end of each chain on the same nulls.
+a few nulls and are scaled to 1000. Where the time goes: the switch chains and the census of the
+same nulls timed apart, on one thread (CPU seconds, best of 3).
 
     python -m bench.motifs                  # writes bench/results/motifs.json
     python -m bench.motifs --quick          # fewer baseline nulls
-    python -m bench.motifs --no-baseline    # skip the pre-issue-34 code
+    python -m bench.motifs --no-baseline    # skip the older code
+    python -m bench.motifs --graph ipsi --repeats 3   # one graph's row, best of 3 wall times
 """
 
 from __future__ import annotations
@@ -65,6 +67,7 @@ def igraph_route(graph, nulls: int) -> None:
 
 
 BASELINE_REF = "93e8135"  # main before issue 34
+PREVIOUS_REF = "6d9fd29"  # issue 34's first compiled nulls (bool-matrix chains with a branch per test)
 GRAPHS = {"NET-46 (connectome)": "net46", "ipsi connectome": "ipsi"}
 MODELS = ("erdos_renyi", "degree", "degree_reciprocal")
 
@@ -76,9 +79,9 @@ def load(key: str):
     return presets.net46().to_graph() if key == "net46" else atlas.load_connectome("ipsi", "nonzero").graph
 
 
-def baseline_times(ref: str, nulls: dict, keys=("net46", "ipsi")) -> dict:
-    """``motif_profile`` wall seconds per 1000 nulls, per graph and model, under the code of ``ref`` (in a
-    subprocess; ``nulls[key]`` nulls timed and scaled: that code's cost grows linearly with them)."""
+def baseline_times(ref: str, nulls: dict, keys=("net46", "ipsi"), repeats: int = 1) -> dict:
+    """``motif_profile`` wall seconds per 1000 nulls (best of ``repeats``), per graph and model, under the
+    code of ``ref`` (in a subprocess; ``nulls[key]`` nulls timed and scaled: the cost grows linearly with them)."""
     root = Path(__file__).resolve().parent.parent
     with tempfile.TemporaryDirectory() as tmp:
         archive = subprocess.run(["git", "archive", ref, "topokit"], cwd=root, capture_output=True, check=True).stdout
@@ -89,26 +92,36 @@ def baseline_times(ref: str, nulls: dict, keys=("net46", "ipsi")) -> dict:
                   f"for name, key in GRAPHS.items():\n    if key not in {tuple(keys)!r}: continue\n    g = load(key)\n"
                   "    for model in MODELS:\n"
                   f"        k = {nulls!r}[key]\n"
-                  "        t = time.perf_counter(); p = topokit.motif_profile(g, k, model, seed=0)\n"
-                  "        out[f'{name}|{model}'] = [(time.perf_counter() - t) * 1000 / k, p.accepted_swaps_per_edge, k]\n"
+                  "        topokit.motif_profile(g, 2, model, seed=0)  # compile (numba code)\n"
+                  f"        best = float('inf')\n        for _ in range({repeats}):\n"
+                  "            t = time.perf_counter(); p = topokit.motif_profile(g, k, model, seed=0)\n"
+                  "            best = min(best, time.perf_counter() - t)\n"
+                  "        out[f'{name}|{model}'] = [best * 1000 / k, p.accepted_swaps_per_edge, k]\n"
                   "print(json.dumps(out))\n")
         done = subprocess.run([sys.executable, "-c", script], cwd=root, capture_output=True, text=True, check=True)
     return json.loads(done.stdout.strip().splitlines()[-1])
 
 
-def census_routes(adj, nulls: int, reciprocal: bool) -> dict:
-    """Seconds per null: chains + recount at the end vs chains keeping the census switch by switch."""
+def time_split(adj, nulls: int, reciprocal: bool) -> dict:
+    """CPU seconds per 1000 nulls on one thread (best of 3): the switch chains, then the census of their graphs."""
+    import numba
+
     from topokit.motifs import census as census_mod
     from topokit.nulls import _switched
 
-    recount, wall_r, _ = timed(lambda: census_mod.bit_census(
-        _switched(adj, nulls, reciprocal, 10, 5, np.random.default_rng(0)).adjacency))
-    inc, wall_i, _ = timed(lambda: _switched(adj, nulls, reciprocal, 10, 5, np.random.default_rng(0), incremental=True))
-    assert np.array_equal(inc.census, recount)  # the same nulls, the same counts
-    return {"nulls_timed": nulls, "recount_s_per_1000": wall_r / nulls * 1000, "incremental_s_per_1000": wall_i / nulls * 1000}
+    numba.set_num_threads(1)
+    chains, census = [], []
+    for _ in range(3):
+        batch, _, cpu = timed(lambda: _switched(adj, nulls, reciprocal, 10, 5, np.random.default_rng(0)))
+        chains.append(cpu)
+        census.append(timed(lambda batch=batch: census_mod.bit_census(batch.adjacency))[2])
+    numba.set_num_threads(2)
+    return {"nulls_timed": nulls, "chains_cpu_s_per_1000": min(chains) / nulls * 1000,
+            "census_cpu_s_per_1000": min(census) / nulls * 1000}
 
 
-def case(name, graph, nulls: int, baseline_nulls: int, seed: int = 0, before: dict | None = None) -> dict:
+def case(name, graph, nulls: int, baseline_nulls: int, seed: int = 0, before: dict | None = None,
+         previous: dict | None = None, repeats: int = 1) -> dict:
     import numba
 
     from topokit.motifs import census as census_mod
@@ -121,7 +134,8 @@ def case(name, graph, nulls: int, baseline_nulls: int, seed: int = 0, before: di
         profiles = {}
         for threads in (2, 1):
             numba.set_num_threads(threads)
-            prof, wall, cpu = timed(lambda model=model: motif_profile(graph, nulls, model, seed=seed))
+            runs = [timed(lambda model=model: motif_profile(graph, nulls, model, seed=seed)) for _ in range(repeats)]
+            prof, wall, cpu = min(runs, key=lambda run: run[1])  # best of the repeats (wall)
             profiles[threads] = prof
             tag = "" if threads == 2 else "_1thread"
             row[f"ours_{model}{tag}_s"] = wall
@@ -138,12 +152,16 @@ def case(name, graph, nulls: int, baseline_nulls: int, seed: int = 0, before: di
             row[f"before_{model}_nulls_timed"] = old_nulls
             row[f"before_{model}_accepted_swaps_per_edge"] = old_acc
             row[f"speedup_{model}_vs_before"] = old_s / row[f"ours_{model}_s"]
+        if previous:
+            row[f"previous_{model}_s"] = previous[f"{name}|{model}"][0]
+            row[f"speedup_{model}_vs_previous"] = row[f"previous_{model}_s"] / row[f"ours_{model}_s"]
     row["ours_reciprocal_over_degree"] = row["ours_degree_reciprocal_s"] / row["ours_degree_s"]
     _, wall, _ = timed(lambda: census_mod.dense_census(np.repeat(adj[None], 100, axis=0), False))
     row["dense_matrix_census_per_graph_ms"] = wall / 100 * 1e3
     _, wall, _ = timed(lambda: census_mod.bit_census(np.repeat(adj[None], 100, axis=0)))
     row["ours_census_per_graph_ms"] = wall / 100 * 1e3
-    row["census_routes_degree"] = census_routes(adj, 1000 if m < 2000 else 20, False)
+    for model in ("degree", "degree_reciprocal"):
+        row[f"time_split_{model}_1thread"] = time_split(adj, 1000 if m < 2000 else 22, model == "degree_reciprocal")
     census_mod.igraph_census(adj)  # warm up (imports igraph)
     _, wall, _ = timed(lambda: [census_mod.igraph_census(adj) for _ in range(3)])
     row["igraph_census_per_graph_ms"] = wall / 3 * 1e3
@@ -166,6 +184,8 @@ def main(argv=None) -> int:
     parser.add_argument("--quick", action="store_true", help="fewer baseline nulls")
     parser.add_argument("--no-baseline", action="store_true", help="skip the code before issue 34")
     parser.add_argument("--baseline-ref", default=BASELINE_REF, help="git commit of the 'before' code")
+    parser.add_argument("--previous-ref", default=PREVIOUS_REF, help="git commit of the 'previous' code")
+    parser.add_argument("--repeats", type=int, default=1, help="best of this many wall times (ours, previous)")
     parser.add_argument("--graph", choices=("net46", "ipsi", "all"), default="all",
                         help="rerun one graph's row, keeping the other from bench/results/motifs.json")
     args = parser.parse_args(argv)
@@ -177,12 +197,14 @@ def main(argv=None) -> int:
     load_before = os.getloadavg()
     # the old connectome nulls ran in batches of 22: 110 of them (5 batches), scaled to 1000
     before = None if args.no_baseline else baseline_times(args.baseline_ref, {"net46": 1000, "ipsi": 110}, keys)
+    previous = None if args.no_baseline else baseline_times(args.previous_ref, {"net46": 1000, "ipsi": 1000}, keys,
+                                                            args.repeats)
     t0 = time.perf_counter()
     topokit.motif_profile(load("net46"), 10, "degree_reciprocal")  # compile (numba caches it on disk)
     first_call = time.perf_counter() - t0
     old_rows = {} if args.graph == "all" else {r["graph"]: r for r in json.loads((RESULTS / "motifs.json").read_text())["cases"]}
     rows = [case(name, load(key), 1000, (5 if args.quick else 20) if key == "net46" else (1 if args.quick else 2),
-                 before=before) if key in keys else {**old_rows[name], "from_an_earlier_run": True}
+                 before=before, previous=previous, repeats=args.repeats) if key in keys else {**old_rows[name], "from_an_earlier_run": True}
             for name, key in GRAPHS.items()]
     targets = {
         "NET-46 1000 degree nulls with census <= 0.3 s (wall)": rows[0]["ours_degree_s"] <= 0.3,
@@ -194,11 +216,12 @@ def main(argv=None) -> int:
            for r in rows for model in MODELS},
     }
     write_results("motifs", {"cases": rows, "targets_met": targets, "baseline_ref": None if before is None else args.baseline_ref,
+                             "previous_ref": None if previous is None else args.previous_ref, "repeats": args.repeats,
                              "first_call_s_with_compile": first_call,
                              "load_average_before": load_before, "load_average": os.getloadavg(),
                              "notes": "wall and CPU seconds; ours on 2 numba threads unless '_1thread'; 'before_*' = "
                                       "the baseline ref's code in the same run (a subprocess, BLAS on one thread; ipsi: 110 nulls "
-                                      "scaled to 1000); "
+                                      "scaled to 1000), 'previous_*' = the previous ref's, 1000 nulls, best of the repeats; "
                                       "baselines scaled from the nulls timed; self-loops ignored"})
     return 0
 

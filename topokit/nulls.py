@@ -70,7 +70,6 @@ class NullBatch:
     accepted: np.ndarray
     proposed: float = 0.0
     mixed: bool = True
-    census: np.ndarray | None = None  # (b, 16) counts kept along the chains (``_switched(incremental=True)``)
 
 
 @dataclass(frozen=True)
@@ -127,42 +126,38 @@ def _erdos_renyi(b: int, n: int, m: int, rng: np.random.Generator) -> NullBatch:
 
 
 def _switch_lists(adj: np.ndarray, reciprocal: bool):
-    """Per kind, the items a chain switches: single edges x -> y (all edges in the degree model) and,
-    in the reciprocal model, mutual pairs {x, y} (x < y); a kind with fewer than 2 items stays put."""
+    """Per kind, the items a chain switches, packed as int64 ``x << 32 | y`` in row-major order: single
+    edges x -> y (all edges in the degree model) and, in the reciprocal model, mutual pairs {x, y}
+    (x < y); a kind with fewer than 2 items stays put (empty)."""
     mutual = adj & adj.T if reciprocal else np.zeros_like(adj)
-    xs, ys = (v.astype(np.int32) for v in np.nonzero(adj & ~mutual))
-    mx, my = (v.astype(np.int32) for v in np.nonzero(np.triu(mutual)))
-    if len(xs) < 2:
-        xs, ys = xs[:0], ys[:0]
-    if len(mx) < 2:
-        mx, my = mx[:0], my[:0]
-    return xs, ys, mx, my
+    items = []
+    for cells in (adj & ~mutual, np.triu(mutual)):
+        x, y = (v.astype(np.int64) for v in np.nonzero(cells))
+        items.append(x << 32 | y if len(x) >= 2 else x[:0])
+    return tuple(items)
 
 
 def _switched(adj: np.ndarray, b: int, reciprocal: bool, swaps_per_edge: float, accepted_per_edge: float,
-              rng, incremental: bool = False) -> NullBatch:
+              rng) -> NullBatch:
     """``b`` nulls, each a sequential switch chain on its own random stream (seeds drawn from ``rng``),
     run until the mixing criterion (module docstring) holds or the cap; compiled and spread over the
-    cores (:mod:`topokit.motifs.kernels`). ``incremental`` also keeps each null's census up to date
-    switch by switch (``NullBatch.census``; the tests and ``bench.motifs`` use it, the profile recounts)."""
-    from topokit.motifs.census import triad_table
+    cores (:mod:`topokit.motifs.kernels`)."""
     from topokit.motifs.kernels import switch_batch
 
-    xs, ys, mx, my = _switch_lists(adj, reciprocal)
-    if not len(xs) and not len(mx):
+    singles, mutual = _switch_lists(adj, reciprocal)
+    if not len(singles) and not len(mutual):
         raise ConstraintError("fewer than two edges of a kind to switch: no degree-preserving null exists but the graph")
     m = int(adj.sum())
     # each proposal switches one kind, chosen with probability = the kind's share of the edges (a fixed
     # mixture of two symmetric chains, so uniform stays stationary)
-    share_single = len(xs) / (len(xs) + 2 * len(mx))
+    share_single = len(singles) / (len(singles) + 2 * len(mutual))
     least, most = (math.ceil(x * m) for x in (swaps_per_edge, MAX_SWAPS_PER_EDGE))
     seeds = rng.integers(0, 2**64, size=b, dtype=np.uint64)
-    adjacency, proposed, acc_s, acc_m, met, counts = switch_batch(
-        np.ascontiguousarray(adj, dtype=bool), xs, ys, mx, my, reciprocal, share_single, least, max(least, most),
-        float(accepted_per_edge), seeds, incremental, triad_table())
+    adjacency, proposed, acc_s, acc_m, met = switch_batch(
+        np.ascontiguousarray(adj, dtype=bool), singles, mutual, reciprocal, share_single, least, max(least, most),
+        float(accepted_per_edge), seeds)
     # a switch of two mutual pairs moves four edges, twice a single switch: it counts twice per edge
-    return NullBatch(adjacency, acc_s + 2 * acc_m, float(proposed.mean()), bool(met.all()),
-                     counts if incremental else None)
+    return NullBatch(adjacency, acc_s + 2 * acc_m, float(proposed.mean()), bool(met.all()))
 
 
 def null_batches(adj: np.ndarray, nulls: int, null_model: str, swaps_per_edge: float = 10,

@@ -5,17 +5,24 @@ Every null is a sequential switch chain with its own xoshiro256** stream, seeded
 the caller draws per null: a null's graph depends on its seed only, never on the thread that ran
 it, so the results are the same bit for bit for any numba thread count (``numba.set_num_threads``).
 
-Census: an adjacency is held as bit rows (out- and in-neighbours, 64 nodes a word). For a pair
-i < j, the nodes k > j fall in 16 patterns of the four cells i->k, k->i, j->k, k->j; the counts of
-the 15 intersections of the four bit rows (popcounts) give the 16 pattern counts by Moebius
-inversion, and the pattern with the dyad i-j names the class of each triple. O(n^3 / 64) words.
+Chain: the graph is held as out-neighbour bit rows, flat (64 nodes a word: the connectome's 213
+nodes fit 7 KB, in L1, where a bool matrix took 45 KB), and the items of each kind (edges x -> y,
+mutual pairs {x, y}) packed as ``x << 32 | y``. A proposal is branch-free after its draws: the test
+(no loop, no multi-edge) gives ok = 0 or 1 and every write is done whatever it is (a bit cleared by
+``ok << bit``, an item kept or moved by ``ok * (new ^ old)``), so a rejection costs no mispredicted
+branch; each kind has its own loop (no per-proposal test of which kinds exist), and flat indices
+are unsigned (no negative-index wraparound). The draws are those of the straightforward chain,
+one by one, so the nulls are the same graphs (tested against a plain-Python chain).
 
-The incremental census (:func:`toggle_cell`) updates the 16 counts when one cell flips: only the
-n - 2 triads {i, j, k} change, counted by the same 16 patterns over all k. It is exact (tested
-against a recount) but costs O(n / 64) words per flipped cell, four (eight) flips per accepted
-switch, against one O(n^3 / 64) recount at the end of a chain: with the mixing criterion's
-thousands of accepted switches per null, the recount is the faster (``bench.motifs`` measures
-both), and it is what the nulls use.
+Census: for a pair i < j, the nodes k > j fall in 16 patterns of the four cells i->k, k->i, j->k,
+k->j. The popcounts of the 15 intersections of the four bit rows count, per pattern p, the k
+having at least the cells of p; these superset counts are summed over all pairs of the same dyad
+(i->j, j->i) and turned into exact pattern counts by one Moebius inversion per dyad at the end
+(the inversion is linear), and dyad and pattern name the class. O(n^3 / 64) words.
+
+No incremental census: moving the n - 2 triads of each flipped cell was measured 5x slower than one
+recount per null (``bench/results/motifs.json`` at 6d9fd29): the mixing criterion's >= 5 accepted
+switches per edge flip 20 m cells of O(n / 64) words each, against a recount's ~n^3 / 384 words.
 """
 
 from __future__ import annotations
@@ -26,12 +33,12 @@ from llvmlite import ir
 from numba import types
 from numba.extending import intrinsic
 
-_ALL = np.uint64(0xFFFFFFFFFFFFFFFF)
+_LOW = (1 << 32) - 1
 
 
 @intrinsic
 def _popcount(typingctx, x):
-    sig = types.int64(types.uint64)
+    sig = types.int64(types.int64)
 
     def codegen(context, builder, signature, args):
         fn = builder.module.declare_intrinsic("llvm.ctpop", [ir.IntType(64)])
@@ -89,132 +96,181 @@ def _slots(r, k):
     return p1, p2
 
 
-# -- bit rows and pattern counts ----------------------------------------------------------------------
+# -- bit rows -----------------------------------------------------------------------------------------
 @numba.njit(cache=True)
 def bit_rows(adj):
-    """Out- and in-neighbour bit rows ``(n, words)`` of a 0/1 adjacency (diagonal ignored)."""
+    """Out- and in-neighbour bit rows ``(n, words)`` (int64, bit j & 63 of word j >> 6) of a 0/1
+    adjacency, diagonal ignored."""
     n = adj.shape[0]
     words = (n + 63) // 64
-    out = np.zeros((n, words), np.uint64)
-    inn = np.zeros((n, words), np.uint64)
+    out = np.zeros((n, words), np.int64)
+    inn = np.zeros((n, words), np.int64)
     for i in range(n):
         for j in range(n):
             if i != j and adj[i, j]:
-                out[i, j >> 6] |= np.uint64(1) << np.uint64(j & 63)
-                inn[j, i >> 6] |= np.uint64(1) << np.uint64(i & 63)
+                out[i, j >> 6] |= 1 << (j & 63)
+                inn[j, i >> 6] |= 1 << (i & 63)
     return out, inn
 
 
 @numba.njit(cache=True, inline="always")
-def _patterns(out, inn, i, j, w0, mask0, drop_i, drop_j, total, s):
-    """s[p] = how many k (words w0.., the first masked by mask0, bits drop_i / drop_j cleared when >= 0)
-    have exactly the pattern p = (i->k) | (k->i) << 1 | (j->k) << 2 | (k->j) << 3; ``total`` = their number."""
-    for t in range(16):
-        s[t] = 0
-    words = out.shape[1]
-    for w in range(w0, words):
-        mask = mask0 if w == w0 else _ALL
-        if drop_i >= 0 and w == (drop_i >> 6):
-            mask &= ~(np.uint64(1) << np.uint64(drop_i & 63))
-        if drop_j >= 0 and w == (drop_j >> 6):
-            mask &= ~(np.uint64(1) << np.uint64(drop_j & 63))
-        v0 = out[i, w] & mask
-        v1 = inn[i, w] & mask
-        v2 = out[j, w] & mask
-        v3 = inn[j, w] & mask
-        v01 = v0 & v1
-        v02 = v0 & v2
-        v12 = v1 & v2
-        v012 = v01 & v2
-        s[1] += _popcount(v0)
-        s[2] += _popcount(v1)
-        s[3] += _popcount(v01)
-        s[4] += _popcount(v2)
-        s[5] += _popcount(v02)
-        s[6] += _popcount(v12)
-        s[7] += _popcount(v012)
-        s[8] += _popcount(v3)
-        s[9] += _popcount(v0 & v3)
-        s[10] += _popcount(v1 & v3)
-        s[11] += _popcount(v01 & v3)
-        s[12] += _popcount(v2 & v3)
-        s[13] += _popcount(v02 & v3)
-        s[14] += _popcount(v12 & v3)
-        s[15] += _popcount(v012 & v3)
-    s[0] = total
-    for b in range(4):  # superset Moebius inversion: "all bits of p set" -> "exactly p"
-        bit = 1 << b
-        for t in range(16):
-            if not t & bit:
-                s[t] -= s[t | bit]
+def _has(rows, x, y):
+    return (rows[x, y >> 6] >> (y & 63)) & 1
 
 
+@numba.njit(cache=True, inline="always")
+def _word(words, x, y):
+    """Index of the word of cell x -> y in flat bit rows (unsigned: no negative-index wraparound)."""
+    return np.uint64(x * words + (y >> 6))
+
+
+@numba.njit(cache=True, inline="always")
+def _bit(flat, words, x, y):
+    return (flat[_word(words, x, y)] >> (y & 63)) & 1
+
+
+@numba.njit(cache=True, inline="always")
+def _clear(flat, words, x, y, ok):
+    flat[_word(words, x, y)] &= ~(ok << (y & 63))
+
+
+@numba.njit(cache=True, inline="always")
+def _fill(flat, words, x, y, ok):
+    flat[_word(words, x, y)] |= ok << (y & 63)
+
+
+# -- census -------------------------------------------------------------------------------------------
 @numba.njit(cache=True)
-def census_one(adj, table, counts):
-    """Add the 16 triad counts (census order, by ``table`` of the 64 cell codes) of one adjacency."""
-    n = adj.shape[0]
-    out, inn = bit_rows(adj)
-    s = np.empty(16, np.int64)
+def census_one(out, inn, table, counts):
+    """Add the 16 triad counts (census order, by ``table`` of the 64 cell codes) of the graph of bit
+    rows ``out``, ``inn`` to ``counts``."""
+    n, words = out.shape
+    sup = np.zeros((4, 16), np.int64)  # per dyad: pairs' superset pattern counts
     for i in range(n):
-        for j in range(i + 1, n):
+        for j in range(i + 1, n - 1):
             k0 = j + 1
-            if k0 >= n:
-                continue
-            d = (1 if adj[i, j] else 0) | (2 if adj[j, i] else 0)
-            _patterns(out, inn, i, j, k0 >> 6, _ALL << np.uint64(k0 & 63), -1, -1, n - k0, s)
-            for p in range(16):
-                if s[p]:
-                    counts[table[d | (p << 2)]] += s[p]
+            d = _has(out, i, j) | (_has(out, j, i) << 1)
+            c1 = c2 = c3 = c4 = c5 = c6 = c7 = c8 = c9 = c10 = c11 = c12 = c13 = c14 = c15 = 0
+            w0 = k0 >> 6
+            mask = -1 << (k0 & 63)
+            for w in range(w0, words):
+                v0 = out[i, w] & mask
+                v1 = inn[i, w] & mask
+                v2 = out[j, w] & mask
+                v3 = inn[j, w] & mask
+                mask = -1
+                v01 = v0 & v1
+                v02 = v0 & v2
+                v12 = v1 & v2
+                v012 = v01 & v2
+                c1 += _popcount(v0)
+                c2 += _popcount(v1)
+                c3 += _popcount(v01)
+                c4 += _popcount(v2)
+                c5 += _popcount(v02)
+                c6 += _popcount(v12)
+                c7 += _popcount(v012)
+                c8 += _popcount(v3)
+                c9 += _popcount(v0 & v3)
+                c10 += _popcount(v1 & v3)
+                c11 += _popcount(v01 & v3)
+                c12 += _popcount(v2 & v3)
+                c13 += _popcount(v02 & v3)
+                c14 += _popcount(v12 & v3)
+                c15 += _popcount(v012 & v3)
+            s = sup[d]
+            s[0] += n - k0
+            s[1] += c1
+            s[2] += c2
+            s[3] += c3
+            s[4] += c4
+            s[5] += c5
+            s[6] += c6
+            s[7] += c7
+            s[8] += c8
+            s[9] += c9
+            s[10] += c10
+            s[11] += c11
+            s[12] += c12
+            s[13] += c13
+            s[14] += c14
+            s[15] += c15
+    for d in range(4):
+        s = sup[d]
+        for b in range(4):  # superset Moebius inversion: "all bits of p set" -> "exactly p"
+            bit = 1 << b
+            for t in range(16):
+                if not t & bit:
+                    s[t] -= s[t | bit]
+        for p in range(16):
+            counts[table[d | (p << 2)]] += s[p]
 
 
 @numba.njit(cache=True, parallel=True)
 def census_batch(adjacency, table):
-    """``(b, 16)`` triad counts of a batch ``(b, n, n)``, one null per prange iteration."""
+    """``(b, 16)`` triad counts of a batch ``(b, n, n)``, one graph per prange iteration."""
     b = adjacency.shape[0]
     counts = np.zeros((b, 16), np.int64)
     for q in numba.prange(b):
-        census_one(adjacency[q], table, counts[q])
+        out, inn = bit_rows(adjacency[q])
+        census_one(out, inn, table, counts[q])
     return counts
-
-
-@numba.njit(cache=True)
-def toggle_cell(i, j, out, inn, counts, table, s):
-    """Flip cell i -> j of the bit rows and move the n - 2 triads {i, j, k} to their new classes."""
-    n = out.shape[0]
-    bit_j = np.uint64(1) << np.uint64(j & 63)
-    bit_i = np.uint64(1) << np.uint64(i & 63)
-    old = (1 if out[i, j >> 6] & bit_j else 0) | (2 if out[j, i >> 6] & bit_i else 0)
-    new = old ^ 1
-    _patterns(out, inn, i, j, 0, _ALL, i, j, n - 2, s)
-    for p in range(16):
-        if s[p]:
-            counts[table[old | (p << 2)]] -= s[p]
-            counts[table[new | (p << 2)]] += s[p]
-    out[i, j >> 6] ^= bit_j
-    inn[j, i >> 6] ^= bit_i
 
 
 # -- switch chains ------------------------------------------------------------------------------------
 @numba.njit(cache=True, inline="always")
-def _set(a, x, y, value, incremental, out, inn, counts, table, s):
-    """Set cell x -> y of ``a`` (incremental: also flip the bit rows and move the triads {x, y, k})."""
-    a[x, y] = value
-    if incremental:
-        toggle_cell(x, y, out, inn, counts, table, s)
+def _switch_single(flat, words, singles, r, reciprocal):
+    """Propose x -> y, u -> v  becoming  x -> v, u -> y (two slots drawn from ``r``); returns 1 if done."""
+    p1, p2 = _slots(r, len(singles))
+    i1, i2 = np.uint64(p1), np.uint64(p2)
+    e1, e2 = singles[i1], singles[i2]
+    x, y, u, v = e1 >> 32, e1 & _LOW, e2 >> 32, e2 & _LOW
+    bad = (x == v) | (u == y) | _bit(flat, words, x, v) | _bit(flat, words, u, y)
+    if reciprocal:
+        bad |= _bit(flat, words, v, x) | _bit(flat, words, y, u)
+    ok = 1 - bad
+    _clear(flat, words, x, y, ok)
+    _clear(flat, words, u, v, ok)
+    _fill(flat, words, x, v, ok)
+    _fill(flat, words, u, y, ok)
+    moved = ok * (y ^ v)
+    singles[i1], singles[i2] = e1 ^ moved, e2 ^ moved
+    return ok
+
+
+@numba.njit(cache=True, inline="always")
+def _switch_mutual(flat, words, mutual, r, r_across):
+    """Propose {x,y}, {u,v}  becoming  {x,u}, {y,v} (``r_across`` < 1/2)  or  {x,v}, {u,y}; returns 1 if done."""
+    p1, p2 = _slots(r, len(mutual))
+    i1, i2 = np.uint64(p1), np.uint64(p2)
+    e1, e2 = mutual[i1], mutual[i2]
+    x, y, u, v = e1 >> 32, e1 & _LOW, e2 >> 32, e2 & _LOW
+    across = _unit(r_across) < 0.5
+    z1 = u if across else v
+    w2 = y if across else u
+    z2 = v if across else y
+    bad = ((x == z1) | (w2 == z2) | _bit(flat, words, x, z1) | _bit(flat, words, z1, x)
+           | _bit(flat, words, w2, z2) | _bit(flat, words, z2, w2))
+    ok = 1 - bad
+    for c0, c1 in ((x, y), (y, x), (u, v), (v, u)):
+        _clear(flat, words, c0, c1, ok)
+    for c0, c1 in ((x, z1), (z1, x), (w2, z2), (z2, w2)):
+        _fill(flat, words, c0, c1, ok)
+    mutual[i1] = e1 ^ (ok * (e1 ^ (x << 32 | z1)))
+    mutual[i2] = e2 ^ (ok * (e2 ^ (w2 << 32 | z2)))
+    return ok
 
 
 @numba.njit(cache=True)
-def _chain(a, xs, ys, mx, my, reciprocal, share_single, least, most, accepted_per_edge, state,
-           incremental, out, inn, counts, table):
-    """One null: switches on ``a`` (bool n x n, in place; incremental: its bit rows and census too) and
-    its edge lists until the mixing criterion (checked every m proposals after the first ``least``), or
-    ``most`` proposals, or 10 per edge without one accepted (the degree sequence admits no switch).
-    Returns proposed,
-    accepted singles, accepted mutual pairs, whether the criterion was met."""
-    ns, nm = len(xs), len(mx)
+def _chain(flat, words, singles, mutual, reciprocal, share_single, least, most, accepted_per_edge, state):
+    """One null: switches on the flat bit rows ``flat`` and the packed items ``singles`` (x -> y) and
+    ``mutual`` ({x, y}), in place, until the mixing criterion (checked every m proposals after the
+    first ``least``), or ``most`` proposals, or 10 per edge without one accepted (the degree sequence
+    admits no switch). Returns proposed, accepted singles, accepted mutual pairs, whether the
+    criterion was met."""
+    ns, nm = len(singles), len(mutual)
     has_s, has_m = ns >= 2, nm >= 2
     m = ns + 2 * nm
-    s = np.empty(16, np.int64)
     proposed, acc_s, acc_m, prop_s = 0, 0, 0, 0
     while True:
         met = (not has_s or acc_s >= accepted_per_edge * ns) and (not has_m or acc_m >= accepted_per_edge * nm)
@@ -229,75 +285,48 @@ def _chain(a, xs, ys, mx, my, reciprocal, share_single, least, most, accepted_pe
             share_single = need_s / (need_s + need_m)
         chunk = least - proposed if proposed < least else min(m, most - proposed)
         s0, s1, s2, s3 = state[0], state[1], state[2], state[3]
-        for _ in range(chunk):
-            single = has_s
-            if has_s and has_m:
+        if has_s and has_m:  # each proposal: a draw for its kind, then that kind's switch
+            for _ in range(chunk):
+                r0, s0, s1, s2, s3 = _step(s0, s1, s2, s3)
                 r, s0, s1, s2, s3 = _step(s0, s1, s2, s3)
-                single = _unit(r) < share_single
-            if single:
-                prop_s += 1
+                if _unit(r0) < share_single:
+                    prop_s += 1
+                    acc_s += _switch_single(flat, words, singles, r, reciprocal)
+                else:
+                    r2, s0, s1, s2, s3 = _step(s0, s1, s2, s3)
+                    acc_m += _switch_mutual(flat, words, mutual, r, r2)
+        elif has_s:
+            prop_s += chunk
+            for _ in range(chunk):
                 r, s0, s1, s2, s3 = _step(s0, s1, s2, s3)
-                p1, p2 = _slots(r, ns)
-                x, y, u, v = xs[p1], ys[p1], xs[p2], ys[p2]  # x -> y, u -> v  becomes  x -> v, u -> y
-                if x == v or u == y or a[x, v] or a[u, y]:
-                    continue
-                if reciprocal and (a[v, x] or a[y, u]):
-                    continue
-                _set(a, x, y, False, incremental, out, inn, counts, table, s)
-                _set(a, u, v, False, incremental, out, inn, counts, table, s)
-                _set(a, x, v, True, incremental, out, inn, counts, table, s)
-                _set(a, u, y, True, incremental, out, inn, counts, table, s)
-                ys[p1], ys[p2] = v, y
-                acc_s += 1
-            else:
+                acc_s += _switch_single(flat, words, singles, r, reciprocal)
+        else:
+            for _ in range(chunk):
                 r, s0, s1, s2, s3 = _step(s0, s1, s2, s3)
-                p1, p2 = _slots(r, nm)
-                x, y, u, v = mx[p1], my[p1], mx[p2], my[p2]
-                r, s0, s1, s2, s3 = _step(s0, s1, s2, s3)
-                if _unit(r) < 0.5:  # {x,y},{u,v} -> {x,u},{y,v}
-                    w1, z1, w2, z2 = x, u, y, v
-                else:  # -> {x,v},{u,y}
-                    w1, z1, w2, z2 = x, v, u, y
-                if w1 == z1 or w2 == z2 or a[w1, z1] or a[z1, w1] or a[w2, z2] or a[z2, w2]:
-                    continue
-                _set(a, x, y, False, incremental, out, inn, counts, table, s)
-                _set(a, y, x, False, incremental, out, inn, counts, table, s)
-                _set(a, u, v, False, incremental, out, inn, counts, table, s)
-                _set(a, v, u, False, incremental, out, inn, counts, table, s)
-                _set(a, w1, z1, True, incremental, out, inn, counts, table, s)
-                _set(a, z1, w1, True, incremental, out, inn, counts, table, s)
-                _set(a, w2, z2, True, incremental, out, inn, counts, table, s)
-                _set(a, z2, w2, True, incremental, out, inn, counts, table, s)
-                mx[p1], my[p1], mx[p2], my[p2] = w1, z1, w2, z2
-                acc_m += 1
+                r2, s0, s1, s2, s3 = _step(s0, s1, s2, s3)
+                acc_m += _switch_mutual(flat, words, mutual, r, r2)
         state[0], state[1], state[2], state[3] = s0, s1, s2, s3
         proposed += chunk
 
 
 @numba.njit(cache=True, parallel=True)
-def switch_batch(adj, xs, ys, mx, my, reciprocal, share_single, least, most, accepted_per_edge, seeds,
-                 incremental, table):
-    """``len(seeds)`` nulls of ``adj``, each its own chain on its own stream (any thread count, same
-    bits). Returns the adjacencies ``(b, n, n)``, proposed, accepted singles and mutual pairs, met, and
-    (``incremental``) the census kept up to date along the chain, else zeros."""
+def switch_batch(adj, singles, mutual, reciprocal, share_single, least, most, accepted_per_edge, seeds):
+    """``len(seeds)`` nulls of ``adj`` (bool), each its own chain on its own stream (any thread count,
+    same bits), from the packed items ``singles`` and ``mutual`` (int64 ``x << 32 | y``). Returns the
+    adjacencies ``(b, n, n)``, proposed, accepted singles and mutual pairs, met."""
     b, n = len(seeds), adj.shape[0]
     adjacency = np.empty((b, n, n), np.bool_)
     proposed = np.zeros(b, np.int64)
     acc_s = np.zeros(b, np.int64)
     acc_m = np.zeros(b, np.int64)
     met = np.zeros(b, np.bool_)
-    counts = np.zeros((b, 16), np.int64)
+    start, _ = bit_rows(adj)
     for q in numba.prange(b):
-        a = adjacency[q]
-        a[:, :] = adj
-        state = seed_state(seeds[q])
-        if incremental:
-            out, inn = bit_rows(adj)
-            census_one(adj, table, counts[q])
-        else:
-            out = np.zeros((1, 1), np.uint64)
-            inn = np.zeros((1, 1), np.uint64)
-        p, s_acc, m_acc, ok = _chain(a, xs.copy(), ys.copy(), mx.copy(), my.copy(), reciprocal, share_single,
-                                     least, most, accepted_per_edge, state, incremental, out, inn, counts[q], table)
+        rows = start.copy()
+        p, s_acc, m_acc, ok = _chain(rows.reshape(-1), rows.shape[1], singles.copy(), mutual.copy(), reciprocal,
+                                     share_single, least, most, accepted_per_edge, seed_state(seeds[q]))
         proposed[q], acc_s[q], acc_m[q], met[q] = p, s_acc, m_acc, ok
-    return adjacency, proposed, acc_s, acc_m, met, counts
+        for i in range(n):
+            for j in range(n):
+                adjacency[q, i, j] = _has(rows, i, j) != 0
+    return adjacency, proposed, acc_s, acc_m, met

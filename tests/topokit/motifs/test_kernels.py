@@ -1,5 +1,5 @@
-"""The compiled nulls and census: the same bits for any thread count, and the census kept switch by
-switch equal to a recount (and to igraph's) after random switch sequences."""
+"""The compiled nulls and census: the same bits for any thread count, the chains equal to a plain
+switch chain on the same draws, the bit census equal to the matrix census."""
 
 from __future__ import annotations
 
@@ -45,37 +45,75 @@ def test_one_and_two_threads_give_the_same_bits(model, threads):
     assert all((x.adjacency != y.adjacency).nnz == 0 for x, y in zip(n1, n2))
 
 
-@settings(max_examples=40, deadline=None)
-@given(n=st.integers(3, 24), p=st.floats(0.05, 0.7), mutual=st.floats(0, 1), reciprocal=st.booleans(),
+def reference_chain(a, reciprocal, seed, swaps_per_edge=10.0, accepted_per_edge=5.0):
+    """The switch chain written out plainly (bool matrix, edge lists, a branch per rejection, the
+    mixing criterion of topokit.nulls), on the kernels' random stream: the graph and counts it ends with."""
+    a = a.copy()
+    singles, mutual = _switch_lists(a, reciprocal)
+    xs, ys = [int(e) >> 32 for e in singles], [int(e) & 0xFFFFFFFF for e in singles]
+    mx, my = [int(e) >> 32 for e in mutual], [int(e) & 0xFFFFFFFF for e in mutual]
+    ns, nm, m = len(xs), len(mx), len(xs) + 2 * len(mx)  # the edges that move
+    least, most = int(np.ceil(swaps_per_edge * a.sum())), 1000 * int(a.sum())
+    share = ns / (ns + 2 * nm)
+    state = [np.uint64(w) for w in kernels.seed_state(np.uint64(seed))]
+
+    def draw():
+        r, *state[:] = (np.uint64(w) for w in kernels._step(*state))
+        return r
+
+    proposed = acc_s = acc_m = prop_s = 0
+    while True:
+        met = (ns < 2 or acc_s >= accepted_per_edge * ns) and (nm < 2 or acc_m >= accepted_per_edge * nm)
+        idle = acc_s + acc_m == 0 and proposed >= min(most, max(least, 10 * m))
+        if proposed >= least and (met or idle or proposed >= most):
+            return a, proposed, acc_s, acc_m, met
+        if proposed == least and ns >= 2 and nm >= 2 and acc_s and acc_m:
+            need_s, need_m = ns * prop_s / acc_s, nm * (proposed - prop_s) / acc_m
+            share = need_s / (need_s + need_m)
+        chunk = least - proposed if proposed < least else min(m, most - proposed)
+        for _ in range(chunk):
+            single = ns >= 2 and (nm < 2 or kernels._unit(draw()) < share)
+            if single:
+                prop_s += 1
+                p1, p2 = kernels._slots(draw(), ns)
+                x, y, u, v = xs[p1], ys[p1], xs[p2], ys[p2]
+                if x == v or u == y or a[x, v] or a[u, y] or (reciprocal and (a[v, x] or a[y, u])):
+                    continue
+                a[x, y] = a[u, v] = False
+                a[x, v] = a[u, y] = True
+                ys[p1], ys[p2] = v, y
+                acc_s += 1
+            else:
+                p1, p2 = kernels._slots(draw(), nm)
+                x, y, u, v = mx[p1], my[p1], mx[p2], my[p2]
+                (w1, z1), (w2, z2) = ((x, u), (y, v)) if kernels._unit(draw()) < 0.5 else ((x, v), (u, y))
+                if w1 == z1 or w2 == z2 or a[w1, z1] or a[z1, w1] or a[w2, z2] or a[z2, w2]:
+                    continue
+                a[x, y] = a[y, x] = a[u, v] = a[v, u] = False
+                a[w1, z1] = a[z1, w1] = a[w2, z2] = a[z2, w2] = True
+                mx[p1], my[p1], mx[p2], my[p2] = w1, z1, w2, z2
+                acc_m += 1
+        proposed += chunk
+
+
+@settings(max_examples=25, deadline=None)
+@given(n=st.integers(3, 12), p=st.floats(0.1, 0.8), mutual=st.floats(0, 1), reciprocal=st.booleans(),
        swaps=st.floats(0.5, 4), seed=st.integers(0, 2**32 - 1))
-def test_incremental_census_equals_a_recount_after_random_switches(n, p, mutual, reciprocal, swaps, seed):
+def test_compiled_chains_are_the_plain_chain_switch_for_switch(n, p, mutual, reciprocal, swaps, seed):
+    """The branch-free bit-row chains end where the plain chain ends, on the same draws: the same
+    graph, proposals, acceptances and criterion, for both kinds and the reciprocal test."""
     a = random_adjacency(n, p, seed, mutual)
-    if a.sum() < 2 or a.sum() == n * (n - 1):
+    singles, mutual_pairs = _switch_lists(a, reciprocal)
+    if not len(singles) and not len(mutual_pairs):
         return
-    try:
-        batch = _switched(a, 3, reciprocal, swaps, 1, np.random.default_rng(seed), incremental=True)
-    except topokit.ConstraintError:  # fewer than two edges of a kind
-        return
-    assert np.array_equal(batch.census, census_mod.dense_census(batch.adjacency))
-    assert np.array_equal(batch.census, census_mod.bit_census(batch.adjacency))
-    assert np.array_equal(batch.census[0], census_mod.igraph_census(batch.adjacency[0]))
-
-
-@settings(max_examples=40, deadline=None)
-@given(n=st.integers(3, 140), p=st.floats(0, 1), flips=st.integers(0, 60), seed=st.integers(0, 2**32 - 1))
-def test_cell_by_cell_updates_equal_a_recount(n, p, flips, seed):
-    """Any cell flips, not only switches (rows over several 64-bit words included)."""
-    rng = np.random.default_rng(seed)
-    a = random_adjacency(n, p, seed)
-    out, inn = kernels.bit_rows(a)
-    counts = census_mod.bit_census(a)[0]
-    scratch = np.empty(16, np.int64)
-    for _ in range(flips):
-        i, j = rng.choice(n, 2, replace=False)
-        kernels.toggle_cell(i, j, out, inn, counts, census_mod.triad_table(), scratch)
-        a[i, j] = not a[i, j]
-    assert np.array_equal(counts, census_mod.dense_census(a)[0])
-    assert np.array_equal(kernels.bit_rows(a)[0], out) and np.array_equal(kernels.bit_rows(a)[1], inn)
+    seeds = np.random.default_rng(seed).integers(0, 2**64, size=2, dtype=np.uint64)
+    m = int(a.sum())
+    share = len(singles) / (len(singles) + 2 * len(mutual_pairs))
+    got = kernels.switch_batch(a, singles, mutual_pairs, reciprocal, share, int(np.ceil(swaps * m)), 1000 * m, 5.0, seeds)
+    for q, s in enumerate(seeds):
+        want = reference_chain(a, reciprocal, s, swaps)
+        assert np.array_equal(got[0][q], want[0])
+        assert [int(x[q]) for x in got[1:4]] == list(want[1:4]) and bool(got[4][q]) == want[4]
 
 
 @settings(max_examples=30, deadline=None)
@@ -91,9 +129,8 @@ def test_each_null_depends_on_its_own_seed_only():
     a = random_adjacency(12, 0.35, 1, mutual=0.4)
     big = _switched(a, 8, True, 10, 5, np.random.default_rng(5))
     seeds = np.random.default_rng(5).integers(0, 2**64, size=8, dtype=np.uint64)
-    xs, ys, mx, my = _switch_lists(a, True)
+    singles, mutual = _switch_lists(a, True)
     m = int(a.sum())
-    share = len(xs) / (len(xs) + 2 * len(mx))
-    out = kernels.switch_batch(a, xs, ys, mx, my, True, share, 10 * m, 1000 * m, 5.0, seeds[5:], False,
-                               census_mod.triad_table())
+    share = len(singles) / (len(singles) + 2 * len(mutual))
+    out = kernels.switch_batch(a, singles, mutual, True, share, 10 * m, 1000 * m, 5.0, seeds[5:])
     assert np.array_equal(out[0], big.adjacency[5:])
