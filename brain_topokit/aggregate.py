@@ -42,14 +42,34 @@ def probability_of_improvement(x, y) -> float:
     return float(greater / (len(x) * len(y)))
 
 
-def _stratified(runs, rng):
-    """One bootstrap sample of ``runs``: topologies resampled with replacement within each (task, family)."""
-    parts = []
-    for _, part in runs.groupby(["task", "family"], sort=True):
-        parts.append(part.iloc[rng.integers(0, len(part), len(part))])
-    import pandas as pd
+def bootstrap_draws(runs, reference: str, draws: int, rng) -> dict:
+    """``{"iqm:<family>" | "poi:<reference>-<family>": (draws,) array}``: the statistics of
+    :func:`aggregate_metrics` over ``draws`` stratified resamples of ``runs`` (topologies drawn with
+    replacement within each (task, family), all draws at once). A resample's probability of
+    improvement is ``c_x' C c_y / (n_x n_y)``, with ``C`` the pairwise (>, = counted half) matrix of
+    the stratum's scores and ``c`` the counts each score was drawn (one matrix product per task)."""
+    from scipy.stats import trim_mean
 
-    return pd.concat(parts, ignore_index=True)
+    strata = {key: part["score"].to_numpy(np.float64) for key, part in runs.groupby(["task", "family"], sort=True)}
+    picks = {key: rng.integers(0, len(x), (draws, len(x))) for key, x in strata.items()}
+    tasks, families = sorted({t for t, _ in strata}), sorted({f for _, f in strata})
+    out = {f"iqm:{f}": trim_mean(np.concatenate([strata[key][picks[key]] for key in strata if key[1] == f], axis=1),
+                                 0.25, axis=1) for f in families}
+
+    def counts(key):
+        c = np.zeros((draws, len(strata[key])))
+        np.add.at(c, (np.arange(draws)[:, None], picks[key]), 1.0)
+        return c
+
+    for other in (f for f in families if f != reference):
+        per_task = []
+        for task in (t for t in tasks if (t, reference) in strata and (t, other) in strata):
+            x, y = strata[task, reference], strata[task, other]
+            pairs = (x[:, None] > y[None, :]) + 0.5 * (x[:, None] == y[None, :])
+            per_task.append(np.einsum("dx,xy,dy->d", counts((task, reference)), pairs, counts((task, other)))
+                            / (len(x) * len(y)))
+        out[f"poi:{reference}-{other}"] = np.mean(per_task, axis=0) if per_task else np.full(draws, np.nan)
+    return out
 
 
 def aggregate_metrics(frame, *, reference: str = "brain", draws: int = 2000, seed: int = 0,
@@ -95,12 +115,11 @@ def aggregate_metrics(frame, *, reference: str = "brain", draws: int = 2000, see
         return out
 
     estimate = point(runs)
-    boot = [point(_stratified(runs, rng)) for _ in range(draws)]
+    boot = bootstrap_draws(runs, reference, draws, rng)
     tail = 100 * (1 - confidence) / 2
 
     def summary(key: str) -> dict:
-        values = np.array([b[key] for b in boot])
-        low, high = np.nanpercentile(values, [tail, 100 - tail])
+        low, high = np.nanpercentile(boot[key], [tail, 100 - tail])
         return {"estimate": estimate[key], "ci_low": float(low), "ci_high": float(high)}
 
     return {"iqm": {f: summary(f"iqm:{f}") for f in families},

@@ -7,7 +7,14 @@ import pytest
 
 from topokit.errors import ConstraintError
 
-from brain_topokit.aggregate import aggregate_metrics, iqm, normalised_runs, performance_profiles, probability_of_improvement
+from brain_topokit.aggregate import (
+    aggregate_metrics,
+    bootstrap_draws,
+    iqm,
+    normalised_runs,
+    performance_profiles,
+    probability_of_improvement,
+)
 
 
 def test_iqm_is_the_mean_of_the_middle_half():
@@ -58,6 +65,24 @@ def test_the_intervals_are_reproducible_and_contain_the_estimate():
     assert a == b
     for part in (a["iqm"]["brain"], a["probability_of_improvement"]["brain-degree"]):
         assert part["ci_low"] <= part["estimate"] <= part["ci_high"]
+
+
+def test_the_vectorised_bootstrap_is_the_naive_one_on_the_same_resamples():
+    """Each draw rebuilt by hand: the same topology indices per (task, family) stratum, then iqm and
+    probability_of_improvement on the resampled arrays, the PoI averaged over tasks."""
+    table = pd.concat([_table(1.0, n=7), _table(0.0, seed=2, n=5).assign(task="C")])
+    runs = normalised_runs(table)
+    boot = bootstrap_draws(runs, "brain", 6, np.random.default_rng(4))
+    rng = np.random.default_rng(4)
+    strata = {k: p.score.to_numpy() for k, p in runs.groupby(["task", "family"], sort=True)}
+    picks = {k: rng.integers(0, len(x), (6, len(x))) for k, x in strata.items()}
+    for d in range(6):
+        sample = {k: x[picks[k][d]] for k, x in strata.items()}
+        for family in ("brain", "degree"):
+            assert boot[f"iqm:{family}"][d] == pytest.approx(iqm(np.concatenate([v for k, v in sample.items()
+                                                                                  if k[1] == family])))
+        naive = np.mean([probability_of_improvement(sample[t, "brain"], sample[t, "degree"]) for t in ("A", "B", "C")])
+        assert boot["poi:brain-degree"][d] == pytest.approx(naive)
 
 
 def test_performance_profiles_fall_from_one_to_zero():
