@@ -122,21 +122,26 @@ def _hidden_share(efficiency: dict, task: str, architecture: str) -> float:
     return float(sum(shares) / len(shares)) if shares else float("nan")
 
 
-def _versus(row, ref, share: float, p: float) -> str:
-    """One task's sentence: NET-46 (``ref``) against MLP-ARS (``row``) at the reward each reaches."""
-    ratio = ref.energy_per_step_nj / row.energy_per_step_nj
-    lower = "higher" if ref["mean"] > row["mean"] else "lower"
-    if ratio < 1 and ref["mean"] >= row["mean"]:
-        verdict = "more efficient: less energy per step for at least the reward"
-    elif ratio > 1 and ref["mean"] <= row["mean"]:
-        verdict = "less efficient: more energy per step for no more reward"
+def _versus(row, ref, share: float, p: float, alpha: float = 0.05) -> str:
+    """One task's sentence: NET-46 (``ref``) against MLP-ARS (``row``) at the reward each reaches, the
+    reward difference judged by Welch's ``p`` at ``alpha``."""
+    energy = ref.energy_per_step_nj / row.energy_per_step_nj
+    reward = ref["mean"] / row["mean"]
+    higher = p < alpha and ref["mean"] > row["mean"]
+    lower = p < alpha and ref["mean"] < row["mean"]
+    if energy < 1:
+        verdict = ("a trade-off: less energy per step for a significantly lower reward" if lower else
+                   "more efficient: less energy per step for no less reward")
+    elif higher:
+        verdict = (f"a trade-off: more energy per step for a significantly higher reward ({reward:.2f}x the reward for "
+                   f"{energy:.2f}x the energy, so {'more' if reward > energy else 'less'} reward per nJ)")
     else:
-        verdict = "a trade-off: " + ("less energy for less reward" if ratio < 1 else "more energy for more reward")
+        verdict = "less efficient: more energy per step for no more reward"
     return (f"{row.task}: NET-46 reaches {ref['mean']:.2f} with {ref.synops_per_step:.0f} synaptic events and "
-            f"{ref.macs_per_step:.0f} MACs per step ({ref.energy_per_step_nj:.2f} nJ; {share:.0%} of its MACs are "
+            f"{ref.macs_per_step:.0f} MACs per step ({ref.energy_per_step_nj:.2f} nJ; {share:.1%} of its MACs are "
             f"the conductance layer's), MLP-ARS {row['mean']:.2f} with {row.macs_per_step:.0f} MACs "
-            f"({row.energy_per_step_nj:.2f} nJ): {ratio:.2f}x the energy per step for a {lower} reward "
-            f"(Welch p = {p:.3g}), {verdict}.")
+            f"({row.energy_per_step_nj:.2f} nJ): {energy:.2f}x the energy per step, rewards "
+            f"{'significantly' if p < alpha else 'not significantly'} different (Welch p = {p:.3g}); {verdict}.")
 
 
 def efficiency_text(frame, efficiency: dict) -> list[str]:
@@ -144,7 +149,7 @@ def efficiency_text(frame, efficiency: dict) -> list[str]:
     :func:`~brain_topokit.study.report.table1`) and, per task, NET-46 against the same-size MLP-ARS."""
     from brain_topokit.markdown import markdown_table
     from brain_topokit.study.grid import REFERENCE
-    from snn.efficiency import E_ADD_PJ, E_MULT_PJ
+    from snn.efficiency import E_ADD_PJ, E_MULT_PJ, energy_nj
 
     counted = frame[np.isfinite(frame.energy_per_step_nj)]
     if counted.empty:
@@ -160,23 +165,27 @@ def efficiency_text(frame, efficiency: dict) -> list[str]:
              f"{E_ADD_PJ:g} pJ x synops + {E_ADD_PJ + E_MULT_PJ:g} pJ x MACs: Horowitz (ISSCC 2014, \"Computing's energy "
              f"problem\"), 45 nm, 32-bit float add {E_ADD_PJ:g} pJ and multiply {E_MULT_PJ:g} pJ, an event one add, a "
              "MAC a multiply and an add. Biases, nonlinearities, neuron state updates and memory access are not "
-             "counted for any row. Per job and layer: `efficiency.json`.", "",
-             markdown_table(counted[["task", "architecture", "rule", "mean", *EFFICIENCY_COLUMNS]], digits=2), ""]
-    versus, ratios = [], []
+             "counted for any row. Per job and layer: `efficiency.json`, keyed by the job's configuration hash; a job "
+             "missing from it is counted when the report is written (`topokit study paper --report-only`), and "
+             "deleting it counts every job again.", "",
+             markdown_table(counted[["task", "architecture", "rule", "mean", *EFFICIENCY_COLUMNS]]
+                            .rename(columns={"mean": "final_reward"}), digits=2), ""]
+    versus, ratios, events = [], [], 0.0
     for task, cells in counted.groupby("task", sort=False):
         cells = cells.set_index("architecture")
         if REFERENCE in cells.index and "MLP-ARS" in cells.index:
             ref, row = cells.loc[REFERENCE], cells.loc["MLP-ARS"]
             ratios.append(ref.energy_per_step_nj / row.energy_per_step_nj)
+            events = max(events, float(energy_nj(ref.synops_per_step, 0)))
             versus.append(_versus(row, ref, _hidden_share(efficiency, task, REFERENCE), row[f"p_vs_{REFERENCE}_welch"]))
     if versus:
         more = sum(r > 1 for r in ratios)
         lines += [f"Is {REFERENCE} more efficient than the MLP of its parameter count trained by the same ARS "
                   "(MLP-ARS), at the reward each reaches? Per task:", "", *(f"- {v}" for v in versus), "",
                   f"{REFERENCE} spends more energy per step than MLP-ARS on {more} of {len(ratios)} tasks "
-                  f"({min(ratios):.2f}x to {max(ratios):.2f}x). Its spikes are cheap (an accumulate per event), but its "
-                  "hidden layer of leaky integrators is not event-driven: each synapse out of it conducts a graded "
-                  "current in every solver unfold, one MAC per synapse and unfold, where the MLP spends one MAC per "
-                  "weight and step. The paper's \"efficient\" holds here only for the spiking layers; a network "
-                  "spiking throughout would pay for its events alone.", ""]
+                  f"({min(ratios):.2f}x to {max(ratios):.2f}x). Its spikes are cheap (at most {events:.2f} nJ of "
+                  "synaptic events per step), but its hidden layer of leaky integrators is not event-driven: each "
+                  "synapse out of it conducts a graded current in every solver unfold, one MAC per synapse and unfold, "
+                  "where the MLP spends one MAC per weight and step. A network spiking throughout (no graded layer) would "
+                  "pay for its events alone.", ""]
     return lines

@@ -85,6 +85,6 @@ def test_counts_are_cached_and_reach_table1(grid, study, monkeypatch):
 def test_the_report_shows_the_columns_and_the_comparison(grid, study):
     text = write_report(grid, study, motifs=False).read_text()
     assert "## Efficiency: operations and energy per environment step" in text
-    assert "| task | architecture | rule | mean | spikes_per_step | synops_per_step | macs_per_step |" in text
+    assert "| task | architecture | rule | final_reward | spikes_per_step | synops_per_step | macs_per_step |" in text
     assert f"- {TASK}: NET-46 reaches" in text and "MLP-ARS" in text and "Horowitz" in text
     assert (study / "report" / "efficiency.json").is_file()
