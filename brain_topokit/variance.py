@@ -131,6 +131,9 @@ def design(frame, task) -> Design:
     if (n < 2).all():
         raise _error(f"{task}: every topology has one seed; between-topology and seed variance cannot be told apart "
                      "(they are confounded): train at least 2 seeds per topology")
+    if within <= 0:
+        raise _error(f"{task}: every topology's seeds have the same reward (no seed variance), so the model's "
+                     "variance ratio is not defined: check that the jobs of different seeds really differ")
     for f in families:
         if sizes[f] == 1:
             warnings.warn(f"{task}: family {f!r} has one topology ({family.index[family.astype(str) == f][0]!r}): its "
@@ -399,7 +402,7 @@ def _smallest(power_of, target: float, start: int, cap: int):
 
 def power(frame, *, contrast: float | None = None, sd: float | None = None, sd_fraction: float | None = None,
           alpha: float = 0.05, target: float = 0.8, draws: int = 300, seed: int = 0, max_design: int = 10_000,
-          engine: str = "statsmodels") -> dict:
+          engine: str = "statsmodels", components: dict | None = None) -> dict:
     """What a pilot rewards table says about the design of the real run, per task.
 
     Give one effect: ``contrast`` (a difference between the reference family and another, in reward
@@ -416,7 +419,8 @@ def power(frame, *, contrast: float | None = None, sd: float | None = None, sd_f
     - ``effect``, ``sd_topology``, ``sd_seed`` (the components used), ``test`` (which test and formula).
 
     Tests: an SD effect by the F test of :func:`seeds_for_sd_power`; a contrast by the t test of
-    :func:`contrast_power` (two families of equal size)."""
+    :func:`contrast_power` (two families of equal size). ``components``: :func:`variance_components`
+    of ``frame`` when already computed (then ``frame``, ``draws``, ``seed`` and ``engine`` are not used)."""
     given = [x is not None for x in (contrast, sd, sd_fraction)]
     if sum(given) > 1:
         raise _error("give one effect: contrast=, sd= or sd_fraction=")
@@ -427,7 +431,8 @@ def power(frame, *, contrast: float | None = None, sd: float | None = None, sd_f
             raise _error(f"{name}={value}: the effect must be a finite, non-zero number (an SD: positive)")
     if not 0 < alpha < 1 or not 0 < target < 1:
         raise _error(f"alpha={alpha}, target={target}: both must lie strictly between 0 and 1")
-    components = variance_components(frame, draws=draws, seed=seed, engine=engine)
+    if components is None:
+        components = variance_components(frame, draws=draws, seed=seed, engine=engine)
     return {task: _task_power(c, contrast=contrast, sd=sd, sd_fraction=sd_fraction, alpha=alpha, target=target,
                               max_design=max_design) for task, c in components.items()}
 

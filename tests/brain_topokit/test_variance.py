@@ -170,3 +170,13 @@ def test_bad_tables_are_our_errors():
     mixed.loc[mixed.index[0], "family"] = "degree"
     with pytest.raises(ConstraintError, match="several families"):
         variance.variance_components(mixed)
+    with pytest.raises(ConstraintError, match="no seed variance"):
+        variance.variance_components(table.assign(reward=1.0))
+
+
+def test_power_reuses_given_components():
+    rng = np.random.default_rng(6)
+    table = planted(rng, k=6)
+    components = variance.variance_components(table, draws=30, engine="profile")
+    assert variance.power(None, contrast=2.0, components=components) == variance.power(
+        table, contrast=2.0, draws=30, engine="profile")
