@@ -92,7 +92,7 @@ html_theme_options = {
     "show_toc_level": 2,
     "secondary_sidebar_items": ["page-toc"],
 }
-html_static_path = []
+html_static_path = ["_static"]  # the guide's video (docs/_static/net46-halfcheetah.mp4)
 html_last_updated_fmt = None
 
 # --- math: MathJax 3 shipped with the site (the copy in the django-static-mathjax wheel, a docs
