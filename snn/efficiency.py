@@ -280,7 +280,6 @@ class _RecordingNetwork:
     def __init__(self, network):
         self._network = network
         self.spikes = np.zeros(network.n_neurons)
-        self.copy_steps = 0
 
     def __getattr__(self, name):
         return getattr(self._network, name)
@@ -288,7 +287,6 @@ class _RecordingNetwork:
     def simulate(self, *args, **kwargs):
         step = self._network.simulate(*args, **kwargs)
         self.spikes += step.spikes.sum(axis=1, dtype=np.float64)
-        self.copy_steps += step.spikes.shape[1]
         return step
 
 
