@@ -384,7 +384,8 @@ def contrast_power(difference: float, sd_topology: float, sd_seed: float, topolo
     if se == 0:
         return 1.0 if difference else alpha
     crit, nc = stats.t.isf(alpha / 2, dof), abs(difference) / se
-    return float(stats.nct.sf(crit, dof, nc) + stats.nct.cdf(-crit, dof, nc))
+    lower = stats.nct.cdf(-crit, dof, nc)  # scipy 1.17 answers NaN for this tail at large nc (~20), where it is ~0
+    return float(stats.nct.sf(crit, dof, nc) + (lower if np.isfinite(lower) else 0.0))
 
 
 def _smallest(power_of, target: float, start: int, cap: int):

@@ -174,6 +174,20 @@ def test_bad_tables_are_our_errors():
         variance.variance_components(table.assign(reward=1.0))
 
 
+def test_contrast_power_of_a_large_effect_is_one_not_nan():
+    # the noncentral t's lower tail is NaN in scipy 1.17 at noncentrality ~20 (here 550 / 27.6)
+    assert variance.contrast_power(550.0, 100.0, 300.0, 109, 3) == pytest.approx(1.0)
+    # a hand value: two families of 10 topologies, 4 seeds, SDs 1 and 2, difference 1.5; by simulation (scipy
+    # independent): the t test's rejection rate of 20000 simulated designs
+    rng = np.random.default_rng(0)
+    from scipy import stats
+
+    means = 1.5 * np.array([1, 0])[:, None, None] + rng.normal(0, 1, (2, 20000, 10)) + rng.normal(0, 2 / 2, (2, 20000, 10))
+    t = stats.ttest_ind(means[0], means[1], axis=1).statistic
+    assert variance.contrast_power(1.5, 1.0, 2.0, 10, 4) == pytest.approx((np.abs(t) > stats.t.isf(0.025, 18)).mean(),
+                                                                          abs=0.015)
+
+
 def test_power_reuses_given_components():
     rng = np.random.default_rng(6)
     table = planted(rng, k=6)
