@@ -66,11 +66,14 @@ def snn_options(args) -> dict:
     return {"train": tuple(args.train), "unfolds": args.unfolds}
 
 
-def add_protocol_arguments(p: argparse.ArgumentParser, steps: int = 300_000) -> None:
+def add_protocol_arguments(p: argparse.ArgumentParser, steps: int = 300_000, eval_every: int = 10_000,
+                           eval_episodes: int = 10) -> None:
     g = p.add_argument_group("protocol (default: the paper's)")
     g.add_argument("--steps", type=int, default=steps, help=f"training environment steps per job (default {steps:,})")
-    g.add_argument("--eval-every", type=int, default=10_000, help="evaluate every this many steps (default 10k)")
-    g.add_argument("--eval-episodes", type=int, default=10, help="noise-free episodes per evaluation (default 10)")
+    g.add_argument("--eval-every", type=int, default=eval_every,
+                   help=f"evaluate every this many steps (default {eval_every:,})")
+    g.add_argument("--eval-episodes", type=int, default=eval_episodes,
+                   help=f"noise-free episodes per evaluation (default {eval_episodes})")
 
 
 def protocol(args):

@@ -1,0 +1,107 @@
+"""brain_topokit.families / ``topokit variance`` (issue 32): the three families of a brain topology, a
+tiny end-to-end run (records, the output contract, resumption, the report regenerated from the records
+alone), the core-hour estimate by hand, and bad options as one-line errors."""
+
+from __future__ import annotations
+
+import json
+import re
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from topokit.files import read_checked_json
+
+from atlas import presets
+from brain_topokit import families
+from brain_topokit.cli.main import main
+from brain_topokit.study.grid import Job
+
+# 2 brain topologies x 3 families x 2 seeds = 12 jobs of 2,000 steps, episodes of 25 steps; the final
+# evaluation has as many episodes as each training evaluation, so its mean must be the training's last one
+TINY = ["variance", "--tasks", "MountainCarContinuous-v0", "--brain", "net31", "net46", "--seeds", "2", "--steps", "2000",
+        "--eval-every", "1000", "--eval-episodes", "2", "--final-episodes", "2", "--max-episode-steps", "25",
+        "--directions", "2", "--top-directions", "1", "--draws", "30", "--quiet"]
+
+
+def test_the_families_of_a_brain_topology():
+    net31 = presets.net31()
+    found = families.family_topologies({"NET-31": net31})
+    assert {n: f for n, (f, _) in found.items()} == {"NET-31": "brain", "NET-31 degree": "degree",
+                                                     "NET-31 uniform": "uniform"}
+    degree, uniform = found["NET-31 degree"][1], found["NET-31 uniform"][1]
+    n = net31.n_nodes
+
+    def degrees(g):
+        keep = g.sources != g.targets
+        return (np.bincount(g.sources[keep], minlength=n).tolist(), np.bincount(g.targets[keep], minlength=n).tolist())
+
+    for g in (degree, uniform):
+        assert g.layers == net31.layers and g.n_edges == net31.n_edges
+        assert {(s, t) for s, t in zip(g.sources, g.targets)} != {(s, t) for s, t in zip(net31.sources, net31.targets)}
+    assert degrees(degree) == degrees(net31) and degrees(uniform) != degrees(net31)
+
+
+def test_core_hours_by_hand():
+    jobs = [Job("MountainCarContinuous-v0", "a", 0)] * 981 + [Job("HalfCheetah-v4", "a", 0)] * 981 + \
+        [Job("Humanoid-v4", "a", 0)] * 360
+    assert families.core_hours(jobs) == pytest.approx((981 * 31.1 + 981 * 60.1 + 360 * 134.0) / 3600)
+    assert families.core_hours([Job("Pendulum-v1", "a", 0)]) is None
+
+
+def test_a_tiny_run_end_to_end_resumes_and_reports_from_the_records(tmp_path, capsys, monkeypatch):
+    out = tmp_path / "out"
+    assert main([*TINY, "--out", str(out)]) == 0
+    assert "12 jobs trained now, 12 of 12 done" in capsys.readouterr().out
+    paths = sorted((out / "jobs").glob("*/*/seed*.json"))
+    assert len(paths) == 12 and all(p.stat().st_size < 4000 for p in paths)  # small, meant to be committed
+    rewards = pd.read_csv(out / "rewards.csv")
+    assert list(rewards.columns) == ["task", "topology", "family", "seed", "reward"] and len(rewards) == 12
+    assert rewards.groupby("family").topology.nunique().to_dict() == {"brain": 2, "degree": 2, "uniform": 2}
+    assert all(seeds == [0, 1] for seeds in rewards.groupby("topology").seed.apply(sorted))  # paired seeds
+    for path in paths:
+        record = read_checked_json(path)
+        result = record["result"]
+        assert record["status"] == "done" and record["reward"] == pytest.approx(np.mean(record["final_returns"]))
+        assert record["reward"] == pytest.approx(result["eval_mean"][-1], abs=1e-12)  # the training's own evaluation
+        assert result["eval_steps"][0] == 0 and result["theta"] is None and record["versions"]["algorithm"] >= 1
+    variance = json.loads((out / "variance.json").read_text())
+    assert set(variance["MountainCarContinuous-v0"]) == set(families.VARIANCE_KEYS)
+    assert variance["MountainCarContinuous-v0"]["n_topologies"] == 6
+    report = (out / "report.md").read_text()
+    assert re.search(r"topology explains \d+% \(95% CI \d+-\d+%\) of the reward variance; brain-derived minus "
+                     r"degree-preserving: \S+ \(95% CI \S+ to \S+\)", report)
+    assert "![performance profiles](profiles.png)" in report and (out / "profiles.png").stat().st_size > 0
+
+    def no_training(item):
+        raise AssertionError(f"{item[0]} was trained again")
+
+    monkeypatch.setattr(families, "run_job", no_training)
+    assert main([*TINY, "--out", str(out)]) == 0
+    assert "0 jobs trained now, 12 of 12 done" in capsys.readouterr().out
+
+    capsys.readouterr()
+    assert main([*TINY, "--steps", "3000", "--out", str(out)]) == 2  # another setting into the same folder
+    assert "other settings" in capsys.readouterr().err
+
+    for name in ("rewards.csv", "variance.json", "report.md", "profiles.png"):
+        (out / name).unlink()
+    assert main(["variance", "--out", str(out), "--report-only", "--draws", "30"]) == 0  # the records alone
+    assert pd.read_csv(out / "rewards.csv").equals(rewards)
+    assert json.loads((out / "variance.json").read_text()) == variance
+
+
+@pytest.mark.parametrize("argv, message", [
+    (["--seeds", "1"], "--seeds must be 2 or more"),
+    (["--final-episodes", "0"], "--final-episodes must be 1 or more"),
+    (["--brain", "linear"], "is a baseline, not a topology"),
+    (["--brain", "net46", "--select-top", "3"], "give one"),
+    (["--tasks", "NoSuchTask-v0"], "NoSuchTask-v0"),
+    (["--draws", "5"], "--draws must be 20 or more"),
+    (["--report-only"], "holds no finished job"),
+])
+def test_bad_options_are_one_line_errors(tmp_path, capsys, argv, message):
+    assert main(["variance", "--brain", "net46", "--out", str(tmp_path / "o"), *argv]) == 2
+    err = capsys.readouterr().err
+    assert message in err and err.count("\n") == 1 and "Traceback" not in err
