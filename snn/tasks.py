@@ -242,11 +242,36 @@ class Task:
     provenance: dict = field(default_factory=dict)   # "default" or a family of family_ars -> where it comes from
 
     def provenance_of(self, family: str | None) -> str | None:
-        """Where the ARS default of ``family`` (:meth:`ars_for`) comes from, or None if it was never tuned."""
+        """Return where the ARS default of ``family`` (:meth:`ars_for`) comes from.
+
+        Parameters
+        ----------
+        family : str or None
+            A policy family (``snn``, ``linear``, ``mlp``, ``lstm``) or None for the task-wide default.
+
+        Returns
+        -------
+        str or None
+            The tuning study and trial that produced the default, or None if none did.
+
+        Examples
+        --------
+        >>> from snn import get_task
+        >>> get_task("Humanoid-v4").provenance_of("snn") is None
+        True
+        """
         return self.provenance.get(family if family in self.family_ars else "default")
 
     def warn_if_untuned(self, family: str | None, stacklevel: int = 3) -> None:
-        """Warn (:class:`snn.errors.UntunedDefaultWarning`) if the default of ``family`` was never tuned."""
+        """Warn (:class:`snn.errors.UntunedDefaultWarning`) if the default of ``family`` was never tuned.
+
+        Parameters
+        ----------
+        family : str or None
+            A policy family, as in :meth:`provenance_of`.
+        stacklevel : int, default 3
+            Passed to :func:`warnings.warn` (3: the caller of the function that calls this).
+        """
         if self.provenance_of(family) is None:
             from snn.errors import UntunedDefaultWarning
 
