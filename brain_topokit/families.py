@@ -36,6 +36,7 @@ from __future__ import annotations
 import json
 import time
 import traceback
+import warnings
 from dataclasses import asdict, dataclass, replace
 from functools import partial
 from pathlib import Path
@@ -291,15 +292,16 @@ def _profile_figure(frame, path: Path) -> Path:
 
 def write_report(out, *, draws: int = 300, seed: int = 0) -> Path:
     """``OUT/rewards.csv``, ``OUT/variance.json``, ``OUT/profiles.png`` and ``OUT/report.md`` from the
-    records in ``OUT/jobs`` (``draws`` bootstrap draws of the variance intervals); a task whose table
-    cannot be fitted yet is named in the report with the reason."""
+    records in ``OUT/jobs`` (``draws`` bootstrap draws of the variance intervals). ``variance.json`` is
+    :func:`~brain_topokit.variance.variance_components` of ``rewards.csv`` (same ``draws`` and ``seed``)
+    over the tasks whose model is identified; the others are named in the report with the reason."""
     import pandas as pd
 
     from topokit.files import write_atomic, write_text_atomic
 
     from brain_topokit.aggregate import aggregate_metrics
     from brain_topokit.markdown import markdown_table
-    from brain_topokit.variance import variance_components
+    from brain_topokit.variance import VarianceWarning, check_table, design, variance_components
 
     out = Path(out)
     records = read_records(out)
@@ -308,12 +310,16 @@ def write_report(out, *, draws: int = 300, seed: int = 0) -> Path:
                               "--report-only)")
     frame = rewards_table(records)
     write_atomic(out / "rewards.csv", partial(frame.to_csv, index=False))
-    components, unfitted = {}, {}
-    for task, part in frame.groupby("task", sort=True):
-        try:
-            components.update(variance_components(part, draws=draws, seed=seed))
+    unfitted = {}
+    for task in sorted(frame.task.unique()):
+        try:  # is the model identified? (its warnings come from variance_components below)
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore", VarianceWarning)
+                design(check_table(frame), task)
         except ConstraintError as exc:
             unfitted[task] = str(exc)
+    fitted = frame[~frame.task.isin(unfitted)]
+    components = variance_components(fitted, draws=draws, seed=seed) if len(fitted) else {}
     write_text_atomic(out / "variance.json", json.dumps(
         {t: {k: c[k] for k in VARIANCE_KEYS} for t, c in components.items()}, indent=2))
     settings_path = out / "settings.json"
