@@ -76,6 +76,9 @@ class Grid:
     protocol: Protocol = Protocol()
     netrand_seed: int = 0
     ars: tuple[tuple[str, float], ...] = ()  # ARSConfig fields overriding every task's defaults
+    #: (task, architecture, ((field, value), ...)): a row's own tuned ARS setting (brain_topokit.study.tuning),
+    #: replacing its family default; not in the fingerprint (each job's configuration hash covers it)
+    tuned: tuple[tuple[str, str, tuple[tuple[str, float], ...]], ...] = ()
 
     def __post_init__(self):
         if not self.architectures or not self.tasks or not self.seeds:
@@ -97,6 +100,17 @@ class Grid:
         """The ARS default of a policy family (``"snn"``, ``"mlp"``, ...) on the task
         (:meth:`snn.tasks.Task.ars_for`) with this grid's overrides."""
         return replace(get_task(task).ars_for(family), **dict(self.ars))
+
+    def row_ars(self, task: str, architecture: str, family: str | None = None) -> ARSConfig:
+        """The ARS setting of one row on a task: its own tuned one (:attr:`tuned`) if it has one, else
+        its family's default (:meth:`ars_config`); this grid's overrides on top of either."""
+        own = {(t, a): dict(fields) for t, a, fields in self.tuned}.get((task, architecture))
+        if own is None:
+            return self.ars_config(task, family)
+        return replace(ARSConfig(**own), **dict(self.ars))
+
+    def is_tuned(self, task: str, architecture: str) -> bool:
+        return any((t, a) == (task, architecture) for t, a, _ in self.tuned)
 
     def fingerprint(self) -> str:
         """Short hash of what makes a finished job reusable: the protocol, NET-Rand's seed, ARS overrides."""
@@ -151,11 +165,13 @@ def check_architecture(name: str) -> str:
 def paper_grid(seeds: int = PAPER_N_SEEDS, steps: int = PAPER_STEPS, tasks=None, architectures=None, *,
                eval_every: int = PAPER_EVAL_EVERY, eval_episodes: int = PAPER_EVAL_EPISODES,
                max_episode_steps: int = 1000, gym_version: str = "v4", select_top: int = DEFAULT_SELECT_TOP,
-               netrand_seed: int = 0, ars: dict | None = None) -> Grid:
+               netrand_seed: int = 0, ars: dict | None = None, tuned: dict | None = None) -> Grid:
     """The paper's grid (defaults: all six architectures plus ``select_top`` selected candidates,
     the four tasks, 10 seeds, 300k steps, evaluation of 10 episodes every 10k steps).
     ``tasks``: paper names or gymnasium ids; ``architectures``: names (see :func:`check_architecture`);
-    ``ars``: :class:`~snn.tasks.ARSConfig` fields to override on every task, e.g. ``{"n_directions": 8}``."""
+    ``ars``: :class:`~snn.tasks.ARSConfig` fields to override on every task, e.g. ``{"n_directions": 8}``;
+    ``tuned``: ``{(task, architecture): ARSConfig fields}``, rows' own tuned settings
+    (:func:`brain_topokit.study.tuning.tuned_settings`), for the rows and tasks of the grid."""
     for name, given in (("architectures", architectures), ("tasks", tasks)):
         if given is not None and (isinstance(given, str) or not len(given)):
             raise ConstraintError(f"{name} must be a non-empty list of names (None for the paper's), got {given!r}")
@@ -165,7 +181,10 @@ def paper_grid(seeds: int = PAPER_N_SEEDS, steps: int = PAPER_STEPS, tasks=None,
     protocol = Protocol(steps=int(steps), eval_every=min(int(eval_every), int(steps)),
                         eval_episodes=int(eval_episodes), max_episode_steps=int(max_episode_steps))
     overrides = tuple(sorted((k, v) for k, v in (ars or {}).items() if v is not None))
-    return Grid(tuple(dict.fromkeys(archs)), ids, tuple(range(seeds)), protocol, netrand_seed, overrides)
+    archs = tuple(dict.fromkeys(archs))
+    rows = tuple(sorted((t, a, tuple(sorted(fields.items()))) for (t, a), fields in (tuned or {}).items()
+                        if t in ids and a in archs))
+    return Grid(archs, ids, tuple(range(seeds)), protocol, netrand_seed, overrides, rows)
 
 
 def resolve(name: str, netrand_seed: int = 0):

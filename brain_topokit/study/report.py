@@ -341,6 +341,10 @@ def _ars_text(grid: Grid) -> str:
             per_task.append(f"{task} ({label}) N={a.n_directions}, b={a.top_directions}, α={a.step_size:g}, "
                             f"ν={a.noise:g}"
                             + (f", survival bonus {a.reward_shift:g} removed in training" if a.reward_shift else ""))
+        for _, arch, _ in (t for t in grid.tuned if t[0] == task):
+            a = grid.row_ars(task, arch)
+            per_task.append(f"{task} {arch} (its own tuned setting, see Tuning fairness) N={a.n_directions}, "
+                            f"b={a.top_directions}, α={a.step_size:.4g}, ν={a.noise:.4g}")
     source = "each task's defaults (`snn.tasks`) with " + ", ".join(f"{k}={v:g}" for k, v in grid.ars) \
         if grid.ars else "each task's defaults (`snn.tasks`)"
     return f"{source}: " + "; ".join(per_task) + " (2N episodes per update)"

@@ -139,7 +139,7 @@ def score_arguments(grid: Grid, task: str, architecture: str, seeds) -> dict:
     entry = resolve(architecture, grid.netrand_seed)
     baseline_params = reference_params(task, grid.netrand_seed) if isinstance(entry, str) else None
     return {"graphs": {architecture: entry}, "task": task, "seeds": list(seeds), "protocol": grid.protocol,
-            "ars": grid.ars_config(task, entry if isinstance(entry, str) else "snn"), "baseline_params": baseline_params,
+            "ars": grid.row_ars(task, architecture, entry if isinstance(entry, str) else "snn"), "baseline_params": baseline_params,
             "snn_options": snn_options(architecture)}
 
 

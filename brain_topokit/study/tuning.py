@@ -208,3 +208,11 @@ def fairness_markdown(out) -> str:
             "seeds a trial ran (5 noise-free episodes after training); successive halving over seeds prunes a "
             "trial whose mean is not in the better half at its rung. A row with fewer trials than `of` is still "
             "being tuned: compare rows only at the same count.\n\n" + markdown_table(frame))
+
+
+def tuned_settings(out) -> dict[tuple[str, str], dict]:
+    """``{(task, architecture): ARSConfig fields}``: the best setting of every ARS row whose study in
+    ``out`` has all the trials of its plan (a row still being tuned is left out, so rows are compared
+    only after the same number of trials). PPO rows are not returned (their options go elsewhere)."""
+    return {key: s["best"]["ars"] for key, s in read_summaries(out).items()
+            if rule(key[1]) == "ARS" and s["best"] and s["n_finished"] >= s["plan"]["n_trials"]}

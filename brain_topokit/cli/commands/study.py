@@ -60,6 +60,9 @@ def register(subparsers) -> None:
     q.add_argument("--gym-version", default="v4", choices=GYM_VERSIONS,
                    help="gymnasium MuJoCo version (default v4, closest to the paper's mujoco-py v2; see the report)")
     q.add_argument("--netrand-seed", type=int, default=0, help="seed of the NET-Rand topology (default 0)")
+    q.add_argument("--tuned", type=Path, default=None, metavar="DIR",
+                   help="train each row with its own tuned ARS setting from `topokit study tune --out DIR` (rows "
+                   "whose tuning is complete; the others keep their family default)")
     add_ars_arguments(q)
     q.add_argument("--out", type=Path, default=Path("results/study"), help="study folder (default results/study)")
     q.add_argument("--backend", default="processes", choices=JOB_BACKENDS,
@@ -127,11 +130,20 @@ def run(args) -> int:
     from brain_topokit.study.report import write_report
     from brain_topokit.study.run import run_study
 
+    tuned = None
+    if args.tuned is not None:
+        from brain_topokit.study.tuning import tuned_settings
+
+        if not args.tuned.is_dir():
+            from topokit.errors import ConstraintError
+
+            raise ConstraintError(f"--tuned {args.tuned}: no such folder; give the --out folder of `topokit study tune`")
+        tuned = tuned_settings(args.tuned)
     grid = paper_grid(seeds=args.seeds, steps=args.steps, tasks=args.tasks, architectures=args.architectures,
                       eval_every=args.eval_every, eval_episodes=args.eval_episodes,
                       max_episode_steps=args.max_episode_steps, gym_version=args.gym_version,
                       select_top=args.select_top, netrand_seed=args.netrand_seed,
-                      ars=ars_overrides(args))
+                      ars=ars_overrides(args), tuned=tuned)
     status = 0
     if not args.report_only:
         done = run_study(grid, args.out, backend=args.backend, jobs=args.jobs, workers=args.workers,

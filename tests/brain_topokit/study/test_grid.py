@@ -127,3 +127,21 @@ def test_motor_population_architectures_are_beyond_the_paper():
     for bad in ("NET-46-M1", "NET-46-M0", "MLP-ARS-M4", "NET-47-M4"):
         with pytest.raises(UnknownNameError):
             check_architecture(bad)
+
+
+def test_a_tuned_row_trains_its_own_setting_and_leaves_the_others_alone():
+    from brain_topokit.study.run import job_hashes, score_arguments
+    from snn.tasks import ARSConfig
+
+    task = "MountainCarContinuous-v0"
+    own = {"n_directions": 2, "top_directions": 1, "step_size": 0.005, "noise": 0.07, "reward_shift": 0.0}
+    plain = paper_grid(seeds=2, tasks=[task], architectures=["NET-46", "NET-Rand"])
+    tuned = paper_grid(seeds=2, tasks=[task], architectures=["NET-46", "NET-Rand"],
+                       tuned={(task, "NET-46"): own, ("HalfCheetah-v4", "NET-46"): own})
+    assert score_arguments(tuned, task, "NET-46", [0])["ars"] == ARSConfig(**own)
+    assert score_arguments(tuned, task, "NET-Rand", [0])["ars"] == score_arguments(plain, task, "NET-Rand", [0])["ars"]
+    assert tuned.fingerprint() == plain.fingerprint()       # record files keep their names ...
+    before, after = job_hashes(plain, plain.jobs()), job_hashes(tuned, tuned.jobs())
+    for job in plain.jobs():                                # ... and only the tuned row's jobs rerun
+        assert (before[job] == after[job]) == (job.architecture == "NET-Rand")
+    assert len(tuned.tuned) == 1                            # a task outside the grid is dropped

@@ -62,3 +62,15 @@ def test_tune_row_records_every_trial_and_refuses_another_plan(tmp_path):
     assert summary["seeds_run"] == sum(len(t["seed_values"]) for t in summary["trials"])
     with pytest.raises(ConstraintError, match=r"seeds: stored \[1000, 1001\], given \[1000, 1001, 1002\]"):
         tune_row("MountainCarContinuous-v0", "MLP-ARS", tmp_path, **{**kw, "seeds": (1000, 1001, 1002)})
+
+
+def test_only_rows_whose_tuning_is_complete_give_a_setting(tmp_path):
+    from brain_topokit.study.tuning import tuned_settings
+
+    ars = {"n_directions": 2, "top_directions": 2, "step_size": 0.01, "noise": 0.1, "reward_shift": 0.0}
+    folder = tmp_path / "MountainCarContinuous-v0"
+    folder.mkdir()
+    for row, finished, best in (("NET-46", 16, {"ars": ars, "value": 95.0}), ("NET-Rand", 9, {"ars": ars, "value": 90.0}),
+                                ("MLP-PPO", 16, {"options": {"n_steps": 8}, "value": 80.0}), ("MLP-ARS", 16, None)):
+        (folder / f"{row}.json").write_text(json.dumps({"plan": {"n_trials": 16}, "n_finished": finished, "best": best}))
+    assert tuned_settings(tmp_path) == {("MountainCarContinuous-v0", "NET-46"): ars}
