@@ -19,7 +19,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-HELP = "seeds and topologies a run needs for 80% power, from a pilot rewards table"
+HELP = "seeds and topologies a run needs for 80 percent power, from a pilot rewards table"
 
 
 def register(subparsers) -> None:

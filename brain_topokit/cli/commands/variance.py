@@ -13,7 +13,8 @@ A new command rather than ``topokit structure --design``: its folder has another
 job, a rewards table with families, a final evaluation apart from the training schedule), and one flag
 switching between two contracts would make a folder's meaning depend on how it was made.
 
-The issue's run (about 38 core-hours at NET-46's measured wall time; see docs/variance/README.md):
+The issue's run (about 38 core-hours at NET-46's measured wall time per job; the README's "How much does
+topology matter?"):
 
     topokit variance --tasks MountainCarContinuous-v0 HalfCheetah-v4 --seeds 3 --jobs 16 --out docs/variance
     topokit variance --tasks Humanoid-v4 --select-top 37 --seeds 3 --jobs 16 --out docs/variance
