@@ -119,7 +119,51 @@ def _ship_mathjax(app, exception):
                     dirs_exist_ok=True)
 
 
+# --- the viewer guide's pictures: made by the build from the real viewer (atlas.viewer.snapshot in
+# headless Chromium), cached in docs/_build/viewer until the viewer's code or data change; without
+# Chromium the page says so instead (guide/viewer.md includes the snippet written here) ---
+VIEWER_PICTURES = DOCS / "_build" / "viewer"
+VIEWER_SHOTS = {  # file: (source, options, caption)
+    "connectome.png": ("connectome", {}, "`topokit view` as it opens: the whole connectome at its 500 strongest "
+                       "edges, regions in Allen's divisions"),
+    "net46.png": ("net46", {"camera": "dorsal"}, "`topokit view --preset NET-46 --camera dorsal`: the paper's "
+                  "network, regions in its roles (sensory red, memory blue, motor yellow), signed edges"),
+}
+
+
+def _viewer_key() -> str:
+    import hashlib
+
+    digest = hashlib.sha256()
+    for path in sorted([*(ROOT / "atlas" / "viewer").glob("*.py"), *(ROOT / "atlas" / "data").glob("*.npz")]):
+        digest.update(path.read_bytes())
+    digest.update(repr(VIEWER_SHOTS).encode())
+    return digest.hexdigest()
+
+
+def _viewer_pictures(app):
+    """Render the viewer guide's pictures (once per change of the viewer) and write their snippet."""
+    from atlas.viewer import scene, screenshot, views
+
+    VIEWER_PICTURES.mkdir(parents=True, exist_ok=True)
+    key, stamp = _viewer_key(), VIEWER_PICTURES / "key.txt"
+    snippet = VIEWER_PICTURES / "pictures.md"
+    if screenshot.find_chromium() is None:
+        snippet.write_text("*The pictures of this page are made by the docs build from the real viewer in headless "
+                           "Chromium; this build found none (see {doc}`../install`).*\n")
+        return
+    if not stamp.exists() or stamp.read_text() != key:
+        for name, (source, options, _) in VIEWER_SHOTS.items():
+            view = views.build(source)
+            threshold = scene.readable_threshold(view.sources, view.targets, view.weights)
+            screenshot.snapshot(view, VIEWER_PICTURES / name, width=960, height=600, threshold=threshold, **options)
+        stamp.write_text(key)
+    snippet.write_text("".join(f"```{{figure}} /_build/viewer/{name}\n:width: 100%\n\n{caption}\n```\n\n"
+                               for name, (_, _, caption) in VIEWER_SHOTS.items()))
+
+
 def setup(app):
+    app.connect("builder-inited", _viewer_pictures)
     app.connect("build-finished", _ship_mathjax)
 
 # --- API pages, one per package, from its __all__ ---

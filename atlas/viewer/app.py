@@ -22,7 +22,6 @@ from dataclasses import dataclass
 from functools import lru_cache
 
 import numpy as np
-import trimesh
 
 from topokit.errors import ConstraintError, UnknownNameError, named
 from topokit.validation import check_choice
@@ -41,7 +40,7 @@ COARSE_KEEP = 0.25  # share of faces a region mesh keeps in larger views
 EDGE_PX, SELECTED_EDGE_PX, CONTEXT_EDGE_PX = 2.0, 3.5, 1.0
 ARROW_LENGTH, ARROW_RADIUS = 0.16, 0.055  # mm
 PANEL_PX = 320  # width of viser's control panel; camera presets frame the brain left of it
-# The outline draws only its far (back) faces: a translucent mesh still writes depth in three.js,
+# The outline draws only its far side (faces turned inwards): a translucent mesh can write depth in three.js,
 # so its near faces would hide the region meshes behind them.
 OUTLINE_COLOR, OUTLINE_OPACITY, REGION_OPACITY = (150, 150, 160), 0.12, 0.45
 LIGHT_GROUND, LIGHT_INTENSITY = (180, 180, 190), 2.5  # the hemisphere light that replaces the environment map
@@ -65,6 +64,8 @@ def _world_mesh(acronym: str | None, hemisphere: str = "right", coarse: bool = F
 
 @lru_cache(maxsize=1)
 def _sphere() -> tuple[np.ndarray, np.ndarray]:
+    import trimesh  # imported on first use (about 1 s): the server starts and prints its URL first
+
     ico = trimesh.creation.icosphere(subdivisions=1, radius=SPHERE_RADIUS_MM)  # 80 faces
     return ico.vertices.astype(np.float32), ico.faces.astype(np.uint32)
 
@@ -72,8 +73,19 @@ def _sphere() -> tuple[np.ndarray, np.ndarray]:
 @lru_cache(maxsize=1)
 def _cone() -> tuple[np.ndarray, np.ndarray]:
     """An arrowhead along +z with its tip at the origin."""
+    import trimesh
+
     cone = trimesh.creation.cone(radius=ARROW_RADIUS, height=ARROW_LENGTH, sections=6)  # 12 faces
     return (cone.vertices - (0, 0, ARROW_LENGTH)).astype(np.float32), cone.faces.astype(np.uint32)
+
+
+def prepare(view: View) -> None:
+    """Build ahead what a tab's first :meth:`Viewer.show` of ``view`` needs (trimesh, the outline, the
+    spheres and arrowheads, the region meshes at the view's detail): ``topokit view`` does it in the
+    background while the first page loads, so the tab does not wait for it."""
+    _outline_glb(), _sphere(), _cone()
+    if view.allen:
+        RegionMeshes.of(layout(view)[0], coarse=view.n_nodes > DETAIL_REGIONS)
 
 
 @dataclass(frozen=True)
@@ -99,6 +111,8 @@ class RegionMeshes:
     def glb(self, colors, opacity: float = REGION_OPACITY, shown=None) -> bytes:
         """Binary glTF of the mesh (the regions marked in ``shown`` only), region ``k`` in ``colors[k]``
         (sRGB; glTF vertex colours are linear, so they are sent converted), translucent (alpha blending)."""
+        import trimesh
+
         keep = self.shown_faces(shown)
         faces, face_region = self.faces[keep], self.face_region[keep]
         per_vertex = np.zeros((len(self.vertices), 4), dtype=np.uint8)
@@ -116,12 +130,28 @@ class RegionMeshes:
         return None if face is None else int(self.face_region[keep[face]])
 
 
-def _with_material(glb: bytes, opacity: float) -> bytes:
-    """The GLB with one blended material (vertex colours times ``opacity``) on every primitive."""
+@lru_cache(maxsize=1)
+def _outline_glb() -> bytes:
+    """The brain outline's far side as an unlit GLB: its faces turned inwards, one translucent grey.
+    Unlit because it covers most of the screen: lit, it cost about 40% of a frame of the whole
+    connectome in software WebGL (Chromium's CPU time per screenshot at 1280 x 800)."""
+    import trimesh
+
+    vertices, faces = _world_mesh(None)
+    glb = trimesh.Trimesh(vertices, faces[:, ::-1], process=False).export(file_type="glb")
+    return _with_material(glb, OUTLINE_OPACITY, color=scene.srgb_to_linear(OUTLINE_COLOR) / 255.0, unlit=True)
+
+
+def _with_material(glb: bytes, opacity: float, color=(1.0, 1.0, 1.0), unlit: bool = False) -> bytes:
+    """The GLB with one blended material (vertex colours, if any, times ``color`` and ``opacity``;
+    ``unlit``: KHR_materials_unlit, no lighting) on every primitive."""
     length = struct.unpack_from("<I", glb, 12)[0]
     doc = json.loads(glb[20:20 + length])
-    doc["materials"] = [{"pbrMetallicRoughness": {"baseColorFactor": [1, 1, 1, opacity], "metallicFactor": 0.0,
-                                                  "roughnessFactor": 0.8}, "alphaMode": "BLEND"}]
+    doc["materials"] = [{"pbrMetallicRoughness": {"baseColorFactor": [*map(float, color), opacity], "metallicFactor": 0.0,
+                                                  "roughnessFactor": 0.8}, "alphaMode": "BLEND",
+                         **({"extensions": {"KHR_materials_unlit": {}}} if unlit else {})}]
+    if unlit:
+        doc["extensionsUsed"] = ["KHR_materials_unlit"]
     for mesh in doc["meshes"]:
         for primitive in mesh["primitives"]:
             primitive["material"] = 0
@@ -307,12 +337,10 @@ class Viewer:
         self.api.scene.configure_environment_map(None)
         self._add(self.api.scene.add_light_hemisphere("/light", sky_color=(255, 255, 255), ground_color=LIGHT_GROUND,
                                                      intensity=LIGHT_INTENSITY))
-        vertices, faces = _world_mesh(None)
+        vertices = _world_mesh(None)[0]
         self._outline = vertices[:: max(1, len(vertices) // 4000)]  # enough points to frame the brain
         self._frame = self._outline
-        self._add(self.api.scene.add_mesh_simple(
-            "/brain", vertices, faces, color=OUTLINE_COLOR, opacity=OUTLINE_OPACITY, side="back",
-            cast_shadow=False, receive_shadow=False))
+        self._add(self.api.scene.add_glb("/brain", _outline_glb(), cast_shadow=False, receive_shadow=False))
         self.api.scene.on_click()(self._clicked)
         if not self._page_camera:
             self.set_camera(camera)

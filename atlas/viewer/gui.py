@@ -15,7 +15,6 @@ import math
 from pathlib import Path
 
 from topokit.errors import TopokitError, UnknownNameError
-from topokit.linkcomm import link_communities
 from topokit.validation import check_choice
 
 from atlas.viewer import scene, share, views
@@ -246,6 +245,8 @@ def build_gui(viewer, *, initial: str = "connectome", path=None, height: float =
         if labels[w["source"].value] != "file":
             return views.community_cut(height)
         if "found" not in own:
+            from topokit.linkcomm import link_communities
+
             try:
                 own["found"] = link_communities(viewer.view.graph)
             except TopokitError:

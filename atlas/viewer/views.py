@@ -20,13 +20,10 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from topokit import netrand
 from topokit.errors import ConstraintError, InvalidGraphError, UnknownNameError, closest_names
 from topokit.graph import Graph
 from topokit.io import read_graph
 from topokit.layered import LayeredGraph
-from topokit.linkcomm import link_communities
-from topokit.selection import select
 from topokit.validation import check_number
 
 from atlas import presets
@@ -419,6 +416,8 @@ def preset(name: str) -> View:
 @lru_cache(maxsize=8)
 def net_rand(seed: int = 0) -> View:
     """NET-Rand: NET-46's nodes per layer and edge count, wired uniformly at random (``seed``)."""
+    from topokit import netrand
+
     check_number("NET-Rand seed", seed, low=0, integer=True)
     return view_of(netrand.net_rand(presets.net46(connectome_graph()), seed=seed), f"NET-Rand (seed {seed})",
                    signs_from=f"drawn at random per edge with the wiring (seed {seed})")
@@ -427,6 +426,8 @@ def net_rand(seed: int = 0) -> View:
 @lru_cache(maxsize=1)
 def connectome_communities():
     """``topokit.link_communities`` of the shipped connectome, default settings (computed once)."""
+    from topokit.linkcomm import link_communities  # numba: imported when a view needs it, not at start
+
     return link_communities(connectome_graph())
 
 
@@ -471,6 +472,8 @@ def readable_community(height: float = 0.8, max_regions: int = READABLE_REGIONS)
 
 @lru_cache(maxsize=1)
 def _candidates() -> tuple:
+    from topokit.selection import select
+
     return tuple(select(connectome_graph(), link_communities=connectome_communities()).candidates)
 
 

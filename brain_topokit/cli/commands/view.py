@@ -72,10 +72,12 @@ def _size(text: str) -> tuple[int, int]:
 
 
 def run(args) -> int:
+    import threading
+
     from topokit.errors import ConstraintError
 
     from atlas.viewer import scene, screenshot, views
-    from atlas.viewer.app import check_options
+    from atlas.viewer.app import check_options, prepare
     from atlas.viewer.gui import serve_tabs
     from atlas.viewer.server import serve_until_interrupted, start_server, url_of
 
@@ -110,6 +112,7 @@ def run(args) -> int:
         print(f"wrote {path} ({first.name}: {first.n_nodes} regions, {first.n_edges} edges)")
         return 0
     server = start_server(args.host, args.port)
+    threading.Thread(target=prepare, args=(first,), daemon=True).start()  # while the first page loads
     serve_tabs(server, {"threshold": args.threshold, "color_by": args.color_by, "camera": args.camera,
                         "meshes": not args.no_meshes},
                initial=source, path=args.graph_file, height=args.height, community_k=args.community,

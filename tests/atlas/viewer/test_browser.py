@@ -1,7 +1,8 @@
 """The viewer in a real browser: headless Debian Chromium (software WebGL) opens ``topokit view``'s
 per-tab server on a free loopback port. The rendered scene shows edge-coloured pixels exactly while
-edges are on, a click at the screen position of a known region's centroid selects that region, the
-legend and status line are on the page, two tabs keep separate selections and views, and the page
+edges are on, a click at the screen position of a known region's centroid selects that region,
+hovering outlines nothing, the legend and status line are on the page, two tabs keep separate
+selections and views, a link made in one tab opens another at its view and camera, and the page
 asks for nothing outside the loopback server.
 
 Expected counts come from the shipped matrix, read here directly."""
@@ -58,6 +59,21 @@ def _edge_pixels(image) -> float:
     return float((saturation > 40).mean())
 
 
+def _hover_yellow(image) -> int:
+    """Pixels of viser's hover outline colour (#fbff00 at 0.8 opacity) left of the panel and above
+    viser's axes gizmo (whose centre is that yellow); no region colour comes near."""
+    r, g, b = np.moveaxis(image[:-100, :-PANEL_PX].astype(int), -1, 0)
+    return int(((r > 225) & (g > 225) & (b < 90)).sum())
+
+
+def _page_image(page) -> np.ndarray:
+    import io
+
+    from PIL import Image
+
+    return np.asarray(Image.open(io.BytesIO(page.screenshot())).convert("RGB"))
+
+
 def _hues(image) -> tuple[float, float]:
     """Shares of teal-ish and of magenta-ish pixels."""
     r, g, b = np.moveaxis(image.astype(int), -1, 0)
@@ -76,6 +92,7 @@ def test_connectome_in_two_tabs(tmp_path):
             client = first.client
             page.get_by_text(f"connectome: 213 regions, 16864 edges, {_connectome_drawn()} drawn").wait_for(timeout=90_000)
             page.get_by_text("strength (log scale; the data has no signs)").wait_for(timeout=30_000)  # the legend
+            page.get_by_text("Regions by division").wait_for(timeout=30_000)  # Allen's anatomy, not the roles
             first.set_visible(centroids=False)
             with_edges = screenshot.settled_render(client, 480, 300, timeout=180)
             first.set_visible(edges=False)
@@ -101,6 +118,14 @@ def test_connectome_in_two_tabs(tmp_path):
             page.get_by_text(first.selected.name).first.wait_for(timeout=30_000)
             page.get_by_text(f"out of {node}").wait_for(timeout=30_000)  # the legend follows the focus
             page.screenshot(path=str(tmp_path / "tab1.png"))
+
+            # hovering a region outlines nothing (viser outlined the merged mesh of every region in yellow)
+            first.set_visible(meshes=True)
+            page.mouse.move(*pixels[target])
+            time.sleep(2.0)
+            hovered = _page_image(page)
+            page.mouse.move(5, HEIGHT - 5)
+            assert _hover_yellow(hovered) < 50, _hover_yellow(hovered)
 
             # a second tab has its own viewer: nothing selected, and its view switch stays there
             second_page = page.context.browser.new_page(viewport={"width": WIDTH, "height": HEIGHT})
@@ -149,7 +174,7 @@ def test_a_link_restores_the_view_and_the_panel_exports_a_png(tmp_path):
     viser_server = server.start_server(server.LOOPBACK, 0, quiet=True)
     port = viser_server.get_port()
     tabs = gui.serve_tabs(viser_server, {"meshes": False}, initial="connectome")
-    camera = {"position": (3.0, -20.0, 12.0), "look_at": (0.5, 0.0, 0.0), "up": (0.0, 0.0, 1.0)}
+    camera = {"position": (3.0, -20.0, 12.0), "look_at": (0.5, 0.0, 0.0), "up": (0.0, 0.0, 1.0), "fov": 0.6}
     query = share.to_query({"source": "net46", "threshold": 0.2, "selected": "MOp", "hidden": ["AUDp"],
                             "hemisphere": "right", "color_by": "division", "camera": camera})
     try:
@@ -161,6 +186,7 @@ def test_a_link_restores_the_view_and_the_panel_exports_a_png(tmp_path):
             page.get_by_text("NET-46: 46 regions").wait_for(timeout=90_000)
             _wait(lambda: np.allclose(tab.client.camera.position, camera["position"], atol=1e-3), 120, "the link's camera")
             np.testing.assert_allclose(tab.client.camera.look_at, camera["look_at"], atol=1e-3)
+            _wait(lambda: abs(tab.client.camera.fov - camera["fov"]) < 1e-3, 60, "the link's field of view")
             # the region tree: a division's folder, then a region's checkbox hides it
             page.get_by_text("Regions", exact=True).click()
             page.get_by_text("Isocortex (", exact=False).first.click()
@@ -187,7 +213,19 @@ def test_a_link_restores_the_view_and_the_panel_exports_a_png(tmp_path):
                 except AssertionError:
                     continue
             assert linked(), "the panel's link never reached the address bar"
-            assert share.from_query(page.evaluate("location.search"))["hidden"] == ["AUDp", "MOs"]
+            link = share.from_query(page.evaluate("location.search"))
+            assert link["hidden"] == ["AUDp", "MOs"]
+            # the link opens another tab at the same view and camera, as a person would open it
+            seen = tab.client.camera
+            other = page.context.browser.new_page(viewport={"width": WIDTH, "height": HEIGHT})
+            other.goto(f"http://127.0.0.1:{port}/{page.evaluate('location.search')}")
+            copy = _wait(lambda: next((v for v in tabs.values() if v is not tab and v.selected), None), 120,
+                         "the tab opened from the panel's link")
+            assert (copy.view.name, copy.hidden, copy.selected.node) == ("NET-46", {"AUDp", "MOs"}, "MOp")
+            _wait(lambda: np.allclose(copy.client.camera.position, seen.position, atol=1e-3), 120, "the copied camera")
+            for attr in ("look_at", "up_direction", "fov"):
+                np.testing.assert_allclose(getattr(copy.client.camera, attr), getattr(seen, attr), atol=1e-3)
+            other.close()
             with page.expect_download(timeout=120_000) as download:
                 page.get_by_text("PNG of the scene").click()
             path = tmp_path / "export.png"
@@ -210,6 +248,8 @@ def test_standalone_html_draws_the_scene_without_a_server(tmp_path):
     requests = []
     with screenshot.headless_page(path.as_uri(), 480, 300, on_request=requests.append) as page:
         page.wait_for_selector("canvas", timeout=120_000)
+        page.get_by_text("Regions by role").wait_for(timeout=30_000)  # the legend is on the page
+        page.get_by_text("fainter = weaker").wait_for(timeout=30_000)
         teal = magenta = 0.0
         for _ in range(30):  # until the edges are drawn
             image = np.asarray(Image.open(io.BytesIO(page.screenshot())).convert("RGB"))
