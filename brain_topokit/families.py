@@ -135,9 +135,9 @@ def _prepare(design: FamilyDesign, task: str) -> dict:
 
 
 def _record(job: Job, family: str, protocol: Protocol, final_episodes: int, **fields) -> dict:
-    from snn.policy_file import _versions
+    from snn.policy_file import software_versions
 
-    return {"job": asdict(job), "family": family, "protocol": asdict(protocol), "final_episodes": final_episodes, "algorithm_version": ALGORITHM_VERSION, "versions": _versions(),
+    return {"job": asdict(job), "family": family, "protocol": asdict(protocol), "final_episodes": final_episodes, "algorithm_version": ALGORITHM_VERSION, "versions": software_versions(),
             "finished_at": time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime()), "error": None, "traceback": None,
             "result": None, "config_hash": None, **fields}
 

@@ -1,4 +1,4 @@
-"""Structure -> reward (``topokit structure-reward``): does a topology's structure predict how well
+"""Structure -> reward (``topokit structure``): does a topology's structure predict how well
 its spiking network learns? Scores many topologies (every ``topokit select`` candidate of the shipped
 connectome, NET-31/46/49 and a degree-preserving null of each) on short budgets and regresses the
 final reward on the topology's features.

@@ -121,7 +121,8 @@ class TrainedPolicy:
         return float(self.eval_mean[-1]) if len(self.eval_mean) else float("nan")
 
 
-def _versions() -> dict:
+def software_versions() -> dict:
+    """The versions a result depends on: this algorithm and file format, topokit, numpy, gymnasium, mujoco."""
     from importlib.metadata import PackageNotFoundError, version
 
     import topokit
@@ -245,7 +246,7 @@ def save_policy(trained, path, *, policy=None) -> Path:
         raise PolicyFileError(f"theta has shape {theta.shape}, the policy has {policy.n_params} parameters",
                               "pass the parameters trained for this policy")
     meta = {"format": FORMAT, "task": task, "seed": int(seed), "config": config, "policy": options,
-            "policy_config": policy.config(), "versions": _versions()}
+            "policy_config": policy.config(), "versions": software_versions()}
     arrays.update({"meta": np.array(json.dumps(meta, sort_keys=True)), "theta": theta,
                    "obs_mean": np.asarray(trained.obs_mean, np.float64), "obs_std": np.asarray(trained.obs_std, np.float64),
                    "eval_steps": np.asarray(curve[0], np.int64), "eval_mean": np.asarray(curve[1], np.float64),
