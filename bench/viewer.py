@@ -9,15 +9,31 @@ and send) and, with ``--browser``, in headless Chromium (software WebGL): second
 switch, and from a threshold change, to a stable picture (two consecutive renders agree), next to
 the time to a stable picture when nothing changed (the cost of rendering the scene itself).
 
+``--cold-start`` times what a person waits for instead: ``topokit view`` launched as a new process,
+a headless Chromium page (1280 x 800) opened as soon as it prints its URL, until the panel's status
+line is up and two page screenshots in a row agree (a stable picture); with ``--baseline REV`` the
+same for the code at git revision ``REV`` (a temporary worktree), runs alternating, each code run
+once unmeasured first (Python's and numba's caches filled, as on a second launch). Written to
+``bench/results/viewer_cold_start.json``.
+
     python -m bench.viewer [--repeats 3] [--browser]
+    python -m bench.viewer --cold-start [--baseline REV] [--repeats 3]
 """
 
 from __future__ import annotations
 
 import argparse
+import contextlib
+import io
+import os
+import queue
 import statistics
+import subprocess
 import sys
+import tempfile
+import threading
 import time
+from pathlib import Path
 
 import numpy as np
 import trimesh
@@ -27,6 +43,8 @@ from atlas.viewer.app import Viewer
 from bench._common import repeat_seconds, write_results
 
 SIZE = (400, 640)  # rendered height, width
+COLD_SIZE = (1280, 800)  # width, height of the cold-start page
+LAUNCH = "from brain_topokit.cli.main import main; raise SystemExit(main())"
 
 
 class LegacyScene:
@@ -90,11 +108,89 @@ def _browser(label: str, server, show, threshold, repeats: int) -> dict:
             f"{label}_unchanged_s": statistics.median(idle)}
 
 
+def _url_of(proc, out: queue.Queue) -> None:
+    for line in proc.stdout:
+        if " at http://" in line:
+            out.put(line.split(" at ", 1)[1].split()[0])
+            return
+
+
+def cold_start(code: Path, timeout: float = 300.0) -> dict:
+    """Seconds from launching ``topokit view`` (the code in folder ``code``) to its URL printed, to
+    the panel's status line in the page, and to a stable picture (the first of two screenshots in a
+    row that agree has returned)."""
+    import numpy as np
+    from PIL import Image
+
+    t0 = time.perf_counter()
+    proc = subprocess.Popen([sys.executable, "-c", LAUNCH, "view", "--port", "0"], cwd=code, text=True,
+                            stdout=subprocess.PIPE, stderr=subprocess.DEVNULL,
+                            env={**os.environ, "PYTHONPATH": str(code)})
+    try:
+        found: queue.Queue = queue.Queue()
+        threading.Thread(target=_url_of, args=(proc, found), daemon=True).start()
+        url = found.get(timeout=timeout)
+        url_s = time.perf_counter() - t0
+        with screenshot.headless_page(url, *COLD_SIZE) as page:
+            page.get_by_text("connectome: 213 regions").wait_for(timeout=1000 * timeout)
+            panel_s = time.perf_counter() - t0
+            previous, shot_s = None, None
+            while time.perf_counter() - t0 < timeout:
+                image = np.asarray(Image.open(io.BytesIO(page.screenshot())).convert("RGB"), np.int16)
+                taken = time.perf_counter() - t0  # the frame is on the page once its screenshot returns
+                if previous is not None and np.abs(image - previous).mean() < 1.0 \
+                        and screenshot.content_fraction(image) > 0.05:
+                    break
+                previous, shot_s = image, taken
+                time.sleep(0.25)
+        return {"url_s": url_s, "panel_s": panel_s, "stable_s": shot_s}
+    finally:
+        proc.terminate()
+        proc.wait(30)
+
+
+@contextlib.contextmanager
+def _worktree(revision: str):
+    """A temporary git worktree of ``revision`` (removed afterwards)."""
+    root = Path(__file__).resolve().parent.parent
+    with tempfile.TemporaryDirectory() as tmp:
+        path = Path(tmp) / "baseline"
+        subprocess.run(["git", "-C", str(root), "worktree", "add", "--detach", str(path), revision], check=True,
+                       capture_output=True)
+        try:
+            yield path
+        finally:
+            subprocess.run(["git", "-C", str(root), "worktree", "remove", "--force", str(path)], check=True)
+
+
+def cold_starts(baseline: str | None, repeats: int) -> dict:
+    """:func:`cold_start` of this checkout (and of ``baseline``), alternating, medians and every run."""
+    ours = Path(__file__).resolve().parent.parent
+    with _worktree(baseline) if baseline else contextlib.nullcontext() as theirs:
+        codes = {"ours": ours, **({"baseline": theirs} if baseline else {})}
+        for code in codes.values():
+            cold_start(code)  # unmeasured: compiles the .pyc and numba caches of that checkout
+        runs = {label: [] for label in codes}
+        for _ in range(repeats):
+            for label, code in codes.items():
+                runs[label].append(cold_start(code))
+    result = {label: {key: statistics.median(r[key] for r in rs) for key in rs[0]} | {"runs": rs}
+              for label, rs in runs.items()}
+    return {"size": "x".join(map(str, COLD_SIZE)), "baseline_revision": baseline, **result}
+
+
 def main(argv=None) -> dict:
     parser = argparse.ArgumentParser(prog="python -m bench.viewer", description=__doc__.splitlines()[0])
     parser.add_argument("--repeats", type=int, default=3)
     parser.add_argument("--browser", action="store_true", help="also time stable pictures in headless Chromium")
+    parser.add_argument("--cold-start", action="store_true", help="time topokit view from launch to a stable picture")
+    parser.add_argument("--baseline", metavar="REV", help="with --cold-start: also the code at this git revision")
     args = parser.parse_args(argv)
+    command = "python -m bench.viewer " + " ".join(sys.argv[1:] if argv is None else argv)
+    if args.cold_start:
+        results = {**cold_starts(args.baseline, args.repeats), "command": command}
+        write_results("viewer_cold_start", results)
+        return results
 
     import viser
 
@@ -130,7 +226,7 @@ def main(argv=None) -> dict:
         viewer.stop()
         bare.stop()
     results = {"views": per_view, "connectome_server": server_side, "browser_stable_picture": browser,
-               "command": "python -m bench.viewer " + " ".join(sys.argv[1:] if argv is None else argv)}
+               "command": command}
     write_results("viewer", results)
     return results
 

@@ -44,6 +44,9 @@ PANEL_PX = 320  # width of viser's control panel; camera presets frame the brain
 # so its near faces would hide the region meshes behind them.
 OUTLINE_COLOR, OUTLINE_OPACITY, REGION_OPACITY = (150, 150, 160), 0.12, 0.45
 LIGHT_GROUND, LIGHT_INTENSITY = (180, 180, 190), 2.5  # the hemisphere light that replaces the environment map
+# the region meshes' shading, baked into their vertex colours: brightness from BAKED_FLOOR (facing away
+# from the light) to 1 (facing it), the light from above, in front and to the right
+BAKED_LIGHT, BAKED_FLOOR = np.array([0.3, -0.4, 1.0]) / np.linalg.norm([0.3, -0.4, 1.0]), 0.55
 
 
 def check_options(threshold: float, color_by: str | None, camera: str) -> None:
@@ -110,18 +113,23 @@ class RegionMeshes:
 
     def glb(self, colors, opacity: float = REGION_OPACITY, shown=None) -> bytes:
         """Binary glTF of the mesh (the regions marked in ``shown`` only), region ``k`` in ``colors[k]``
-        (sRGB; glTF vertex colours are linear, so they are sent converted), translucent (alpha blending)."""
+        (sRGB; glTF vertex colours are linear, so they are sent converted), translucent (alpha blending).
+
+        Unlit, with the shading baked into the vertex colours (a fixed light from above,
+        :data:`BAKED_LIGHT`): lit in the browser, the meshes cost about 40% of a software-WebGL frame
+        of the whole connectome (Chromium's CPU time per screenshot at 1280 x 800)."""
         import trimesh
 
         keep = self.shown_faces(shown)
         faces, face_region = self.faces[keep], self.face_region[keep]
-        per_vertex = np.zeros((len(self.vertices), 4), dtype=np.uint8)
-        linear = scene.srgb_to_linear(colors)
-        per_vertex[faces.ravel()] = np.column_stack([np.repeat(linear[face_region], 3, axis=0),
-                                                     np.full(3 * len(faces), 255)])
-        mesh = trimesh.Trimesh(self.vertices, faces, vertex_colors=per_vertex, process=False)
+        mesh = trimesh.Trimesh(self.vertices, faces, process=False)
+        region = np.zeros(len(self.vertices), dtype=np.int64)
+        region[faces.ravel()] = np.repeat(face_region, 3)
+        light = BAKED_FLOOR + (1.0 - BAKED_FLOOR) * (0.5 + 0.5 * mesh.vertex_normals @ BAKED_LIGHT)
+        linear = scene.srgb_to_linear(colors).astype(np.float64)[region] * light[:, None]
+        mesh.visual.vertex_colors = np.column_stack([np.rint(linear), np.full(len(linear), 255)]).astype(np.uint8)
         mesh.remove_unreferenced_vertices()
-        return _with_material(mesh.export(file_type="glb"), opacity)
+        return _with_material(mesh.export(file_type="glb"), opacity, unlit=True)
 
     def pick(self, ray_origin, ray_direction, shown=None) -> int | None:
         """Row of the region (of those marked in ``shown``) whose face the ray hits first, or None."""
