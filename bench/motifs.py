@@ -80,7 +80,7 @@ def load(key: str):
 
 
 def baseline_times(ref: str, nulls: dict, keys=("net46", "ipsi"), repeats: int = 1) -> dict:
-    """``motif_profile`` wall seconds per 1000 nulls (best of ``repeats``), per graph and model, under the
+    """``motif_profile`` wall (and CPU) seconds per 1000 nulls (best of ``repeats``), per graph and model, under the
     code of ``ref`` (in a subprocess; ``nulls[key]`` nulls timed and scaled: the cost grows linearly with them)."""
     root = Path(__file__).resolve().parent.parent
     with tempfile.TemporaryDirectory() as tmp:
@@ -93,10 +93,10 @@ def baseline_times(ref: str, nulls: dict, keys=("net46", "ipsi"), repeats: int =
                   "    for model in MODELS:\n"
                   f"        k = {nulls!r}[key]\n"
                   "        topokit.motif_profile(g, 2, model, seed=0)  # compile (numba code)\n"
-                  f"        best = float('inf')\n        for _ in range({repeats}):\n"
-                  "            t = time.perf_counter(); p = topokit.motif_profile(g, k, model, seed=0)\n"
-                  "            best = min(best, time.perf_counter() - t)\n"
-                  "        out[f'{name}|{model}'] = [best * 1000 / k, p.accepted_swaps_per_edge, k]\n"
+                  f"        best = cpu = float('inf')\n        for _ in range({repeats}):\n"
+                  "            t, c = time.perf_counter(), time.process_time(); p = topokit.motif_profile(g, k, model, seed=0)\n"
+                  "            best, cpu = min(best, time.perf_counter() - t), min(cpu, time.process_time() - c)\n"
+                  "        out[f'{name}|{model}'] = [best * 1000 / k, p.accepted_swaps_per_edge, k, cpu * 1000 / k]\n"
                   "print(json.dumps(out))\n")
         done = subprocess.run([sys.executable, "-c", script], cwd=root, capture_output=True, text=True, check=True)
     return json.loads(done.stdout.strip().splitlines()[-1])
@@ -147,15 +147,18 @@ def case(name, graph, nulls: int, baseline_nulls: int, seed: int = 0, before: di
             row[f"ours_{model}_accepted_swaps_per_edge"] = profiles[2].accepted_swaps_per_edge
             row[f"ours_{model}_proposed_swaps_per_edge"] = profiles[2].mixing.proposed_per_edge
         if before:
-            old_s, old_acc, old_nulls = before[f"{name}|{model}"]
+            old_s, old_acc, old_nulls, _ = before[f"{name}|{model}"]
             row[f"before_{model}_s"] = old_s
             row[f"before_{model}_nulls_timed"] = old_nulls
             row[f"before_{model}_accepted_swaps_per_edge"] = old_acc
             row[f"speedup_{model}_vs_before"] = old_s / row[f"ours_{model}_s"]
         if previous:
-            row[f"previous_{model}_s"] = previous[f"{name}|{model}"][0]
+            row[f"previous_{model}_s"], row[f"previous_{model}_cpu_s"] = previous[f"{name}|{model}"][0::3]
             row[f"speedup_{model}_vs_previous"] = row[f"previous_{model}_s"] / row[f"ours_{model}_s"]
+            row[f"cpu_speedup_{model}_vs_previous"] = row[f"previous_{model}_cpu_s"] / row[f"ours_{model}_cpu_s"]
     row["ours_reciprocal_over_degree"] = row["ours_degree_reciprocal_s"] / row["ours_degree_s"]
+    row["ours_reciprocal_over_degree_1thread_cpu"] = (row["ours_degree_reciprocal_1thread_cpu_s"]
+                                                       / row["ours_degree_1thread_cpu_s"])
     _, wall, _ = timed(lambda: census_mod.dense_census(np.repeat(adj[None], 100, axis=0), False))
     row["dense_matrix_census_per_graph_ms"] = wall / 100 * 1e3
     _, wall, _ = timed(lambda: census_mod.bit_census(np.repeat(adj[None], 100, axis=0)))
