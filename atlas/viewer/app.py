@@ -545,7 +545,8 @@ class Viewer:
         self._notify()
 
     def set_color_by(self, by: str) -> None:
-        """Recolour the regions (centroid spheres and meshes) and tell the listeners.
+        """Recolour the regions (centroid spheres and meshes) and tell the listeners; the choice holds
+        for the views shown later (instead of each view's default).
 
         Parameters
         ----------

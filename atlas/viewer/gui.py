@@ -295,7 +295,7 @@ def camera_pose(viewer) -> dict | None:
 def view_state(viewer, w: dict) -> dict:
     """What a saved view holds: the panel's choices, the threshold, the selection, the tab's camera."""
     state = {k: w[k].value for k in STATE_KEYS[1:]}
-    state.update(source=w["labels"][w["source"].value], threshold=viewer.threshold, color_by=viewer.color_by,
+    state.update(source=w["labels"][w["source"].value], threshold=viewer.threshold,
                  selected=viewer.selected.node if viewer.selected else None, hidden=sorted(viewer.hidden))
     if viewer.client is not None:
         state["camera"] = camera_pose(viewer)
