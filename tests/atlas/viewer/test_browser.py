@@ -59,19 +59,13 @@ def _edge_pixels(image) -> float:
     return float((saturation > 40).mean())
 
 
-def _hover_yellow(image) -> int:
-    """Pixels of viser's hover outline colour (#fbff00 at 0.8 opacity) left of the panel and above
-    viser's axes gizmo (whose centre is that yellow); no region colour comes near."""
-    r, g, b = np.moveaxis(image[:-100, :-PANEL_PX].astype(int), -1, 0)
-    return int(((r > 225) & (g > 225) & (b < 90)).sum())
-
-
-def _page_image(page) -> np.ndarray:
+def _scene_on_page(page) -> np.ndarray:
+    """The page's pixels left of the panel and above viser's axes gizmo, int."""
     import io
 
     from PIL import Image
 
-    return np.asarray(Image.open(io.BytesIO(page.screenshot())).convert("RGB"))
+    return np.asarray(Image.open(io.BytesIO(page.screenshot())).convert("RGB"))[:-100, :-PANEL_PX].astype(int)
 
 
 def _hues(image) -> tuple[float, float]:
@@ -119,13 +113,16 @@ def test_connectome_in_two_tabs(tmp_path):
             page.get_by_text(f"out of {node}").wait_for(timeout=30_000)  # the legend follows the focus
             page.screenshot(path=str(tmp_path / "tab1.png"))
 
-            # hovering a region outlines nothing (viser outlined the merged mesh of every region in yellow)
+            # hovering a region changes nothing on screen (viser outlined the merged mesh of every region
+            # in yellow: a quarter of the scene's pixels changed)
             first.set_visible(meshes=True)
+            page.mouse.move(5, HEIGHT - 5)
+            time.sleep(2.0)
+            away = _scene_on_page(page)
             page.mouse.move(*pixels[target])
             time.sleep(2.0)
-            hovered = _page_image(page)
-            page.mouse.move(5, HEIGHT - 5)
-            assert _hover_yellow(hovered) < 50, _hover_yellow(hovered)
+            changed = float((np.abs(_scene_on_page(page) - away).max(axis=-1) > 40).mean())
+            assert changed < 0.002, f"hovering changed {changed:.1%} of the scene"
 
             # a second tab has its own viewer: nothing selected, and its view switch stays there
             second_page = page.context.browser.new_page(viewport={"width": WIDTH, "height": HEIGHT})
