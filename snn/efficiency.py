@@ -220,7 +220,8 @@ def layer_macs(policy) -> dict[str, int]:
 
 
 @validate_params(obs_dim=Interval(Integral, 1), act_dim=Interval(Integral, 1),
-                 policy_config=InstanceOf(dict, "an SB3 job's policy configuration"))
+                 policy_config=InstanceOf(dict, "an SB3 job's policy configuration",
+                                          example={"kind": "ppo", "options": {}}))
 def sb3_layer_macs(policy_config: dict, obs_dim: int, act_dim: int) -> dict[str, int]:
     """Multiply-accumulates per environment step of the acting part of an SB3 PPO / RecurrentPPO network.
 
