@@ -329,8 +329,9 @@ TUNING_TEXT = (
     "paper's Humanoid step and noise with N = b = 4, not tuned (HumanoidStandup is not in the ARS paper). "
     "MLP-ARS and LSTM-ARS share them except on HalfCheetah (the ARS paper's α and ν with N = 4, b = 2). "
     "MLP-PPO and LSTM-PPO take rl-baselines3-zoo's hyperparameters, tuned by the zoo's authors for the "
-    "zoo's own training budgets, not for this protocol. `topokit tune` tunes any row with a given budget on "
-    "seeds the report does not use.")
+    "zoo's own training budgets, not for this protocol. `topokit study tune` tunes every row by one protocol "
+    "(next section); a row trains its own tuned setting only with `--tuned`, once its tuning is complete, and "
+    "the defaults change only when every row of a task is tuned.")
 
 
 def _ars_text(grid: Grid) -> str:

@@ -207,7 +207,9 @@ def fairness_markdown(out) -> str:
             "budget per trial and seed below, on tuning seeds no table reports; value = mean final reward over the "
             "seeds a trial ran (5 noise-free episodes after training); successive halving over seeds prunes a "
             "trial whose mean is not in the better half at its rung. A row with fewer trials than `of` is still "
-            "being tuned: compare rows only at the same count.\n\n" + markdown_table(frame))
+            "being tuned: compare rows only at the same count.\n\n" + markdown_table(frame)
+            + ("\n\nReport runs of tuned settings on the report's seeds, with what they showed: "
+               f"`{Path(out) / 'report_runs' / 'README.md'}`." if (Path(out) / "report_runs" / "README.md").exists() else ""))
 
 
 def tuned_settings(out) -> dict[tuple[str, str], dict]:
