@@ -3,7 +3,9 @@ the learning curve or successive halving over seeds), resumable from optuna's SQ
 
 Every trial trains the policy on each of ``seeds`` (use seeds 1000+ for tuning and report on other seeds)
 with the same budget ``steps``; the trial's value is the mean over seeds of the final evaluation
-(``metric="final"``) or of the curve's area (``metric="auc"``). Two pruners stop weak trials early:
+(``metric="final"``) or of the curve's area (``metric="auc"``); ``aggregate="min"`` takes the worst seed
+instead of the mean (a failure-aware value: on a sparse-reward task one seed that never finds the
+reward sinks the trial). Two pruners stop weak trials early:
 
 - ``"median"``: after every evaluation of seed k the trial reports the current evaluation reward at
   step ``k * steps + trained steps``, so optuna's median pruner compares trials on the same seed at
@@ -45,6 +47,8 @@ from topokit.validation import Boolean, InstanceOf, Interval, Options, Seeds, va
 from snn.tasks import ARSConfig, Protocol, get_task
 
 PRUNERS = ("median", "halving", "none")
+#: a trial's value over its seeds
+AGGREGATES = {"mean": lambda values: sum(values) / len(values), "min": min}
 ARS_PARAMS = ("n_directions", "top_directions", "top_fraction", "step_size", "noise")
 #: the ARS search space used for every family in the learner study (docs/learner/findings.md)
 #: (N <= 4 keeps >= 37 updates in 300k steps of 1000-step episodes)
@@ -160,11 +164,13 @@ def _suggest_one(trial, name, dist):
                  ars=InstanceOf(ARSConfig, "an ARSConfig", none_ok=True),
                  policy_kwargs=InstanceOf(dict, "a dict of fixed options", none_ok=True),
                  protocol=InstanceOf(Protocol, "a Protocol", none_ok=True), metric=Options(("final", "auc"), "tuning metric"),
+                 aggregate=Options(AGGREGATES, "aggregate over seeds"),
                  pruner=Options(PRUNERS, "pruner"), sampler_seed=Interval(Integral, 0), startup_trials=Interval(Integral, 0),
                  progress=Boolean())
 def tune(policy, task, *, n_trials: int, steps: int, seeds=(1000,), space: dict | None = None,  # noqa: C901  (split it: see the closing note of issue 30)
          storage: str | None = None, study_name: str | None = None, ars: ARSConfig | None = None,
          policy_kwargs: dict | None = None, protocol: Protocol | None = None, metric: str = "final",
+         aggregate: str = "mean",
          pruner: str = "median", sampler_seed: int = 0, startup_trials: int = 5, enqueue=(), progress: bool = True,
          callback=None):
     """Tune the ARS and policy hyperparameters of one policy family (or PPO's) on one task with optuna.
@@ -207,7 +213,10 @@ def tune(policy, task, *, n_trials: int, steps: int, seeds=(1000,), space: dict 
         Evaluation schedule; its ``steps`` is replaced by ``steps``. Default: 2 episodes every
         ``steps // 10`` steps.
     metric : {'final', 'auc'}, default 'final'
-        What a trial's value averages over seeds.
+        What a trial's value aggregates over seeds.
+    aggregate : {'mean', 'min'}, default 'mean'
+        The trial's value over its seeds: their mean, or their minimum (the worst seed; with the
+        halving pruner each rung compares the worst seed so far).
     pruner : {'median', 'halving', 'none'}, default 'median'
         ``"median"``: optuna's median pruner on the learning curve of each seed; ``"halving"``:
         successive halving over seeds (each rung keeps the better half; needs >= 2 seeds to prune
@@ -306,7 +315,8 @@ def tune(policy, task, *, n_trials: int, steps: int, seeds=(1000,), space: dict 
                "space": {k: repr(v) for k, v in sorted(dists.items())},
                "fixed_policy": repr(sorted(policy_kwargs.items())),
                **({"sb3_base": repr(sorted(base.items()))} if sb3 else {"ars_base": repr(base)}),
-               **({"pruner": pruner} if pruner != "median" else {})}  # studies made before pruners had names stay resumable
+               **({"pruner": pruner} if pruner != "median" else {}),
+               **({"aggregate": aggregate} if aggregate != "mean" else {})}  # studies made before pruners had names stay resumable
     optuna.logging.set_verbosity(optuna.logging.WARNING)
     pruner_ = _pruner(pruner, steps)
     name = study_name or f"{label}-{task.name}"
@@ -352,10 +362,10 @@ def tune(policy, task, *, n_trials: int, steps: int, seeds=(1000,), space: dict 
             values.append(res.final_mean if metric == "final" else res.auc)
             trial.set_user_attr(f"seed{seed}", values[-1])
             if pruner == "halving" and k + 1 < len(seeds):
-                trial.report(sum(values) / len(values), k + 1)
+                trial.report(AGGREGATES[aggregate](values), k + 1)
                 if trial.should_prune():
                     raise optuna.TrialPruned()
-        return float(sum(values) / len(values))
+        return float(AGGREGATES[aggregate](values))
 
     done = sum(t.state in (optuna.trial.TrialState.COMPLETE, optuna.trial.TrialState.PRUNED) for t in study.trials)
     todo = max(0, n_trials - done)

@@ -9,7 +9,9 @@ row alike; rl-baselines3-zoo's entry for PPO), the same number of trials, the pa
 trial (300k steps) and three tuning seeds, 1000-1002, that no report uses. A trial's value is the
 mean final reward over its seeds (5 noise-free episodes after training); the mean, not a lower
 quantile, because the study reports means and a quantile of three values is their minimum, the
-noisiest estimate. Successive halving over seeds (``pruner="halving"``) keeps each trial's second
+noisiest estimate. On a sparse-reward task the mean of three seeds cannot see a setting that fails
+on one seed in three (MountainCar: docs/study/tuning/report_runs/README.md); a plan there takes more
+seeds and ``objective="min"``, the worst seed (``topokit study tune --seeds ... --objective min``). Successive halving over seeds (``pruner="halving"``) keeps each trial's second
 and third seed only while its mean is in the better half of the trials that got as far, so a trial
 costs about 1.75 seeds instead of 3 and a tuning run less than a study.
 
@@ -25,10 +27,11 @@ from dataclasses import asdict, dataclass
 from numbers import Integral
 from pathlib import Path
 
-from topokit.validation import Interval, Seeds, validate_params
+from topokit.validation import Interval, Options, Seeds, validate_params
 
 from brain_topokit.study.grid import check_architecture, resolve, rule
 from snn.tasks import Protocol, get_task
+from snn.tuning import AGGREGATES
 
 TUNING_SEEDS = (1000, 1001, 1002)
 N_TRIALS = 16
@@ -46,6 +49,7 @@ class TuningPlan:
     steps: int = 300_000
     seeds: tuple[int, ...] = TUNING_SEEDS
     eval_episodes: int = 5
+    objective: str = "mean"       # the trial's value over its seeds: "mean" or "min" (snn.tune's aggregate)
 
     def protocol(self) -> Protocol:
         """One evaluation, at the end of training (successive halving needs no learning curve)."""
@@ -111,9 +115,10 @@ def _policy_kwargs(task: str, architecture: str) -> dict:
     return {"n_params": reference_params(get_task(task).name, 0)} if entry in ("mlp", "lstm") else {}
 
 
-@validate_params(n_trials=Interval(Integral, 1), steps=Interval(Integral, 1), seeds=Seeds(count_ok=False))
+@validate_params(n_trials=Interval(Integral, 1), steps=Interval(Integral, 1), seeds=Seeds(count_ok=False),
+                 objective=Options(tuple(AGGREGATES), "tuning objective"))
 def tune_row(task: str, architecture: str, out, *, n_trials: int = N_TRIALS, steps: int = 300_000,
-             seeds=TUNING_SEEDS, progress: bool = True):
+             seeds=TUNING_SEEDS, objective: str = "mean", progress: bool = True):
     """Tune one row of Table 1 on one task by the shared protocol (this module's docstring).
 
     Parameters
@@ -124,8 +129,9 @@ def tune_row(task: str, architecture: str, out, *, n_trials: int = N_TRIALS, ste
         A study architecture (:func:`brain_topokit.study.grid.check_architecture`).
     out : path-like
         The tuning folder: ``OUT/<task>.db`` and ``OUT/<task>/<architecture>.json``.
-    n_trials, steps, seeds
-        The plan (:class:`TuningPlan`); compare rows only under the same plan. Resuming a study with
+    n_trials, steps, seeds, objective
+        The plan (:class:`TuningPlan`; ``objective="min"``: the worst seed, for sparse-reward tasks
+        where the mean of a few seeds cannot see failures); compare rows only under the same plan. Resuming a study with
         another plan is refused, naming the difference.
 
     Returns
@@ -137,7 +143,7 @@ def tune_row(task: str, architecture: str, out, *, n_trials: int = N_TRIALS, ste
 
     task = get_task(task).name
     check_architecture(architecture)
-    plan = TuningPlan(n_trials=int(n_trials), steps=int(steps), seeds=tuple(int(s) for s in seeds))
+    plan = TuningPlan(n_trials=int(n_trials), steps=int(steps), seeds=tuple(int(s) for s in seeds), objective=objective)
     out = Path(out)
     (out / task).mkdir(parents=True, exist_ok=True)
     summary = out / task / f"{architecture}.json"
@@ -148,7 +154,8 @@ def tune_row(task: str, architecture: str, out, *, n_trials: int = N_TRIALS, ste
     study = tune(resolve(architecture), task, n_trials=plan.n_trials, steps=plan.steps, seeds=plan.seeds,
                  space=search_space(task, architecture), storage=f"sqlite:///{out / (task + '.db')}",
                  study_name=architecture, policy_kwargs=_policy_kwargs(task, architecture),
-                 protocol=plan.protocol(), pruner="halving", enqueue=enqueued(task, architecture),
+                 protocol=plan.protocol(), pruner="halving", aggregate=plan.objective,
+                 enqueue=enqueued(task, architecture),
                  progress=progress, callback=record)
     write_summary(summary, study, plan, task, architecture)
     return study
@@ -195,7 +202,7 @@ def fairness_markdown(out) -> str:
                      "trials": s["n_finished"], "of": s["plan"]["n_trials"], "pruned": s["n_pruned"],
                      "pruned_fraction": round(s["n_pruned"] / max(s["n_finished"], 1), 2),
                      "seeds_run": s["seeds_run"], "steps_per_trial_seed": s["plan"]["steps"],
-                     "tuning_seeds": " ".join(map(str, s["plan"]["seeds"])),
+                     "tuning_seeds": " ".join(map(str, s["plan"]["seeds"])), "objective": s["plan"].get("objective", "mean"),
                      "best_trial": best.get("trial"), "best_mean": None if not best else round(best["value"], 2),
                      "best_setting": ", ".join(f"{k}={v:.4g}" if isinstance(v, float) else f"{k}={v}"
                                                for k, v in sorted(setting.items()))})
@@ -204,9 +211,10 @@ def fairness_markdown(out) -> str:
     frame = pd.DataFrame(rows)
     return ("Every row of a task is tuned by one protocol (`topokit study tune`, `brain_topokit.study.tuning`): "
             "the same search space per optimiser family, the same first points, the same number of trials, the "
-            "budget per trial and seed below, on tuning seeds no table reports; value = mean final reward over the "
-            "seeds a trial ran (5 noise-free episodes after training); successive halving over seeds prunes a "
-            "trial whose mean is not in the better half at its rung. A row with fewer trials than `of` is still "
+            "budget per trial and seed below, on tuning seeds no table reports; value = the plan's objective (the mean, "
+            "or `min`: the worst seed) of the final rewards of the seeds a trial ran (5 noise-free episodes after "
+            "training); successive halving over seeds prunes a "
+            "trial whose value is not in the better half at its rung. A row with fewer trials than `of` is still "
             "being tuned: compare rows only at the same count.\n\n" + markdown_table(frame)
             + ("\n\nReport runs of tuned settings on the report's seeds, with what they showed: "
                f"`{Path(out) / 'report_runs' / 'README.md'}`." if (Path(out) / "report_runs" / "README.md").exists() else ""))

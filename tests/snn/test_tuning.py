@@ -177,3 +177,18 @@ def test_resume_with_another_seed_set_names_the_difference(tmp_path):
         tune("linear", "MountainCarContinuous-v0", seeds=(1000, 1001), **kw)
     with pytest.raises(ConstraintError, match=r"pruner: stored None, given 'halving'"):
         tune("linear", "MountainCarContinuous-v0", seeds=(1000,), pruner="halving", **kw)
+
+
+def test_min_aggregate_is_the_worst_seed_and_prunes_on_it(tmp_path):
+    seeds = (1000, 1001)
+    study = tune("linear", "MountainCarContinuous-v0", n_trials=5, steps=2000, seeds=seeds, space=SPACE,
+                 ars=ARSConfig(4, 2, 0.02, 0.3), protocol=SHORT, pruner="halving", aggregate="min",
+                 startup_trials=5, progress=False)
+    reached = []
+    for t in study.trials:
+        values = [t.user_attrs[f"seed{s}"] for s in seeds if f"seed{s}" in t.user_attrs]
+        reached.append(values[0])                       # rung 1: the worst (only) seed so far
+        assert (len(values) == 2) == _asha_keeps(values[0], reached)
+        if t.state.name == "COMPLETE":
+            assert t.value == min(values)
+    assert study.user_attrs["setting"]["aggregate"] == "min"

@@ -85,6 +85,8 @@ def register(subparsers) -> None:
     t.add_argument("--steps", type=int, default=300_000, help="training steps per trial and seed (default 300k)")
     t.add_argument("--seeds", type=int, nargs="+", default=list(TUNING_SEEDS),
                    help=f"tuning seeds of every trial (default {' '.join(map(str, TUNING_SEEDS))}; never report them)")
+    t.add_argument("--objective", default="mean", choices=("mean", "min"),
+                   help="a trial's value over its seeds: mean (default) or min, the worst seed (sparse rewards)")
     t.add_argument("--gym-version", default="v4", choices=GYM_VERSIONS, help="gymnasium MuJoCo version (default v4)")
     t.add_argument("--out", type=Path, default=Path("results/study/tuning"),
                    help="tuning folder: OUT/<task>.db and OUT/<task>/<row>.json (default results/study/tuning, where "
@@ -109,7 +111,7 @@ def run_tune(args) -> int:
     for task in tasks:
         for name in args.architectures:
             study = tune_row(task, name, args.out, n_trials=args.trials, steps=args.steps, seeds=args.seeds,
-                             progress=not args.quiet)
+                             objective=args.objective, progress=not args.quiet)
             print(f"{task} {name}: best {study.best_value:.2f} {study.best_params} ({len(study.trials)} trials)")
     return 0
 
