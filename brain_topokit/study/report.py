@@ -334,6 +334,18 @@ TUNING_TEXT = (
     "the defaults change only when every row of a task is tuned.")
 
 
+def tuning_sections(out) -> list[str]:
+    """The fairness table of ``OUT/tuning`` and of every other tuning folder ``OUT/tuning-*`` (another
+    plan, e.g. a failure-aware objective), one after the other."""
+    folders = [Path(out) / "tuning"] + sorted(Path(out).glob("tuning-*"))
+    parts = []
+    for folder in folders:
+        if folder.name != "tuning":
+            parts += [f"### Plan `{folder.name}`", ""]
+        parts += [fairness_markdown(folder), ""]
+    return parts
+
+
 def _ars_text(grid: Grid) -> str:
     per_task = []
     for task in grid.tasks:
@@ -381,7 +393,7 @@ def write_report(grid: Grid, out, *, report_dir=None, nulls: int = 1000, motifs:
              "and `MLP-ARS` / `LSTM-ARS` are the same kinds of network trained by our ARS, sized to NET-46. A "
              "paper cell trained by another rule than our row is marked \"by RULE\" and not tested against.", "",
              TUNING_TEXT, "",
-             "## Tuning fairness", "", fairness_markdown(Path(out) / "tuning"), "",
+             "## Tuning fairness", "", *tuning_sections(out),
              *efficiency_text(frame, efficiency),
              "## The paper's claims", "",
              "Each claim the paper makes about NET-46 (Figure 5, Table 1, Section 4.4 with its P-values; "

@@ -90,7 +90,8 @@ def register(subparsers) -> None:
     t.add_argument("--gym-version", default="v4", choices=GYM_VERSIONS, help="gymnasium MuJoCo version (default v4)")
     t.add_argument("--out", type=Path, default=Path("results/study/tuning"),
                    help="tuning folder: OUT/<task>.db and OUT/<task>/<row>.json (default results/study/tuning, where "
-                   "`study paper --out results/study` reports it; the committed record is docs/study/tuning)")
+                   "`study paper --out results/study` reports it, as it does every results/study/tuning-* folder of another "
+                   "plan; the committed records are docs/study/tuning and docs/study/tuning-*)")
     t.add_argument("--quiet", action="store_true", help="no progress")
     t.set_defaults(run=run_tune)
 
