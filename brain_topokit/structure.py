@@ -12,7 +12,7 @@ Model (:func:`fit`), per task and per feature: OLS of the standardised final rew
 standardised feature over every (topology, seed) job, with standard errors clustered by topology
 (statsmodels, ``cov_type="cluster"``: the seeds of one topology are not independent), a permutation
 p-value (the feature shuffled across topologies, seeds kept with their topology; ``permutations``
-draws, (#|t*| >= |t| + 1) / (draws + 1)) and Holm's correction over the features of a task. The
+draws, ``(#|t*| >= |t| + 1) / (draws + 1)``) and Holm's correction over the features of a task. The
 paper's claims are read off motifs 5 (the feed-forward loop, "helps": slope > 0) and 9 (the
 3-cycle, "hurts": slope < 0).
 
