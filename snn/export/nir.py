@@ -46,9 +46,8 @@ import snntorch
 import torch
 from snntorch.import_nir import _nir_to_snntorch_module
 
-from topokit.errors import ConstraintError
-
 from snn.encoding import decode_actions, motor_activity, to_action_space
+from snn.export.parts import trained_parts
 from snn.policies.spiking import SNNController, SNNPolicy
 
 F32 = np.float32
@@ -58,20 +57,7 @@ NIR_HOLDS = ("LIF, CubaLIF, LI, IF and integrator neurons joined by Affine, Line
 
 
 def _trained_parts(trained, theta, obs_mean, obs_std):
-    """(policy, theta (P,), obs_mean, obs_std) of a trained object or a policy given with its parameters."""
-    policy = getattr(trained, "policy", trained)
-    if not isinstance(policy, SNNPolicy):
-        raise ConstraintError(f"to_nir exports spiking policies (SNNPolicy), not a {type(policy).__name__}: NIR holds "
-                              f"{NIR_HOLDS}")
-    if policy is not trained:
-        theta = trained.theta if theta is None else theta
-        obs_mean = getattr(trained, "obs_mean", None) if obs_mean is None else obs_mean
-        obs_std = getattr(trained, "obs_std", None) if obs_std is None else obs_std
-    if theta is None:
-        raise ConstraintError("to_nir needs the policy's parameters: to_nir(policy, theta=theta, obs_mean=..., obs_std=...)")
-    obs_mean = np.zeros(policy.obs_dim) if obs_mean is None else np.asarray(obs_mean, np.float64)
-    obs_std = np.ones(policy.obs_dim) if obs_std is None else np.asarray(obs_std, np.float64)
-    return policy, np.asarray(theta, np.float64).reshape(-1), obs_mean, obs_std
+    return trained_parts(trained, theta, obs_mean, obs_std, exporter="to_nir", refusal=f"NIR holds {NIR_HOLDS}")
 
 
 def is_exact(policy: SNNPolicy) -> bool:

@@ -48,7 +48,8 @@ from torch import nn
 from topokit.errors import ConstraintError
 
 from snn import kernel
-from snn.policies.spiking import SNNController, SNNPolicy
+from snn.export.parts import trained_parts
+from snn.policies.spiking import SNNController
 
 F32 = np.float32
 _TANH_CLAMP = float(kernel._TANH_CLAMP)
@@ -433,24 +434,14 @@ class SpikingPolicyModule(nn.Module):
         topokit.errors.ConstraintError
             A policy that is not an :class:`snn.SNNPolicy`, or no ``theta``.
         """
-        policy = getattr(trained, "policy", trained)
-        if not isinstance(policy, SNNPolicy):
-            raise ConstraintError(f"to_torch exports spiking policies (SNNPolicy); got {type(policy).__name__} "
-                                  "(the linear, MLP and LSTM baselines are plain torch models already)")
+        policy, theta, obs_mean, obs_std = trained_parts(
+            trained, theta, obs_mean, obs_std, exporter="to_torch",
+            refusal="the linear, MLP and LSTM baselines are plain torch models already")
         if policy.network.synapse != "conductance":
             raise ConstraintError("to_torch rebuilds conductance synapses; this policy has current synapses "
                                   "(snn.policies.LIF_CURRENT): export it with snn.export.to_nir, exact for it")
-        if policy is not trained:
-            theta = trained.theta if theta is None else theta
-            obs_mean = getattr(trained, "obs_mean", None) if obs_mean is None else obs_mean
-            obs_std = getattr(trained, "obs_std", None) if obs_std is None else obs_std
-        if theta is None:
-            raise ConstraintError("to_torch needs the policy's parameters: to_torch(policy, theta, obs_mean, obs_std)")
-        theta = np.asarray(theta, np.float64).reshape(1, -1)
-        ctrl = SNNController(policy, theta)      # the simulator's own float32 parameters, bit for bit
+        ctrl = SNNController(policy, theta[None])      # the simulator's own float32 parameters, bit for bit
         net, one = policy.network, lambda a, default: default if a is None else np.asarray(a)[..., 0]
-        obs_mean = np.zeros(policy.obs_dim) if obs_mean is None else obs_mean
-        obs_std = np.ones(policy.obs_dim) if obs_std is None else obs_std
         encoder = ObservationEncoder(obs_mean, obs_std, ctrl.p_in[..., 0], net.input_neurons, net.n_neurons, ctrl.tonic,
                                      one(ctrl.neuron_bias, np.zeros(net.n_neurons, F32)), exact)
         cm_dt = net.cm * F32(net.unfolds)
