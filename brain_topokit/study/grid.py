@@ -109,9 +109,6 @@ class Grid:
             return self.ars_config(task, family)
         return replace(ARSConfig(**own), **dict(self.ars))
 
-    def is_tuned(self, task: str, architecture: str) -> bool:
-        return any((t, a) == (task, architecture) for t, a, _ in self.tuned)
-
     def fingerprint(self) -> str:
         """Short hash of what makes a finished job reusable: the protocol, NET-Rand's seed, ARS overrides."""
         data = {"protocol": asdict(self.protocol), "netrand_seed": self.netrand_seed}
@@ -135,7 +132,7 @@ def task_id(name: str, gym_version: str = "v4") -> str:
     return "MountainCarContinuous-v0" if paper == "MountainCarContinuous" else f"{paper}-{gym_version}"
 
 
-def motor_population(name: str) -> tuple[str, int]:
+def parse_population(name: str) -> tuple[str, int]:
     """``(base architecture, neurons per motor region)``: ``("NET-46", 4)`` for ``NET-46-M4``, ``(name, 1)``
     for a name without the mark."""
     base, mark, k = name.rpartition(POPULATION_MARK)
@@ -146,7 +143,7 @@ def motor_population(name: str) -> tuple[str, int]:
 
 def check_architecture(name: str) -> str:
     """``name`` if it is a known architecture, else :class:`UnknownNameError` listing the known ones."""
-    base, k = motor_population(name)
+    base, k = parse_population(name)
     if k > 1 and check_architecture(base):
         return name
     if name in PAPER_ARCHITECTURES or name in EXTRA_ARCHITECTURES or name in BASELINES:
@@ -216,7 +213,7 @@ def rule(name: str) -> str:
 def paper_row(name: str) -> str | None:
     """The paper's Table 1 row that architecture ``name`` stands beside (``MLP-PPO`` -> ``MLP``), or None."""
     check_architecture(name)
-    if motor_population(name)[1] > 1:
+    if parse_population(name)[1] > 1:
         return None                       # beyond the paper: no Table 1 row
     return BASELINES[name][2] if name in BASELINES else name
 
@@ -227,7 +224,7 @@ def _topology(name: str, netrand_seed: int):
 
     from atlas import presets
 
-    base, k = motor_population(name)
+    base, k = parse_population(name)
     if k > 1:
         from topokit.populations import motor_populations
 
@@ -267,7 +264,7 @@ def describe(name: str, netrand_seed: int = 0) -> str:
         return (("stable-baselines3 PPO, MlpPolicy" if kind == "ppo" else
                  "sb3-contrib RecurrentPPO, MlpLstmPolicy with whole-sequence LSTM passes (snn.recurrent_policy)")
                 + " with rl-baselines3-zoo's hyperparameters for the task (snn.sb3)")
-    base, k = motor_population(name)
+    base, k = parse_population(name)
     if k > 1:
         return f"{describe(base, netrand_seed)}, with {k} LIF neurons per motor region (beyond the paper)"
     if name == "NET-Rand":

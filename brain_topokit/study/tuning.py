@@ -30,6 +30,7 @@ from pathlib import Path
 from topokit.validation import Interval, Options, Seeds, validate_params
 
 from brain_topokit.study.grid import check_architecture, resolve, rule
+from brain_topokit.study.paper import paper_task
 from snn.tasks import Protocol, get_task
 from snn.tuning import AGGREGATES
 
@@ -56,16 +57,11 @@ class TuningPlan:
         return Protocol(steps=self.steps, eval_every=self.steps, eval_episodes=self.eval_episodes)
 
 
-def task_family(task: str) -> str:
-    """The paper's task name of a gymnasium id (``HalfCheetah-v4`` -> ``HalfCheetah``)."""
-    return get_task(task).name.rsplit("-", 1)[0]
-
-
 def search_space(task: str, architecture: str) -> dict:
     """The search space of ``architecture``'s optimiser family on ``task`` (the same for every row of the family)."""
     if rule(architecture) != "ARS":
         return _ppo_space(get_task(task).name)
-    return {"step_size": (0.005, 0.2, "log"), "noise": _NOISE[task_family(task)], "n_directions": [2, 4],
+    return {"step_size": (0.005, 0.2, "log"), "noise": _NOISE[paper_task(get_task(task).name)], "n_directions": [2, 4],
             "top_fraction": [0.5, 1.0]}
 
 
