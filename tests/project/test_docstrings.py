@@ -78,14 +78,15 @@ def _modules() -> list[str]:
     return sorted(names)
 
 
-NEEDS_EXTRA = {"snn.recurrent_policy": "sb3_contrib", "snn.export": "torch", "snn.export.pytorch": "torch"}  # modules built on an optional extra's classes
+NEEDS_EXTRA = {"snn.recurrent_policy": "sb3_contrib", "snn.export": "torch", "snn.export.pytorch": "torch",
+               "snn.export.nir": "nir"}  # modules built on an optional extra's classes
 
 
 @pytest.mark.parametrize("module_name", _modules())
 def test_examples_run(module_name, tmp_path, monkeypatch):
     """Every ``>>>`` example of the module prints what its docstring says (run in an empty folder)."""
     if module_name in NEEDS_EXTRA:
-        pytest.importorskip(NEEDS_EXTRA[module_name], reason="needs the baselines extra")
+        pytest.importorskip(NEEDS_EXTRA[module_name], reason="needs an optional extra (baselines or export)")
     monkeypatch.chdir(tmp_path)
     monkeypatch.setenv("MPLBACKEND", os.environ.get("MPLBACKEND", "Agg"))
     module = importlib.import_module(module_name)
