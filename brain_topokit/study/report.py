@@ -329,8 +329,8 @@ TUNING_TEXT = (
     "paper's Humanoid step and noise with N = b = 4, not tuned (HumanoidStandup is not in the ARS paper). "
     "MLP-ARS and LSTM-ARS share them except on HalfCheetah (the ARS paper's α and ν with N = 4, b = 2). "
     "MLP-PPO and LSTM-PPO take rl-baselines3-zoo's hyperparameters, tuned by the zoo's authors for the "
-    "zoo's own training budgets, not for this protocol. `topokit study tune` tunes every row by one protocol "
-    "(next section); a row trains its own tuned setting only with `--tuned`, once its tuning is complete, and "
+    "zoo's own training budgets, not for this protocol (each row's setting and its source: the table below). "
+    "`topokit study tune` tunes every row by one protocol (next section); a row trains its own tuned setting only with `--tuned`, once its tuning is complete, and "
     "the defaults change only when every row of a task is tuned.")
 
 
@@ -344,6 +344,37 @@ def tuning_sections(out) -> list[str]:
             parts += [f"### Plan `{folder.name}`", ""]
         parts += [fairness_markdown(folder), ""]
     return parts
+
+
+def setting_source(grid: Grid, task: str, architecture: str) -> tuple[str, str]:
+    """One row's optimiser setting on a task and where it comes from: its own tuned setting
+    (``--tuned``), its family's default with that default's provenance (``snn.tasks``), an untuned
+    default, or rl-baselines3-zoo's hyperparameters (the PPO rows)."""
+    from snn.tasks import get_task
+
+    entry = resolve(architecture, grid.netrand_seed)
+    family = entry if isinstance(entry, str) else "snn"
+    if rule(architecture) != "ARS":
+        return ("rl-baselines3-zoo's entry for the task (`snn.sb3.ZOO_HYPERPARAMETERS`)",
+                "the zoo's authors, for the zoo's own budgets; not tuned for this protocol")
+    a = grid.row_ars(task, architecture, family)
+    setting = f"N={a.n_directions}, b={a.top_directions}, α={a.step_size:.4g}, ν={a.noise:.4g}"
+    if any(t == task and arch == architecture for t, arch, _ in grid.tuned):
+        return setting, "its own tuned setting (`study paper --tuned`): the best trial of its plan (Tuning fairness)"
+    where = get_task(task).provenance_of(family)
+    overrides = f"; overridden here: {', '.join(f'{k}={v:g}' for k, v in grid.ars)}" if grid.ars else ""
+    return setting, (f"the {family} default of `snn.tasks`: {where}" if where else
+                     f"the {family} default of `snn.tasks`, never tuned") + overrides
+
+
+def settings_markdown(grid: Grid) -> str:
+    """Which setting trained each row of Table 1 on each task, and where it comes from (:func:`setting_source`)."""
+    lines = ["| task | row | rule | setting | source |", "|---|---|---|---|---|"]
+    for task in grid.tasks:
+        for architecture in grid.architectures:
+            setting, source = setting_source(grid, task, architecture)
+            lines.append(f"| {paper_task(task)} | {architecture} | {rule(architecture)} | {setting} | {source} |")
+    return "\n".join(lines)
 
 
 def _ars_text(grid: Grid) -> str:
@@ -393,6 +424,10 @@ def write_report(grid: Grid, out, *, report_dir=None, nulls: int = 1000, motifs:
              "and `MLP-ARS` / `LSTM-ARS` are the same kinds of network trained by our ARS, sized to NET-46. A "
              "paper cell trained by another rule than our row is marked \"by RULE\" and not tested against.", "",
              TUNING_TEXT, "",
+             "### Settings per row", "",
+             "The optimiser setting that trained each row's jobs and its provenance (ARS: N directions, the b "
+             "best of them, step size α, noise ν; 300k steps per job):", "",
+             settings_markdown(grid), "",
              "## Tuning fairness", "", *tuning_sections(out),
              *efficiency_text(frame, efficiency),
              "## The paper's claims", "",

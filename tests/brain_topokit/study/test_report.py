@@ -265,3 +265,25 @@ def test_completeness_line_of_a_complete_study():
     assert completeness_line(frame, grid) == "Every cell has all 10 seeds."
     frame.loc[1, "n_seeds"] = 9
     assert completeness_line(frame, grid).startswith("**Incomplete: 1 of 2 cells**")
+
+
+def test_settings_per_row_name_each_rows_source():
+    """A tuned row shows its own setting, a family default its snn.tasks provenance (or that it was never
+    tuned), a PPO row the zoo: checked against the defaults written in snn.tasks."""
+    from brain_topokit.study.report import setting_source, settings_markdown
+    from snn.tasks import get_task
+
+    tuned = {("HalfCheetah-v4", "NET-Rand"): {"n_directions": 2, "top_directions": 1, "step_size": 0.0125,
+                                             "noise": 0.08}}
+    grid = paper_grid(seeds=1, tasks=["HalfCheetah", "Humanoid"],
+                      architectures=["NET-46", "NET-Rand", "MLP-ARS", "MLP-PPO"], tuned=tuned)
+    setting, source = setting_source(grid, "HalfCheetah-v4", "NET-Rand")
+    assert setting == "N=2, b=1, α=0.0125, ν=0.08" and "own tuned setting" in source
+    setting, source = setting_source(grid, "HalfCheetah-v4", "NET-46")
+    assert setting == "N=2, b=2, α=0.02, ν=0.042"
+    assert get_task("HalfCheetah-v4").provenance["snn"] in source
+    assert "never tuned" in setting_source(grid, "Humanoid-v4", "NET-46")[1]
+    assert "never tuned" in setting_source(grid, "HalfCheetah-v4", "MLP-ARS")[1]
+    assert "zoo" in setting_source(grid, "Humanoid-v4", "MLP-PPO")[0]
+    table = settings_markdown(grid)
+    assert table.count("\n") == 1 + 2 * 4          # header rule + one line per task and row
