@@ -28,7 +28,9 @@ seed-major, so a run stopped early holds the whole design with fewer seeds.
 Report (:func:`write_report`), from the records alone: ``OUT/rewards.csv`` (``task, topology, family,
 seed, reward``), ``OUT/variance.json`` (per task the keys of :data:`VARIANCE_KEYS`, from
 :func:`brain_topokit.variance.variance_components`), ``OUT/profiles.png`` (performance profiles,
-:func:`brain_topokit.aggregate.performance_profiles`) and ``OUT/report.md``.
+:func:`brain_topokit.aggregate.performance_profiles`), ``OUT/fit.csv`` (the structure -> reward regression
+of :func:`brain_topokit.structure.fit` on these jobs, from the features in ``OUT/features.csv`` that the
+training command writes once per topology) and ``OUT/report.md``.
 """
 
 from __future__ import annotations
@@ -365,5 +367,37 @@ def write_report(out, *, draws: int = 300, seed: int = 0) -> Path:
                   f"Scores: {agg['normalisation']}; 95% stratified-bootstrap intervals ({agg['draws']} draws, topologies "
                   "resampled within task and family).", "", markdown_table(pd.DataFrame(rows)), "",
                   "![performance profiles](profiles.png)", ""]
+    lines += feature_regression_lines(frame, out)
     write_text_atomic(out / "report.md", "\n".join(lines))
     return out / "report.md"
+
+
+def feature_regression_lines(frame, out: Path, *, permutations: int = 2000) -> list[str]:
+    """The report's "Structure -> reward" section: :func:`brain_topokit.structure.fit` (reward on each
+    feature, cluster-robust by topology, permutation p, Holm per task) over every job of the rewards
+    table, the features from ``OUT/features.csv`` (written by the training command); ``OUT/fit.csv``.
+    No section when the features file is missing."""
+    import pandas as pd
+
+    from topokit.files import write_atomic
+
+    from brain_topokit import structure
+    from brain_topokit.markdown import markdown_table
+
+    path = out / "features.csv"
+    if not path.is_file():
+        return []
+    fitted = structure.fit(frame, pd.read_csv(path), permutations=permutations, response="reward")
+    write_atomic(out / "fit.csv", partial(fitted.to_csv, index=False))
+    if fitted.empty:
+        return []
+    shown = fitted[["task", "feature", "slope_sd", "p_permutation", "p_holm", "n_jobs", "n_topologies"]]
+    return ["## Structure -> reward at this budget", "",
+            "The regression of `topokit structure` on these jobs (`brain_topokit.structure.fit`): per task and "
+            "feature, OLS of the standardised reward on the standardised feature over every job of every family, "
+            f"standard errors clustered by topology, a permutation p ({permutations} shuffles of the feature across "
+            "topologies, seeds kept with their topology) and Holm's correction over the task's features. Features "
+            "(`features.csv`): the credible frequency of each of the 13 motifs against 1000 G(n, m) nulls, "
+            "density, E/I ratio, sizes, input and motor counts, input -> motor path lengths.", "",
+            *[f"- {line}" for line in structure.claims(fitted)], "",
+            markdown_table(shown.sort_values(["task", "p_permutation"])), "", "(all columns: [fit.csv](fit.csv))", ""]

@@ -64,6 +64,24 @@ def features(layered, nulls: int = 1000, seed: int = 0) -> dict:
             "path_mean": path_mean, "path_connected": connected}
 
 
+def feature_table(topologies: dict, path: Path):
+    """The :func:`features` of every topology (``{name: LayeredGraph}``), one row each with its name in
+    ``topology``, kept in the CSV ``path``: the topologies already there are read back, the others
+    computed and appended (the file is rewritten whole, atomically). Returns the table."""
+    import pandas as pd
+
+    from topokit.files import write_atomic
+
+    path = Path(path)
+    have = pd.read_csv(path) if path.is_file() else pd.DataFrame(columns=["topology", *FEATURES])
+    missing = [name for name in topologies if name not in set(have.topology)]
+    if missing:
+        new = pd.DataFrame([{"topology": name, **features(topologies[name])} for name in missing])
+        have = new if have.empty else pd.concat([have, new], ignore_index=True)
+        write_atomic(path, partial(have.to_csv, index=False))
+    return have
+
+
 def shipped_topologies(select_top: int | None = None, nulls_per_topology: int = 1) -> dict:
     """``{name: LayeredGraph}``: every default ``topokit.select`` candidate of the shipped connectome
     (or the first ``select_top``), NET-31/46/49, and ``nulls_per_topology`` degree-preserving nulls of each."""
@@ -129,10 +147,7 @@ def run(topologies: dict, tasks, out, *, seeds: int, protocol, chunk: int = 16, 
 
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
-    feature_path = out / "features.csv"
-    if not feature_path.is_file():
-        frame = pd.DataFrame([{"topology": name, **features(lg)} for name, lg in topologies.items()])
-        write_atomic(feature_path, partial(frame.to_csv, index=False))
+    feature_table(topologies, out / "features.csv")
     rewards = read_rewards(out / "rewards.csv")
     done = set(zip(rewards.topology, rewards.task, rewards.seed))
     names = list(topologies)

@@ -73,6 +73,10 @@ def test_a_tiny_run_end_to_end_resumes_and_reports_from_the_records(tmp_path, ca
     assert re.search(r"topology explains \d+% \(95% CI \d+-\d+%\) of the reward variance; brain-derived minus "
                      r"degree-preserving: \S+ \(95% CI \S+ to \S+\)", report)
     assert "![performance profiles](profiles.png)" in report and (out / "profiles.png").stat().st_size > 0
+    features = pd.read_csv(out / "features.csv")  # the structure regression's features, one row per topology
+    assert sorted(features.topology) == sorted(rewards.topology.unique())
+    assert "## Structure -> reward at this budget" in report
+    assert set(pd.read_csv(out / "fit.csv").n_jobs) == {12}
 
     def no_training(item):
         raise AssertionError(f"{item[0]} was trained again")
@@ -105,3 +109,34 @@ def test_bad_options_are_one_line_errors(tmp_path, capsys, argv, message):
     assert main(["variance", "--brain", "net46", "--out", str(tmp_path / "o"), *argv]) == 2
     err = capsys.readouterr().err
     assert message in err and err.count("\n") == 1 and "Traceback" not in err
+
+
+def test_the_feature_regression_finds_a_planted_motif_effect(tmp_path):
+    """Rewards that rise with motif 5's credible frequency: the report's regression says motif 5 helps."""
+    from brain_topokit.structure import FEATURES
+
+    rng = np.random.default_rng(3)
+    names = [f"t{i}" for i in range(24)]
+    feats = pd.DataFrame({"topology": names, **{c: rng.normal(size=24) for c in FEATURES}})
+    feats.to_csv(tmp_path / "features.csv", index=False)
+    motif5 = feats.set_index("topology").motif5
+    frame = pd.DataFrame([{"task": "T", "topology": n, "family": ("brain", "degree", "uniform")[i % 3], "seed": s,
+                           "reward": 2.0 * motif5[n] + rng.normal(0, 0.5)} for i, n in enumerate(names) for s in range(3)])
+    lines = families.feature_regression_lines(frame, tmp_path, permutations=500)
+    assert any("T: motif 5 helps" in line and "agrees in sign" in line and ": significant" in line for line in lines)
+    fitted = pd.read_csv(tmp_path / "fit.csv").set_index("feature")
+    assert fitted.loc["motif5", "slope_sd"] > 0.8 and fitted.loc["motif5", "n_jobs"] == 72
+    (tmp_path / "features.csv").unlink()
+    assert families.feature_regression_lines(frame, tmp_path) == []  # no features file: no section
+
+
+def test_the_feature_table_computes_each_topology_once(tmp_path, monkeypatch):
+    from brain_topokit import structure
+
+    calls = []
+    monkeypatch.setattr(structure, "features", lambda g: calls.append(g.name) or {"density": 0.5})
+    net31, net46 = presets.net31(), presets.net46()
+    first = structure.feature_table({"a": net31}, tmp_path / "f.csv")
+    both = structure.feature_table({"a": net31, "b": net46}, tmp_path / "f.csv")
+    assert calls == [net31.name, net46.name] and list(first.topology) == ["a"] and list(both.topology) == ["a", "b"]
+    assert list(pd.read_csv(tmp_path / "f.csv").topology) == ["a", "b"]

@@ -7,7 +7,9 @@ degree-preserving rewiring of each) and ``uniform`` (one uniform NET-Rand draw o
 10 noise-free episodes (the job's reward). Every finished job is a small record in
 ``DIR/jobs/<task>/<topology>/`` (commit them): the same command resumes on any machine. Then writes
 ``DIR/rewards.csv`` (task, topology, family, seed, reward), ``DIR/variance.json`` (variance components
-per task: reward ~ family + (1 | topology), REML), ``DIR/report.md`` and ``DIR/profiles.png``.
+per task: reward ~ family + (1 | topology), REML), ``DIR/features.csv`` and ``DIR/fit.csv`` (the
+structure -> reward regression of ``topokit structure`` on these jobs), ``DIR/report.md`` and
+``DIR/profiles.png``.
 
 A new command rather than ``topokit structure --design``: its folder has another contract (records per
 job, a rewards table with families, a final evaluation apart from the training schedule), and one flag
@@ -95,6 +97,7 @@ def run(args) -> int:
                                        replace(protocol(args), max_episode_steps=args.max_episode_steps),
                                        args.final_episodes, tuple(sorted(ars_overrides(args).items())))
         structure.check_settings(args.out, {**design.settings(), "commands": [command] if command else []})
+        structure.feature_table({n: g for n, (_, g) in design.topologies.items()}, args.out / "features.csv")
         hours = families.core_hours(design.jobs())
         print(f"{len(design.topologies)} topologies x {len(tasks)} tasks x {args.seeds} seeds = {len(design.jobs())} jobs"
               + (f" (about {hours:.1f} core-hours at NET-46's wall time per job, before any finished record is reused)"
