@@ -34,7 +34,8 @@ def register(subparsers) -> None:
     p.add_argument("--metric", default="final", choices=("final", "auc"), help="trial value (default final reward)")
     p.add_argument("--pruner", default="median", choices=("median", "halving", "none"),
                    help="stop weak trials: median on the learning curve (default), successive halving over seeds, none")
-    p.add_argument("--storage", type=Path, required=True, help="optuna SQLite file; an existing study resumes")
+    p.add_argument("--storage", type=storage_file, required=True,
+                   help="optuna SQLite file (a path, or its sqlite:///PATH URL); an existing study resumes")
     p.add_argument("--study-name", default=None, help="study name inside the storage (default from graph and task)")
     p.add_argument("--netrand-seed", type=int, default=0, help="seed of the `netrand` preset (default 0)")
     p.add_argument("--quiet", action="store_true", help="no progress")
@@ -52,6 +53,11 @@ def read_space(path: Path) -> dict:
         raise ConstraintError(f"--space {path}: needs a JSON object {{name: range or choices}}")
     return {k: (v["choices"] if isinstance(v, dict) and "choices" in v else tuple(v) if isinstance(v, list) else v)
             for k, v in raw.items()}
+
+
+def storage_file(value: str) -> Path:
+    """``--storage``: the SQLite file, given as a path or as optuna's ``sqlite:///PATH`` URL."""
+    return Path(value.removeprefix("sqlite:///"))
 
 
 def run(args) -> int:

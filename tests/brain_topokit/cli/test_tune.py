@@ -14,7 +14,7 @@ def test_tune_runs_and_resumes(tmp_path, capsys):
     assert main(["tune", "linear", "--trials", "2", "--storage", str(db), *TINY]) == 0
     first = json.loads(capsys.readouterr().out)
     assert first["trials"] == 2 and set(first["best_params"]) <= {"step_size", "noise", "n_directions", "top_fraction"}
-    assert main(["tune", "linear", "--trials", "3", "--storage", str(db), *TINY]) == 0
+    assert main(["tune", "linear", "--trials", "3", "--storage", f"sqlite:///{db}", *TINY]) == 0  # optuna's URL form
     assert json.loads(capsys.readouterr().out)["trials"] == 3  # two from the file, one new
 
 
