@@ -36,7 +36,8 @@ from __future__ import annotations
 import inspect
 import math
 import sqlite3
-from dataclasses import replace
+from dataclasses import dataclass, replace
+from functools import partial
 from numbers import Integral
 from pathlib import Path
 
@@ -167,7 +168,7 @@ def _suggest_one(trial, name, dist):
                  aggregate=Options(AGGREGATES, "aggregate over seeds"),
                  pruner=Options(PRUNERS, "pruner"), sampler_seed=Interval(Integral, 0), startup_trials=Interval(Integral, 0),
                  progress=Boolean())
-def tune(policy, task, *, n_trials: int, steps: int, seeds=(1000,), space: dict | None = None,  # noqa: C901  (split it: see the closing note of issue 30)
+def tune(policy, task, *, n_trials: int, steps: int, seeds=(1000,), space: dict | None = None,
          storage: str | None = None, study_name: str | None = None, ars: ARSConfig | None = None,
          policy_kwargs: dict | None = None, protocol: Protocol | None = None, metric: str = "final",
          aggregate: str = "mean",
@@ -276,8 +277,7 @@ def tune(policy, task, *, n_trials: int, steps: int, seeds=(1000,), space: dict 
     """
     import optuna
 
-    from snn.sb3 import SB3_BASELINES, sb3_options, sb3_parameters, train_sb3
-    from snn.training import train
+    from snn.sb3 import SB3_BASELINES, sb3_options, sb3_parameters
 
     task = get_task(task)
     sb3 = isinstance(policy, str) and policy in SB3_BASELINES
@@ -299,13 +299,7 @@ def tune(policy, task, *, n_trials: int, steps: int, seeds=(1000,), space: dict 
     protocol = protocol or Protocol(steps=steps, eval_every=max(1, steps // 10), eval_episodes=2)
     protocol = replace(protocol, steps=int(steps))
     if not sb3:
-        n_min = _smallest(dists.get("n_directions"), base.n_directions)
-        per_update = 2 * n_min * min(protocol.max_episode_steps, task.max_episode_steps)
-        if steps < per_update:
-            raise ConstraintError(f"a trial budget of {steps} steps is smaller than one ARS update of {task.name} "
-                                  f"(2 N x episode length = 2 x {n_min} x "
-                                  f"{min(protocol.max_episode_steps, task.max_episode_steps)} = {per_update} steps); "
-                                  "give more steps, a smaller n_directions or a shorter max_episode_steps")
+        _check_budget(task, protocol, _smallest(dists.get("n_directions"), base.n_directions))
     check_storage(storage)
     policy_kwargs = dict(policy_kwargs or {})
     for name in policy_kwargs if sb3 else ():
@@ -318,11 +312,39 @@ def tune(policy, task, *, n_trials: int, steps: int, seeds=(1000,), space: dict 
                **({"pruner": pruner} if pruner != "median" else {}),
                **({"aggregate": aggregate} if aggregate != "mean" else {})}  # studies made before pruners had names stay resumable
     optuna.logging.set_verbosity(optuna.logging.WARNING)
-    pruner_ = _pruner(pruner, steps)
-    name = study_name or f"{label}-{task.name}"
+    study = _open_study(storage, study_name or f"{label}-{task.name}", setting, dists, enqueue,
+                        sampler=optuna.samplers.TPESampler(seed=sampler_seed, n_startup_trials=startup_trials),
+                        pruner=_pruner(pruner, steps))
+    learner = _Learner(policy if sb3 else None, build, task, protocol, dists, base, policy_kwargs)
+    objective = partial(_objective, learner=learner, seeds=seeds, steps=steps, metric=metric, pruner=pruner,
+                        aggregate=AGGREGATES[aggregate])
+    done = sum(t.state in (optuna.trial.TrialState.COMPLETE, optuna.trial.TrialState.PRUNED) for t in study.trials)
+    todo = max(0, n_trials - done)
+    if todo:
+        callbacks = [callback] if callback else []
+        if progress:
+            callbacks.append(_printer(done, n_trials))
+        study.optimize(objective, n_trials=todo, callbacks=callbacks, gc_after_trial=False)
+    return study
+
+
+def _check_budget(task, protocol: Protocol, n_directions: int) -> None:
+    """Refuse a trial budget below one ARS update (2 N episodes) with the smallest N of the space."""
+    length = min(protocol.max_episode_steps, task.max_episode_steps)
+    per_update = 2 * n_directions * length
+    if protocol.steps < per_update:
+        raise ConstraintError(f"a trial budget of {protocol.steps} steps is smaller than one ARS update of {task.name} "
+                              f"(2 N x episode length = 2 x {n_directions} x {length} = {per_update} steps); "
+                              "give more steps, a smaller n_directions or a shorter max_episode_steps")
+
+
+def _open_study(storage, name: str, setting: dict, dists: dict, enqueue, *, sampler, pruner):
+    """The optuna study ``name``: new (``setting`` stored, ``enqueue`` queued) or resumed, refused
+    when it was stored with another setting (every differing key named)."""
+    import optuna
+
     study = optuna.create_study(storage=storage, study_name=name, direction="maximize", load_if_exists=True,
-                                sampler=optuna.samplers.TPESampler(seed=sampler_seed, n_startup_trials=startup_trials),
-                                pruner=pruner_)
+                                sampler=sampler, pruner=pruner)
     stored = study.user_attrs.get("setting")
     if stored is None:
         study.set_user_attr("setting", setting)
@@ -336,45 +358,58 @@ def tune(policy, task, *, n_trials: int, steps: int, seeds=(1000,), space: dict 
                          for k in sorted(set(setting) | set(stored)) if stored.get(k) != setting.get(k))
         raise ConstraintError(f"the stored study {name!r} was run with another setting ({diff}); "
                               "resume it with the same arguments or give another study_name (nothing was changed)")
-
-    def learner(trial):
-        """``fit(seed, on_eval) -> TrainResult`` with the trial's sampled setting."""
-        if sb3:
-            options = {**policy_kwargs, **{name: _suggest_one(trial, name, dist) for name, dist in dists.items()}}
-            trial.set_user_attr("options", options)
-            return lambda seed, on_eval: train_sb3(policy, task, seed=seed, protocol=protocol, options=options,
-                                                   on_eval=on_eval)
-        trial_ars, kw = suggest(trial, dists, base)
-        trial.set_user_attr("ars", {k: getattr(trial_ars, k) for k in trial_ars.__dataclass_fields__})
-        pol = build(**{**policy_kwargs, **kw})
-        return lambda seed, on_eval: train(pol, task, seed=seed, ars=trial_ars, protocol=protocol, progress=False,
-                                           on_eval=on_eval)
-
-    def objective(trial):
-        fit = learner(trial)
-        values = []
-        for k, seed in enumerate(seeds):
-            def report(step, mean, std, k=k):
-                trial.report(mean, k * steps + int(step))
-                if step > 0 and trial.should_prune():
-                    raise optuna.TrialPruned()
-            res = fit(seed, report if pruner == "median" else None)
-            values.append(res.final_mean if metric == "final" else res.auc)
-            trial.set_user_attr(f"seed{seed}", values[-1])
-            if pruner == "halving" and k + 1 < len(seeds):
-                trial.report(AGGREGATES[aggregate](values), k + 1)
-                if trial.should_prune():
-                    raise optuna.TrialPruned()
-        return float(AGGREGATES[aggregate](values))
-
-    done = sum(t.state in (optuna.trial.TrialState.COMPLETE, optuna.trial.TrialState.PRUNED) for t in study.trials)
-    todo = max(0, n_trials - done)
-    if todo:
-        callbacks = [callback] if callback else []
-        if progress:
-            callbacks.append(_printer(done, n_trials))
-        study.optimize(objective, n_trials=todo, callbacks=callbacks, gc_after_trial=False)
     return study
+
+
+@dataclass(frozen=True)
+class _Learner:
+    """What a trial trains: an SB3 learner (``sb3`` its name) or an ARS policy (``build`` its factory)."""
+
+    sb3: str | None
+    build: object
+    task: object
+    protocol: Protocol
+    dists: dict
+    base: object
+    policy_kwargs: dict
+
+    def __call__(self, trial):
+        """``fit(seed, on_eval) -> TrainResult`` with the trial's sampled setting."""
+        from snn.sb3 import train_sb3
+        from snn.training import train
+
+        if self.sb3:
+            options = {**self.policy_kwargs, **{n: _suggest_one(trial, n, d) for n, d in self.dists.items()}}
+            trial.set_user_attr("options", options)
+            return lambda seed, on_eval: train_sb3(self.sb3, self.task, seed=seed, protocol=self.protocol,
+                                                   options=options, on_eval=on_eval)
+        trial_ars, kw = suggest(trial, self.dists, self.base)
+        trial.set_user_attr("ars", {k: getattr(trial_ars, k) for k in trial_ars.__dataclass_fields__})
+        pol = self.build(**{**self.policy_kwargs, **kw})
+        return lambda seed, on_eval: train(pol, self.task, seed=seed, ars=trial_ars, protocol=self.protocol,
+                                           progress=False, on_eval=on_eval)
+
+
+def _objective(trial, *, learner: _Learner, seeds, steps: int, metric: str, pruner: str, aggregate) -> float:
+    """A trial's value: ``aggregate`` over ``seeds`` of the final reward (or AUC), pruned on the
+    learning curve (``median``) or on the running aggregate after each seed (``halving``)."""
+    import optuna
+
+    fit = learner(trial)
+    values = []
+    for k, seed in enumerate(seeds):
+        def report(step, mean, std, k=k):
+            trial.report(mean, k * steps + int(step))
+            if step > 0 and trial.should_prune():
+                raise optuna.TrialPruned()
+        res = fit(seed, report if pruner == "median" else None)
+        values.append(res.final_mean if metric == "final" else res.auc)
+        trial.set_user_attr(f"seed{seed}", values[-1])
+        if pruner == "halving" and k + 1 < len(seeds):
+            trial.report(aggregate(values), k + 1)
+            if trial.should_prune():
+                raise optuna.TrialPruned()
+    return float(aggregate(values))
 
 
 def _pruner(name: str, steps: int):
