@@ -29,7 +29,7 @@ from pathlib import Path
 
 from topokit.validation import Interval, Options, Seeds, validate_params
 
-from brain_topokit.study.grid import check_architecture, resolve, rule
+from brain_topokit.study.grid import PAPER_ARCHITECTURES, check_architecture, resolve, rule
 from brain_topokit.study.paper import paper_task
 from snn.tasks import Protocol, get_task
 from snn.tuning import AGGREGATES
@@ -205,6 +205,9 @@ def fairness_markdown(out) -> str:
     if not rows:
         return "No row has been tuned by the shared protocol yet (`topokit study tune`)."
     frame = pd.DataFrame(rows)
+    untuned = {task: [a for a in PAPER_ARCHITECTURES if a not in set(frame[frame.task == task].row)]
+               for task in sorted(set(frame.task))}
+    missing = "; ".join(f"{task}: {', '.join(rows)}" for task, rows in untuned.items() if rows)
     return ("Every row of a task is tuned by one protocol (`topokit study tune`, `brain_topokit.study.tuning`): "
             "the same search space per optimiser family, the same first points, the same number of trials, the "
             "budget per trial and seed below, on tuning seeds no table reports; value = the plan's objective (the mean, "
@@ -212,6 +215,8 @@ def fairness_markdown(out) -> str:
             "training); successive halving over seeds prunes a "
             "trial whose value is not in the better half at its rung. A row with fewer trials than `of` is still "
             "being tuned: compare rows only at the same count.\n\n" + markdown_table(frame)
+            + (f"\n\nRows of Table 1 this plan has not started (their settings are untuned defaults): {missing}."
+               if missing else "")
             + ("\n\nReport runs of tuned settings on the report's seeds, with what they showed: "
                f"`{Path(out) / 'report_runs' / 'README.md'}`." if (Path(out) / "report_runs" / "README.md").exists() else ""))
 

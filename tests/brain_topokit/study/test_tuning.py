@@ -60,6 +60,12 @@ def test_tune_row_records_every_trial_and_refuses_another_plan(tmp_path):
     assert first["params"] == enqueued("MountainCarContinuous-v0", "MLP-ARS")[0]   # the shared first point
     assert first["state"] == "COMPLETE" and first["value"] == pytest.approx(sum(first["seed_values"].values()) / 2)
     assert summary["seeds_run"] == sum(len(t["seed_values"]) for t in summary["trials"])
+    from brain_topokit.study.tuning import fairness_markdown
+
+    text = fairness_markdown(tmp_path)
+    assert "| MountainCarContinuous-v0 | MLP-ARS | ARS | 2 | 2 |" in text
+    others = ", ".join(a for a in PAPER_ARCHITECTURES if a != "MLP-ARS")
+    assert f"has not started (their settings are untuned defaults): MountainCarContinuous-v0: {others}." in text
     with pytest.raises(ConstraintError, match=r"seeds: stored \[1000, 1001\], given \[1000, 1001, 1002\]"):
         tune_row("MountainCarContinuous-v0", "MLP-ARS", tmp_path, **{**kw, "seeds": (1000, 1001, 1002)})
 
