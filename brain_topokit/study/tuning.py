@@ -215,7 +215,7 @@ def fairness_markdown(out) -> str:
             "training); successive halving over seeds prunes a "
             "trial whose value is not in the better half at its rung. A row with fewer trials than `of` is still "
             "being tuned: compare rows only at the same count.\n\n" + markdown_table(frame)
-            + (f"\n\nRows of Table 1 this plan has not started (they train their family defaults: "Settings per row"): {missing}."
+            + (f"\n\nRows of Table 1 this plan has not started (they train their family defaults, see Settings per row): {missing}."
                if missing else "")
             + ("\n\nReport runs of tuned settings on the report's seeds, with what they showed: "
                f"`{Path(out) / 'report_runs' / 'README.md'}`." if (Path(out) / "report_runs" / "README.md").exists() else ""))

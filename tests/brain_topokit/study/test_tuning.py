@@ -65,7 +65,7 @@ def test_tune_row_records_every_trial_and_refuses_another_plan(tmp_path):
     text = fairness_markdown(tmp_path)
     assert "| MountainCarContinuous-v0 | MLP-ARS | ARS | 2 | 2 |" in text
     others = ", ".join(a for a in PAPER_ARCHITECTURES if a != "MLP-ARS")
-    assert f"has not started (they train their family defaults: "Settings per row"): MountainCarContinuous-v0: {others}." in text
+    assert f"has not started (they train their family defaults, see Settings per row): MountainCarContinuous-v0: {others}." in text
     with pytest.raises(ConstraintError, match=r"seeds: stored \[1000, 1001\], given \[1000, 1001, 1002\]"):
         tune_row("MountainCarContinuous-v0", "MLP-ARS", tmp_path, **{**kw, "seeds": (1000, 1001, 1002)})
 
