@@ -10,7 +10,10 @@ extracted with ``git archive`` into a temporary folder and timed in a subprocess
 networkx ``directed_edge_swap`` + ``triadic_census`` per null (as many accepted swaps as ours
 accepted), and igraph ``rewire`` (10 x edges trials) + igraph's C ``triad_census``; slow baselines run
 a few nulls and are scaled to 1000. Where the time goes: the switch chains and the census of the
-same nulls timed apart, on one thread (CPU seconds, best of 3).
+same nulls timed apart, on one thread (CPU seconds, best of 3). What two threads can gain on this
+machine at the moment of the run: a control, a trivially parallel compiled loop (no memory traffic,
+nothing shared) on 1 and 2 threads, timed just before each graph's rows; its speedup bounds ours, and
+the share of a core one thread got (CPU / wall) says how busy the machine was.
 
     python -m bench.motifs                  # writes bench/results/motifs.json
     python -m bench.motifs --quick          # fewer baseline nulls
@@ -67,7 +70,7 @@ def igraph_route(graph, nulls: int) -> None:
 
 
 BASELINE_REF = "93e8135"  # main before issue 34
-PREVIOUS_REF = "6d9fd29"  # issue 34's first compiled nulls (bool-matrix chains with a branch per test)
+PREVIOUS_REF = "76b2fe2"  # issue 34's bit-row chains, before the census in the chain kernels and the work queue
 GRAPHS = {"NET-46 (connectome)": "net46", "ipsi connectome": "ipsi"}
 MODELS = ("erdos_renyi", "degree", "degree_reciprocal")
 
@@ -102,6 +105,31 @@ def baseline_times(ref: str, nulls: dict, keys=("net46", "ipsi"), repeats: int =
     return json.loads(done.stdout.strip().splitlines()[-1])
 
 
+def parallel_control(repeats: int = 3) -> dict:
+    """A trivially parallel compiled loop (8 independent dependency chains of float work) on 1 and 2
+    numba threads, best of ``repeats``: the speedup two threads can give here now, and the share of a
+    core one thread got (CPU seconds / wall seconds)."""
+    import numba
+
+    @numba.njit(parallel=True)
+    def spin(reps):
+        out = np.zeros(8)
+        for q in numba.prange(8):
+            x = 0.0
+            for i in range(reps):
+                x = x * 0.999999 + i
+            out[q] = x
+        return out
+
+    spin(10)
+    best = {}
+    for threads in (1, 2):
+        numba.set_num_threads(threads)
+        best[threads] = min((timed(lambda: spin(10_000_000))[1:] for _ in range(repeats)), key=lambda t: t[0])
+    numba.set_num_threads(2)
+    return {"control_2_threads_speedup": best[1][0] / best[2][0], "control_1thread_core_share": best[1][1] / best[1][0]}
+
+
 def time_split(adj, nulls: int, reciprocal: bool) -> dict:
     """CPU seconds per 1000 nulls on one thread (best of 3): the switch chains, then the census of their graphs."""
     import numba
@@ -129,7 +157,7 @@ def case(name, graph, nulls: int, baseline_nulls: int, seed: int = 0, before: di
 
     adj = census_mod.binary_adjacency(graph)
     m = int(adj.sum())
-    row = {"graph": name, "nodes": graph.n_nodes, "edges_without_self_loops": m, "nulls": nulls}
+    row = {"graph": name, "nodes": graph.n_nodes, "edges_without_self_loops": m, "nulls": nulls, **parallel_control()}
     for model in MODELS:
         profiles = {}
         for threads in (2, 1):
@@ -157,6 +185,8 @@ def case(name, graph, nulls: int, baseline_nulls: int, seed: int = 0, before: di
             row[f"speedup_{model}_vs_previous"] = row[f"previous_{model}_s"] / row[f"ours_{model}_s"]
             row[f"cpu_speedup_{model}_vs_previous"] = row[f"previous_{model}_cpu_s"] / row[f"ours_{model}_cpu_s"]
     row["ours_reciprocal_over_degree"] = row["ours_degree_reciprocal_s"] / row["ours_degree_s"]
+    row["ours_reciprocal_over_degree_proposals"] = (row["ours_degree_reciprocal_proposed_swaps_per_edge"]
+                                                    / row["ours_degree_proposed_swaps_per_edge"])
     row["ours_reciprocal_over_degree_1thread_cpu"] = (row["ours_degree_reciprocal_1thread_cpu_s"]
                                                        / row["ours_degree_1thread_cpu_s"])
     _, wall, _ = timed(lambda: census_mod.dense_census(np.repeat(adj[None], 100, axis=0), False))
@@ -225,7 +255,8 @@ def main(argv=None) -> int:
                              "notes": "wall and CPU seconds; ours on 2 numba threads unless '_1thread'; 'before_*' = "
                                       "the baseline ref's code in the same run (a subprocess, BLAS on one thread; ipsi: 110 nulls "
                                       "scaled to 1000), 'previous_*' = the previous ref's, 1000 nulls, best of the repeats; "
-                                      "baselines scaled from the nulls timed; self-loops ignored"})
+                                      "baselines scaled from the nulls timed; self-loops ignored; control_* = a trivially "
+                                      "parallel loop timed before each graph's rows: its 2-thread speedup bounds ours"})
     return 0
 
 

@@ -32,12 +32,15 @@ loop and no multi-edge (reciprocal model: when the new pairs are empty both ways
 proposal is symmetric, so the stationary distribution is uniform over the graphs the chain can
 reach (tested against exhaustive enumeration on small graphs). The chains are compiled and run on
 all cores (:mod:`topokit.motifs.kernels`); a null depends on its seed only, so the nulls are the
-same bit for bit for any thread count. As with any 2-switch chain, some degree sequences need a
+same bit for bit for any thread count. Asked for their triad census only (``census=True``, as
+:func:`topokit.motif_profile` does), the kernels count each null from its bit rows as soon as its
+chain ends, and no adjacency is made. As with any 2-switch chain, some degree sequences need a
 3-cycle reversal to reach every graph (Rao et al. 1996); the chain cannot do that.
 """
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import warnings
 from collections.abc import Iterator
@@ -49,11 +52,12 @@ import scipy.sparse as sp
 
 from topokit.errors import ConstraintError
 from topokit.graph import Graph
-from topokit.motifs.census import binary_adjacency
+from topokit.motifs.census import DENSE_LIMIT, binary_adjacency, census_counts, triad_table
 from topokit.validation import Boolean, GraphLike, Interval, Options, check_choice, check_number, seeded, validate_params
 
 NULL_MODELS = ("erdos_renyi", "degree", "degree_reciprocal")
 BATCH_CELLS = 1_000_000  # batch size = this many adjacency cells (n^2 per null), at most 1000 nulls
+BATCH_PROPOSALS = 50_000_000  # census-only switch nulls: a batch is about this many proposals (~20 per edge a null)
 MAX_SWAPS_PER_EDGE = 1000  # a switch chain stops here (with a warning) if the mixing criterion is not met
 #: The parameters every null-graph entry point declares (``null_graphs``, ``motif_profile``, ``net_rand``).
 NULL_PARAMETERS = dict(null_model=Options(NULL_MODELS, "null model"),
@@ -63,13 +67,15 @@ NULL_PARAMETERS = dict(null_model=Options(NULL_MODELS, "null model"),
 
 @dataclass(frozen=True, eq=False)
 class NullBatch:
-    """A batch of binary null adjacencies ``(b, n, n)``, the switches each accepted (0 for G(n, m)), the
-    mean switches proposed per null, and whether every null met the mixing criterion."""
+    """A batch of binary null adjacencies ``(b, n, n)`` (None when only their census was asked for), the
+    switches each accepted (0 for G(n, m)), the mean switches proposed per null, whether every null met
+    the mixing criterion, and the ``(b, 16)`` triad counts of the nulls when asked for."""
 
-    adjacency: np.ndarray
+    adjacency: np.ndarray | None
     accepted: np.ndarray
     proposed: float = 0.0
     mixed: bool = True
+    census: np.ndarray | None = None
 
 
 @dataclass(frozen=True)
@@ -109,8 +115,11 @@ def check_null_request(adj: np.ndarray, nulls: int, null_model: str, swaps_per_e
                                   "every null would be the graph itself")
 
 
-def batch_size(n_nodes: int, nulls: int) -> int:
-    return int(max(1, min(nulls, 1000, BATCH_CELLS // n_nodes**2)))
+def batch_size(n_nodes: int, nulls: int, edges: int = 0, census: bool = False) -> int:
+    """Nulls per batch: at most 1000 and BATCH_CELLS adjacency cells, or, for census-only switch nulls
+    (no adjacency kept), about BATCH_PROPOSALS proposals."""
+    per_batch = BATCH_PROPOSALS // (20 * edges) if census and edges else BATCH_CELLS // n_nodes**2
+    return int(max(1, min(nulls, 1000, per_batch)))
 
 
 def _erdos_renyi(b: int, n: int, m: int, rng: np.random.Generator) -> NullBatch:
@@ -138,10 +147,12 @@ def _switch_lists(adj: np.ndarray, reciprocal: bool):
 
 
 def _switched(adj: np.ndarray, b: int, reciprocal: bool, swaps_per_edge: float, accepted_per_edge: float,
-              rng) -> NullBatch:
+              rng, census: bool = False) -> NullBatch:
     """``b`` nulls, each a sequential switch chain on its own random stream (seeds drawn from ``rng``),
     run until the mixing criterion (module docstring) holds or the cap; compiled and spread over the
-    cores (:mod:`topokit.motifs.kernels`)."""
+    cores (:mod:`topokit.motifs.kernels`). With ``census``, their triad counts instead of adjacencies."""
+    from numba import get_num_threads
+
     from topokit.motifs.kernels import switch_batch
 
     singles, mutual = _switch_lists(adj, reciprocal)
@@ -153,18 +164,20 @@ def _switched(adj: np.ndarray, b: int, reciprocal: bool, swaps_per_edge: float, 
     share_single = len(singles) / (len(singles) + 2 * len(mutual))
     least, most = (math.ceil(x * m) for x in (swaps_per_edge, MAX_SWAPS_PER_EDGE))
     seeds = rng.integers(0, 2**64, size=b, dtype=np.uint64)
-    adjacency, proposed, acc_s, acc_m, met = switch_batch(
+    adjacency, counts, proposed, acc_s, acc_m, met = switch_batch(
         np.ascontiguousarray(adj, dtype=bool), singles, mutual, reciprocal, share_single, least, max(least, most),
-        float(accepted_per_edge), seeds)
+        float(accepted_per_edge), seeds, triad_table(), census, get_num_threads())
     # a switch of two mutual pairs moves four edges, twice a single switch: it counts twice per edge
-    return NullBatch(adjacency, acc_s + 2 * acc_m, float(proposed.mean()), bool(met.all()))
+    return NullBatch(None if census else adjacency, acc_s + 2 * acc_m, float(proposed.mean()), bool(met.all()),
+                     counts if census else None)
 
 
 def null_batches(adj: np.ndarray, nulls: int, null_model: str, swaps_per_edge: float = 10,
                  rng: np.random.Generator | None = None, progress=None,
-                 accepted_per_edge: float = 5) -> Iterator[NullBatch]:
+                 accepted_per_edge: float = 5, census: bool = False) -> Iterator[NullBatch]:
     """Yield batches of ``nulls`` binary null adjacencies of ``adj`` (bool, no diagonal) under ``null_model``,
-    switch chains run until the mixing criterion of the module docstring holds.
+    switch chains run until the mixing criterion of the module docstring holds; with ``census``, the
+    nulls' triad counts (``NullBatch.census``) instead of their adjacencies (the same nulls).
 
     Raises ConstraintError if no switch at all is accepted in the first batch (the degree sequence
     admits essentially only this graph); warns when a batch stopped at the cap unmixed.
@@ -172,13 +185,14 @@ def null_batches(adj: np.ndarray, nulls: int, null_model: str, swaps_per_edge: f
     check_null_request(adj, nulls, null_model, swaps_per_edge, accepted_per_edge)
     rng = np.random.default_rng(rng)
     n, m = adj.shape[0], int(adj.sum())
-    size, done, warned = batch_size(n, nulls), 0, False
+    in_chains = census and null_model != "erdos_renyi" and n <= DENSE_LIMIT  # counted by the chain kernels
+    size, done, warned = batch_size(n, nulls, m, in_chains), 0, False
     while done < nulls:
         b = min(size, nulls - done)
         if null_model == "erdos_renyi":
             batch = _erdos_renyi(b, n, m, rng)
         else:
-            batch = _switched(adj, b, null_model == "degree_reciprocal", swaps_per_edge, accepted_per_edge, rng)
+            batch = _switched(adj, b, null_model == "degree_reciprocal", swaps_per_edge, accepted_per_edge, rng, in_chains)
             if done == 0 and not batch.accepted.any():
                 raise ConstraintError(
                     f"no {null_model!r} switch was accepted in {b} nulls x {swaps_per_edge} swaps per edge: this degree "
@@ -188,6 +202,8 @@ def null_batches(adj: np.ndarray, nulls: int, null_model: str, swaps_per_edge: f
                 warnings.warn(f"{null_model!r} nulls not mixed after {batch.proposed / m:.0f} proposed switches per "
                               f"edge: fewer than {accepted_per_edge:g} accepted per edge of some kind (single edges or "
                               "reciprocal pairs) in some null; this degree sequence admits few switches", stacklevel=3)
+        if census and batch.census is None:
+            batch = dataclasses.replace(batch, adjacency=None, census=census_counts(batch.adjacency))
         done += b
         if progress is not None:
             progress.update(b)

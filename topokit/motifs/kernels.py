@@ -4,6 +4,10 @@ stream, and the bit-parallel triad census, both spread over the cores with ``pra
 Every null is a sequential switch chain with its own xoshiro256** stream, seeded from one number
 the caller draws per null: a null's graph depends on its seed only, never on the thread that ran
 it, so the results are the same bit for bit for any numba thread count (``numba.set_num_threads``).
+The threads take the nulls of a batch one at a time from an atomic counter (a work queue, not
+prange's fixed blocks), so a thread that the system holds up on a shared machine leaves its share
+to the other. For a motif profile each null is counted from its bit rows as soon as its chain ends
+(``switch_batch(..., census=True)``): no adjacency is written and read back.
 
 Chain: the graph is held as out-neighbour bit rows, flat (64 nodes a word: the connectome's 213
 nodes fit 7 KB, in L1, where a bool matrix took 45 KB), and the items of each kind (edges x -> y,
@@ -31,6 +35,7 @@ import numba
 import numpy as np
 from llvmlite import ir
 from numba import types
+from numba.core import cgutils
 from numba.extending import intrinsic
 
 _LOW = (1 << 32) - 1
@@ -43,6 +48,21 @@ def _popcount(typingctx, x):
     def codegen(context, builder, signature, args):
         fn = builder.module.declare_intrinsic("llvm.ctpop", [ir.IntType(64)])
         return builder.call(fn, args)
+
+    return sig, codegen
+
+
+@intrinsic
+def _take(typingctx, counter):
+    """Atomically add 1 to ``counter[0]`` (an int64 array) and return its value before: the next null
+    of a batch for whichever thread asks first."""
+    sig = types.int64(counter)
+
+    def codegen(context, builder, signature, args):
+        aryty = signature.args[0]
+        ary = context.make_array(aryty)(context, builder, args[0])
+        ptr = cgutils.get_item_pointer(context, builder, aryty, ary, [context.get_constant(types.intp, 0)])
+        return builder.atomic_rmw("add", ptr, context.get_constant(types.int64, 1), "monotonic")
 
     return sig, codegen
 
@@ -111,6 +131,22 @@ def bit_rows(adj):
                 out[i, j >> 6] |= 1 << (j & 63)
                 inn[j, i >> 6] |= 1 << (i & 63)
     return out, inn
+
+
+@numba.njit(cache=True)
+def in_rows(out):
+    """The in-neighbour bit rows of the out-neighbour bit rows ``out`` (the transpose), set bit by set bit."""
+    n, words = out.shape
+    inn = np.zeros((n, words), np.int64)
+    for i in range(n):
+        bit = 1 << (i & 63)
+        for w in range(words):
+            word = out[i, w]
+            while word:
+                j = (w << 6) + _popcount((word & -word) - 1)  # the lowest set bit
+                inn[j, i >> 6] |= bit
+                word &= word - 1
+    return inn
 
 
 @numba.njit(cache=True, inline="always")
@@ -310,23 +346,38 @@ def _chain(flat, words, singles, mutual, reciprocal, share_single, least, most, 
 
 
 @numba.njit(cache=True, parallel=True)
-def switch_batch(adj, singles, mutual, reciprocal, share_single, least, most, accepted_per_edge, seeds):
+def switch_batch(adj, singles, mutual, reciprocal, share_single, least, most, accepted_per_edge, seeds, table, census,
+                 workers):
     """``len(seeds)`` nulls of ``adj`` (bool), each its own chain on its own stream (any thread count,
     same bits), from the packed items ``singles`` and ``mutual`` (int64 ``x << 32 | y``). Returns the
-    adjacencies ``(b, n, n)``, proposed, accepted singles and mutual pairs, met."""
+    adjacencies ``(b, n, n)`` or, with ``census``, the ``(b, 16)`` triad counts of each null straight
+    from its bit rows (by ``table``; then the adjacencies are ``(0, n, n)``), and per null the
+    proposals, accepted singles and mutual pairs, and whether the criterion was met.
+
+    ``workers`` (the numba thread count) take the nulls one at a time, whichever is free first (an
+    atomic counter), not in fixed blocks: a thread the system holds up, or a longer chain, delays
+    nobody else's nulls."""
     b, n = len(seeds), adj.shape[0]
-    adjacency = np.empty((b, n, n), np.bool_)
+    adjacency = np.empty((0 if census else b, n, n), np.bool_)
+    counts = np.zeros((b if census else 0, 16), np.int64)
     proposed = np.zeros(b, np.int64)
     acc_s = np.zeros(b, np.int64)
     acc_m = np.zeros(b, np.int64)
     met = np.zeros(b, np.bool_)
     start, _ = bit_rows(adj)
-    for q in numba.prange(b):
-        rows = start.copy()
-        p, s_acc, m_acc, ok = _chain(rows.reshape(-1), rows.shape[1], singles.copy(), mutual.copy(), reciprocal,
-                                     share_single, least, most, accepted_per_edge, seed_state(seeds[q]))
-        proposed[q], acc_s[q], acc_m[q], met[q] = p, s_acc, m_acc, ok
-        for i in range(n):
-            for j in range(n):
-                adjacency[q, i, j] = _has(rows, i, j) != 0
-    return adjacency, proposed, acc_s, acc_m, met
+    taken = np.zeros(1, np.int64)
+    for _ in numba.prange(min(workers, b)):
+        q = _take(taken)
+        while q < b:
+            rows = start.copy()
+            p, s_acc, m_acc, ok = _chain(rows.reshape(-1), rows.shape[1], singles.copy(), mutual.copy(), reciprocal,
+                                         share_single, least, most, accepted_per_edge, seed_state(seeds[q]))
+            proposed[q], acc_s[q], acc_m[q], met[q] = p, s_acc, m_acc, ok
+            if census:
+                census_one(rows, in_rows(rows), table, counts[q])
+            else:
+                for i in range(n):
+                    for j in range(n):
+                        adjacency[q, i, j] = _has(rows, i, j) != 0
+            q = _take(taken)
+    return adjacency, counts, proposed, acc_s, acc_m, met

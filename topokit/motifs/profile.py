@@ -500,9 +500,9 @@ def motif_profile(graph, nulls: int = 1000, null_model: str = "erdos_renyi", *, 
     with tqdm(total=nulls, desc=f"{null_model} nulls",
               disable=not progress, leave=False) as bar:
         try:
-            for batch in null_batches(adj, nulls, null_model, swaps_per_edge, rng, bar, accepted_per_edge):
-                rows.append(census_counts(batch.adjacency, include_disconnected=False)[:, list(CONNECTED)])
-                batches.append(dataclasses.replace(batch, adjacency=None))  # the adjacencies can go
+            for batch in null_batches(adj, nulls, null_model, swaps_per_edge, rng, bar, accepted_per_edge, census=True):
+                rows.append(batch.census[:, list(CONNECTED)])
+                batches.append(dataclasses.replace(batch, census=None))
         except ConstraintError as exc:
             raise ConstraintError(f"{graph.name or 'graph'}: {exc}") from None
     null_counts = np.concatenate(rows)

@@ -10,6 +10,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import topokit
+from topokit import nulls
 from topokit.motifs import census as census_mod
 from topokit.motifs import kernels
 from topokit.nulls import _switch_lists, _switched
@@ -109,11 +110,16 @@ def test_compiled_chains_are_the_plain_chain_switch_for_switch(n, p, mutual, rec
     seeds = np.random.default_rng(seed).integers(0, 2**64, size=2, dtype=np.uint64)
     m = int(a.sum())
     share = len(singles) / (len(singles) + 2 * len(mutual_pairs))
-    got = kernels.switch_batch(a, singles, mutual_pairs, reciprocal, share, int(np.ceil(swaps * m)), 1000 * m, 5.0, seeds)
+    args = (a, singles, mutual_pairs, reciprocal, share, int(np.ceil(swaps * m)), 1000 * m, 5.0, seeds,
+            census_mod.triad_table())
+    got = kernels.switch_batch(*args, False, 2)
     for q, s in enumerate(seeds):
         want = reference_chain(a, reciprocal, s, swaps)
         assert np.array_equal(got[0][q], want[0])
-        assert [int(x[q]) for x in got[1:4]] == list(want[1:4]) and bool(got[4][q]) == want[4]
+        assert [int(x[q]) for x in got[2:5]] == list(want[1:4]) and bool(got[5][q]) == want[4]
+    counted = kernels.switch_batch(*args, True, 2)  # the census straight from each chain's bit rows
+    assert np.array_equal(counted[1], census_mod.dense_census(got[0])) and counted[0].shape == (0, n, n)
+    assert all(np.array_equal(x, y) for x, y in zip(got[2:], counted[2:]))
 
 
 @settings(max_examples=30, deadline=None)
@@ -132,5 +138,24 @@ def test_each_null_depends_on_its_own_seed_only():
     singles, mutual = _switch_lists(a, True)
     m = int(a.sum())
     share = len(singles) / (len(singles) + 2 * len(mutual))
-    out = kernels.switch_batch(a, singles, mutual, True, share, 10 * m, 1000 * m, 5.0, seeds[5:])
+    out = kernels.switch_batch(a, singles, mutual, True, share, 10 * m, 1000 * m, 5.0, seeds[5:], census_mod.triad_table(),
+                               False, 2)
     assert np.array_equal(out[0], big.adjacency[5:])
+
+
+@settings(max_examples=20, deadline=None)
+@given(n=st.integers(1, 200), p=st.floats(0, 1), seed=st.integers(0, 2**32 - 1))
+def test_in_rows_are_the_transpose(n, p, seed):
+    out, inn = kernels.bit_rows(random_adjacency(n, p, seed))
+    assert np.array_equal(kernels.in_rows(out), inn)
+
+
+@pytest.mark.parametrize("model", topokit.NULL_MODELS)
+def test_census_batches_are_the_same_nulls_whatever_their_size(model, monkeypatch):
+    """The census-only batches (sized by work) draw the nulls of the adjacency batches: one null a batch
+    gives the same counts as the whole lot in one batch."""
+    g = topokit.Graph(random_adjacency(20, 0.3, 2, mutual=0.4).astype(float))
+    whole = topokit.motif_profile(g, 30, model, seed=1)
+    monkeypatch.setattr(nulls, "BATCH_PROPOSALS", 1)
+    monkeypatch.setattr(nulls, "BATCH_CELLS", 1)
+    assert np.array_equal(topokit.motif_profile(g, 30, model, seed=1).null_counts, whole.null_counts)
