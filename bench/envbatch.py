@@ -11,18 +11,24 @@ Per task (Humanoid-v4, HumanoidStandup-v4, HalfCheetah-v5), interleaved rounds o
 - gym: gymnasium's own ``gym.make(env_id).step`` (wrappers included), one env, random actions;
 - rollout: ARS rollouts of NET-46 (``RolloutWorker.run``, B = the task's 2N, 1000-step limit, episodes
   ending independently), training env steps per second. ``TASK:B`` measures B copies instead
-  (HalfCheetah-v5:64 is bench.snn's throughput setting).
+  (HalfCheetah-v5:64 is bench.snn's throughput setting);
+- floor_replay: the floor on the rollouts' own states: the actions of the timed rollouts' first
+  episodes, recorded, replayed through the same bare loop from the same resets.
 
 Target (issue 31): rollout >= 0.9x floor on Humanoid-v4 and HumanoidStandup-v4; HalfCheetah >= 0.8x.
 
-Where the time goes (bench/results/envbatch.json, a shared 2-core machine): the batch itself is within
-5-16% of the round-robin floor on the Humanoid tasks (its own Python is ~10 us of a ~350-550 us env
-step); the rest of the rollouts' gap is NET-46's batched step, ~70-200 us a call whatever the number of
-copies (so ~25 us a copy at B = 8, and more as Humanoid's short episodes end and the batch shrinks),
-plus the rollout loop's per-step numpy. HalfCheetah at B = 64 (bench.snn's setting): ~30% of the gap
-to a one-env mj_step loop is stepping 64 MjData round robin (floor_rr / floor ~0.7: the data no longer
-stay in cache), the batch, policy and rollout loop the other ~10%; at its ARS default B = 4 the policy's
-per-call cost (~190 us for 4 copies against a ~50 us physics step) dominates.
+Where the time goes (bench/results/envbatch.json, 2-core machine at load 4-7; a timer breakdown of
+rollouts, CPU us per env step). The random-action floor is the wrong yardstick on Humanoid-v4: NET-46's
+episodes keep feet on the ground (1.7 contacts a step against 0.5 under random actions), so the same
+physics loop on the rollouts' own states (floor_replay) costs 1.35x the random floor (463 vs 344 us);
+rollout/floor_replay is the overhead ratio (0.76). In a rollout, mj_step itself runs ~10-20% slower
+than in the replay (the policy and numpy between steps evict MjData from cache). Left per env step:
+the policy (~150 us a call at B = 8, ~20 us a copy as episodes end), the mass-centre einsums (~10 us),
+observation copies, rewards and the loop's numpy (~30 us). HumanoidStandup: physics ~89%, policy ~4%.
+HalfCheetah at its ARS default B = 4: mj_step ~46%, the policy ~30% (~90-190 us a call: a numba kernel
+of ~60 us plus numpy), the batch's per-env Python and the loop's numpy the rest. At B = 64 (bench.snn's
+setting) the other 38% of the issue: the policy's states (floor_replay / floor ~0.9), 64 MjData round
+robin (floor_rr / floor 0.7-0.95), the policy (~3 us a copy) and ~12 us of per-env Python a step.
 
     python -m bench.envbatch [--seconds S] [--rounds R] [--tasks ...] [--out NAME]
 """
@@ -73,7 +79,7 @@ def floor_steps_per_s(task, seconds: float, n_envs: int = 1) -> float:
     frame_skip, mj_step, mj_rne = envs[0].frame_skip, mujoco.mj_step, mujoco.mj_rnePostConstraint
     actions = np.random.default_rng(0).uniform(-1, 1, (4096,) + envs[0].action_space.shape) * envs[0].action_space.high
     lengths = [0] * n_envs
-    steps, clock = 0, _Clock()
+    steps, contacts, clock = 0, 0, _Clock()
     while clock.elapsed() < seconds:
         for _ in range(64):
             i = steps % n_envs
@@ -82,6 +88,7 @@ def floor_steps_per_s(task, seconds: float, n_envs: int = 1) -> float:
             mj_step(model, data, nstep=frame_skip)
             if rne:
                 mj_rne(model, data)
+            contacts += data.ncon
             steps += 1
             lengths[i] += 1
             if not healthy(data) or lengths[i] == 1000:
@@ -90,7 +97,7 @@ def floor_steps_per_s(task, seconds: float, n_envs: int = 1) -> float:
     rates = clock.rates(steps)
     for env in envs:
         env.close()
-    return rates
+    return {**rates, "contacts_per_step": contacts / steps}
 
 
 def batch_steps_per_s(task, seconds: float, n_envs: int) -> float:
@@ -134,8 +141,9 @@ def gym_steps_per_s(task, seconds: float) -> float:
     return rates
 
 
-def rollout_steps_per_s(policy, task, seconds: float, n_envs: int) -> tuple[dict, float]:
-    """(env steps/s, mean episode length) of repeated lockstep ARS batches, fresh perturbations each."""
+def rollout_steps_per_s(policy, task, seconds: float, n_envs: int) -> tuple[dict, float, list]:
+    """(env steps/s, mean episode length, the (params, seeds) batches played) of repeated lockstep ARS
+    batches, fresh perturbations each."""
     from snn.rollout import RolloutWorker
 
     worker = RolloutWorker(policy, task)
@@ -143,15 +151,78 @@ def rollout_steps_per_s(policy, task, seconds: float, n_envs: int) -> tuple[dict
     theta = policy.init_params(0)
     mean, std = np.zeros(policy.obs_dim), np.ones(policy.obs_dim)
     worker.run(theta + np.zeros((n_envs, 1)), np.arange(n_envs), mean, std, max_steps=5)  # create the envs
-    steps = episodes = it = 0
+    steps = episodes = 0
+    batches = []
     clock = _Clock()
     while clock.elapsed() < seconds:
         params = theta + 0.0075 * rng.standard_normal((n_envs, policy.n_params))
-        out = worker.run(params, np.arange(n_envs) + it * n_envs, mean, std, max_steps=1000)
-        steps, episodes, it = steps + int(out.lengths.sum()), episodes + n_envs, it + 1
+        batches.append((params, np.arange(n_envs) + len(batches) * n_envs))
+        out = worker.run(*batches[-1], mean, std, max_steps=1000)
+        steps, episodes = steps + int(out.lengths.sum()), episodes + n_envs
     rates = clock.rates(steps)
     worker.close()
-    return rates, steps / episodes
+    return rates, steps / episodes, batches
+
+
+def episode_actions(policy, task, batches, steps: int = 4000, group: int = 4) -> list:
+    """(reset seed, actions (T, act_dim)) of the first episodes of ``batches`` (``rollout_steps_per_s``'s),
+    ``steps`` env steps of them at least, played again ``group`` at a time with their actions recorded
+    (a copy's episode does not depend on the batch it runs in, so these are the timed rollouts' own)."""
+    from snn.rollout import RolloutWorker
+
+    worker = RolloutWorker(policy, task)
+    play, log = worker.envs.step, []
+
+    def recording(rows, actions):
+        log.append((np.array(rows), np.array(actions)))
+        return play(rows, actions)
+
+    worker.envs.step = recording
+    rows = [(p, s) for params, seeds in batches for p, s in zip(params, seeds)]
+    mean, std = np.zeros(policy.obs_dim), np.ones(policy.obs_dim)
+    episodes, recorded = [], 0
+    for start in range(0, len(rows), group):
+        if recorded >= steps:
+            break
+        params, seeds = map(np.array, zip(*rows[start:start + group]))
+        log.clear()
+        worker.run(params, seeds, mean, std, max_steps=1000)
+        for b, seed in enumerate(seeds):
+            actions = np.array([a[r == b][0] for r, a in log if (r == b).any()])
+            episodes.append((int(seed), actions))
+            recorded += len(actions)
+    worker.close()
+    return episodes
+
+
+def replay_steps_per_s(task, episodes, seconds: float) -> dict:
+    """The floor on the rollouts' own states: the recorded ``episodes`` (``episode_actions``) replayed
+    through the bare loop of ``floor_steps_per_s`` (``env.reset(seed)``, then ``mj_step`` (+
+    ``mj_rnePostConstraint``) per recorded action), round after round for ``seconds``. A policy's
+    states can cost more physics than random actions' (e.g. more contacts): this floor tells that
+    apart from the rollout's own overhead."""
+    import mujoco
+
+    env = task.make()
+    rne = type(env).__name__.startswith("Humanoid")
+    model, data, ctrl, frame_skip = env.model, env.data, env.data.ctrl, env.frame_skip
+    mj_step, mj_rne = mujoco.mj_step, mujoco.mj_rnePostConstraint
+    steps, contacts, clock = 0, 0, _Clock()
+    while clock.elapsed() < seconds:
+        for seed, actions in episodes:
+            env.reset(seed=seed)
+            for action in actions:
+                ctrl[:] = action
+                mj_step(model, data, nstep=frame_skip)
+                if rne:
+                    mj_rne(model, data)
+                contacts += data.ncon
+            steps += len(actions)
+            if clock.elapsed() >= seconds:
+                break
+    rates = clock.rates(steps)
+    env.close()
+    return {**rates, "contacts_per_step": contacts / steps}
 
 
 def policy_act_us(policy, n_envs: int, repeats: int = 300) -> dict:
@@ -179,8 +250,10 @@ def _summary(rounds, clock: str) -> dict:
         return med(r[a][clock] / r[b][clock] for r in rounds)
 
     return {"steps_per_s": {k: med(r[k][clock] for r in rounds)
-                            for k in ("floor_mean", "floor_rr", "batch", "gym", "rollout")},
+                            for k in ("floor_mean", "floor_replay", "floor_rr", "batch", "gym", "rollout")},
             "ratio_rollout_to_floor": ratio("rollout", "floor_mean"),
+            "ratio_rollout_to_floor_replay": ratio("rollout", "floor_replay"),
+            "ratio_floor_replay_to_floor": ratio("floor_replay", "floor_mean"),
             "ratio_rollout_to_floor_per_round": [r["rollout"][clock] / r["floor_mean"][clock] for r in rounds],
             "ratio_rollout_to_floor_rr": ratio("rollout", "floor_rr"),
             "ratio_batch_to_floor_rr": ratio("batch", "floor_rr"),
@@ -214,7 +287,8 @@ def main(argv=None) -> int:
         rounds = []
         for _ in range(args.rounds):
             r = {"floor": floor_steps_per_s(task, args.seconds)}
-            r["rollout"], r["episode_length"] = rollout_steps_per_s(policy, task, args.seconds, n_envs)
+            r["rollout"], r["episode_length"], batches = rollout_steps_per_s(policy, task, args.seconds, n_envs)
+            r["floor_replay"] = replay_steps_per_s(task, episode_actions(policy, task, batches), args.seconds)
             r["floor_rr"] = floor_steps_per_s(task, args.seconds, n_envs)
             r["batch"] = batch_steps_per_s(task, args.seconds, n_envs)
             r["gym"] = gym_steps_per_s(task, args.seconds)
@@ -227,6 +301,9 @@ def main(argv=None) -> int:
         summary.update({c: _summary(rounds, c) for c in ("cpu", "wall")})
         summary["policy_act_cpu_us_per_call"] = policy_act_us(policy, n_envs)
         summary["floor_cpu_us_per_step"] = 1e6 / summary["cpu"]["steps_per_s"]["floor_mean"]
+        summary["floor_replay_cpu_us_per_step"] = 1e6 / summary["cpu"]["steps_per_s"]["floor_replay"]
+        summary["contacts_per_step"] = {k: float(np.median([r[k]["contacts_per_step"] for r in rounds]))
+                                        for k in ("floor", "floor_replay")}
         results["tasks"][name] = summary
     write_results(args.out, results)
     return 0

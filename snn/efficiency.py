@@ -276,7 +276,8 @@ def sb3_layer_macs(policy_config: dict, obs_dim: int, act_dim: int) -> dict[str,
 
 
 class _RecordingNetwork:
-    """A :class:`snn.Network` that adds up the spikes of every :meth:`simulate` call, per neuron over copies."""
+    """A :class:`snn.Network` that adds up the spikes of every :meth:`step` call (what controllers
+    call), per neuron over copies."""
 
     def __init__(self, network):
         self._network = network
@@ -285,8 +286,8 @@ class _RecordingNetwork:
     def __getattr__(self, name):
         return getattr(self._network, name)
 
-    def simulate(self, *args, **kwargs):
-        step = self._network.simulate(*args, **kwargs)
+    def step(self, *args, **kwargs):
+        step = self._network.step(*args, **kwargs)
         self.spikes += step.spikes.sum(axis=1, dtype=np.float64)
         return step
 

@@ -33,6 +33,20 @@ WEIGHT_NORMS = ("mean", "none")
 F32 = np.float32
 
 
+class Copies(NamedTuple):
+    """The per-copy constants of B copies (:meth:`Network.copies`): ``gleak vleak`` (n, 1 or B),
+    ``cm/dt + gleak`` (n, B), ``cm/dt`` (n,), weights (m, B), gate half-slopes and offsets (per
+    presynaptic neuron (n, 1), or per synapse (m, B) when ``per_synapse``)."""
+
+    gleak_vleak: np.ndarray
+    leak: np.ndarray
+    cm_dt: np.ndarray
+    w: np.ndarray
+    half_sigma: np.ndarray
+    mu: np.ndarray
+    per_synapse: bool
+
+
 class Step(NamedTuple):
     """One environment step of B copies: final potentials, spike counts over the unfolds, mean
     potentials over the unfolds (all (n, B)) and the spikes of the last unfold (the next ``fired``)."""
@@ -322,11 +336,36 @@ class Network:
         >>> float(step.spikes.sum()), bool(step.fired.any())   # no input: nothing reaches threshold
         (0.0, False)
         """
-        v = np.array(v, dtype=F32, order="C")               # a copy: the kernel advances it in place
-        n, batch = v.shape
+        v = np.asarray(v)
+        return self.step(self.copies(v.shape[1], weights, sigma=sigma, mu=mu, gleak=gleak), v, current, fired)
+
+    def copies(self, batch: int, weights=None, *, sigma=None, mu=None, gleak=None) -> Copies:
+        """Return the constants of B copies that every :meth:`step` of them reuses.
+
+        What :meth:`simulate` would derive from the same arguments on every call, made once:
+        a lockstep controller builds it when its batch is made or shrinks, not every step.
+
+        Parameters
+        ----------
+        batch : int
+            Number of copies B.
+        weights : array_like, optional
+            ``(m, B)`` or ``(m, 1)`` synaptic weights. Default: the network's initial weights.
+        sigma : array_like, optional
+            ``(m, B)`` per-copy gate slopes. Default: the network's.
+        mu : array_like, optional
+            ``(m, B)`` per-copy gate offsets. Default: the network's.
+        gleak : array_like, optional
+            ``(n, B)`` per-copy leak conductances. Default: the network's.
+
+        Returns
+        -------
+        Copies
+            The kernel's per-copy arrays (float32, C-contiguous).
+        """
+        n = self.n_neurons
         per_copy = lambda a, rows: _contiguous(a, (rows, batch))
         gleak = self.gleak[:, None] if gleak is None else np.asarray(gleak, F32)
-        drive = per_copy(gleak * self.vleak[:, None] + np.asarray(current, F32), n)   # gleak vleak + I
         cm_dt = self.cm * F32(self.unfolds)
         leak = per_copy(cm_dt[:, None] + gleak, n)
         w = per_copy(self.weights[:, None] if weights is None else weights, self.n_synapses)
@@ -337,11 +376,37 @@ class Network:
             mu = per_copy(self.mu[:, None] if mu is None else mu, self.n_synapses)
         else:
             half_sigma, mu = self._neuron_gate
-        fired = np.zeros((n, batch), bool) if fired is None else np.array(np.asarray(fired) > 0, order="C")
+        return Copies(gleak * self.vleak[:, None], leak, cm_dt, w, half_sigma, mu, per_synapse)
+
+    def step(self, copies: Copies, v, current, fired=None) -> Step:
+        """Advance B copies by one environment step with their :meth:`copies` constants.
+
+        The same arithmetic as :meth:`simulate`, which is ``step(copies(...), ...)``.
+
+        Parameters
+        ----------
+        copies : Copies
+            What :meth:`copies` returned for these B copies.
+        v : array_like
+            ``(n, B)`` potentials (not modified).
+        current : array_like
+            ``(n, B)`` external current I, held over the step (broadcastable, e.g. ``(n, 1)``).
+        fired : array_like, optional
+            ``(n, B)``, which neurons spiked in the previous unfold. Default: none.
+
+        Returns
+        -------
+        Step
+            As :meth:`simulate`.
+        """
+        v = np.array(v, dtype=F32, order="C")               # a copy: the kernel advances it in place
+        n, batch = v.shape
+        drive = _contiguous(copies.gleak_vleak + np.asarray(current, F32), (n, batch))   # gleak vleak + I
+        fired = np.zeros((n, batch), bool) if fired is None else np.ascontiguousarray(np.asarray(fired) > 0)
         spikes, v_sum = np.zeros((n, batch), F32), np.zeros((n, batch), F32)
-        advance(v, fired, drive, leak, w, self._in_ptr, self._in_edges, self.graph.sources, self.reversal,
-                self._spiking, self.threshold, self.reset, half_sigma, mu, per_synapse, cm_dt, self.unfolds,
-                spikes, v_sum, self.synapse == "conductance")
+        advance(v, fired, drive, copies.leak, copies.w, self._in_ptr, self._in_edges, self.graph.sources,
+                self.reversal, self._spiking, self.threshold, self.reset, copies.half_sigma, copies.mu,
+                copies.per_synapse, copies.cm_dt, self.unfolds, spikes, v_sum, self.synapse == "conductance")
         return Step(v, spikes, v_sum / F32(self.unfolds), fired)
 
     def dense_weights(self, weights=None) -> np.ndarray:

@@ -86,6 +86,27 @@ def check_seeds(params, seeds) -> tuple[np.ndarray, np.ndarray]:
     return params, seeds
 
 
+class _Running:
+    """The episodes still running, compacted (row ``j`` is the batch's ``active[j]``): their current
+    observations, observation sums and returns, each added to in the same order as per-episode
+    arrays would be, so the totals are the same bits."""
+
+    def __init__(self, obs):
+        self.obs, self.obs_sum, self.obs_sumsq = obs, np.zeros(obs.shape), np.zeros(obs.shape)
+        self.returns = np.zeros(len(obs))
+
+    def finish(self, out: EpisodeBatch, active, done, bad, length: int):
+        """Write the ``done`` episodes (rows of ``active``) into ``out``, after ``length`` steps."""
+        rows = active[done]
+        out.returns[rows], out.lengths[rows], out.nan[rows] = self.returns[done], length, bad[done]
+        out.obs_sum[rows], out.obs_sumsq[rows] = self.obs_sum[done], self.obs_sumsq[done]
+
+    def keep(self, keep):
+        """Keep only rows ``keep``."""
+        self.obs, self.obs_sum, self.obs_sumsq = self.obs[keep], self.obs_sum[keep], self.obs_sumsq[keep]
+        self.returns = self.returns[keep]
+
+
 class RolloutWorker:
     """Plays batches of episodes of one policy on one task, all copies in lockstep.
 
@@ -174,31 +195,31 @@ class RolloutWorker:
         params, seeds = check_seeds(params, seeds)
         batch, dim = params.shape[0], self.policy.obs_dim
         obs = self.envs.reset(seeds)
-        returns, lengths = np.zeros(batch), np.zeros(batch, np.int64)
-        nan = ~np.isfinite(obs).all(axis=1)
-        obs_sum, obs_sumsq = np.zeros((batch, dim)), np.zeros((batch, dim))
-        active = np.flatnonzero(~nan)
+        out = EpisodeBatch(np.zeros(batch), np.zeros(batch, np.int64), ~np.isfinite(obs).all(axis=1),
+                           np.zeros((batch, dim)), np.zeros((batch, dim)))
+        active = np.flatnonzero(~out.nan)
+        run, step = _Running(obs[active]), 0
         ctrl = self.policy.controller(params[active])
         mean, inv_std = np.asarray(mean, np.float64), 1.0 / np.asarray(std, np.float64)
-        for _ in range(max_steps):
+        for step in range(1, max_steps + 1):
             if not active.size:
                 break
-            o = obs[active]
-            obs_sum[active] += o
-            obs_sumsq[active] += o * o
+            o = run.obs
+            run.obs_sum += o
+            run.obs_sumsq += o * o
             actions = to_action_space(ctrl.act((o - mean) * inv_std), self.low, self.high)
-            obs[active], rewards, ended = self.envs.step(active, actions)
-            bad = ~(np.isfinite(obs[active]).all(axis=1) & np.isfinite(rewards))
-            r = np.where(bad, 0.0, rewards - reward_shift)
-            returns[active] += r
-            lengths[active] += 1
-            nan[active] = bad
+            run.obs, rewards, ended = self.envs.step(active, actions)
+            bad = ~(np.isfinite(run.obs).all(axis=1) & np.isfinite(rewards))
+            run.returns += np.where(bad, 0.0, rewards - reward_shift)
             done = ended | bad
             if done.any():
+                run.finish(out, active, done, bad, step)
                 keep = np.flatnonzero(~done)
                 active = active[keep]
+                run.keep(keep)
                 ctrl.keep(keep)
-        return EpisodeBatch(returns, lengths, nan, obs_sum, obs_sumsq)
+        run.finish(out, active, np.ones(len(active), bool), np.zeros(len(active), bool), step)
+        return out
 
     def close(self):
         """Close the worker's environments."""

@@ -257,6 +257,9 @@ class SNNPolicy(Policy):
 
 
 class SNNController(Controller):
+    """B copies of an :class:`SNNPolicy` in lockstep; the kernel's per-copy constants
+    (:meth:`snn.Network.copies`) are made when the batch is built or shrinks, not every step."""
+
     def __init__(self, policy: SNNPolicy, params: np.ndarray, calibrated: bool = True):
         self.net = net = policy.network
         p = policy.unpack(params)
@@ -274,6 +277,10 @@ class SNNController(Controller):
         mean, std = (policy.readout_mean, policy.readout_std) if calibrated else (0.0, 1.0)
         self.z_mean = np.asarray(mean, F32).reshape(-1, 1)
         self.z_scale = np.asarray(1.0 / np.asarray(std), F32).reshape(-1, 1)
+        self._copies = self._kernel_copies()
+
+    def _kernel_copies(self):
+        return self.net.copies(self.v.shape[1], self.w, sigma=self.sigma, mu=self.mu, gleak=self.gleak)
 
     def motor(self, x):
         """Calibrated motor activity ``(z - z_mean) / z_std`` of the copies, ``(n_motor, B)``."""
@@ -281,8 +288,7 @@ class SNNController(Controller):
         current = input_current(self.p_in, x, net.n_neurons, net.input_neurons, self.tonic)
         if self.neuron_bias is not None:
             current += self.neuron_bias
-        self.v, spikes, v_mean, self.fired = net.simulate(self.v, current, self.w, fired=self.fired, sigma=self.sigma,
-                                                          mu=self.mu, gleak=self.gleak)
+        self.v, spikes, v_mean, self.fired = net.step(self._copies, self.v, current, self.fired)
         return (motor_activity(spikes, v_mean, net.unfolds, self.readout_neurons) - self.z_mean) * self.z_scale
 
     def act(self, x):
@@ -293,6 +299,7 @@ class SNNController(Controller):
             arr = getattr(self, name)
             if arr is not None:
                 setattr(self, name, np.ascontiguousarray(arr[..., rows]))
+        self._copies = self._kernel_copies()
 
 
 def _probe(policy: SNNPolicy, copies: int = 256, steps: int = 20, seed: int = 0):

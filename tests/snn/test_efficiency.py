@@ -1,5 +1,5 @@
 """Operation counts (snn.efficiency) against a hand count on a tiny graph, a naive per-unfold recount
-through Network.simulate, the weight shapes of the baselines and the SB3 actors' own modules."""
+through Network.step, the weight shapes of the baselines and the SB3 actors' own modules."""
 
 from __future__ import annotations
 
@@ -45,26 +45,27 @@ def test_hand_count_on_a_tiny_graph():
 
 
 def naive_counts(policy, trained_policy, episodes, monkeypatch):
-    """Spikes and events per layer and step, recounted unfold by unfold: every Network.simulate call of a
+    """Spikes and events per layer and step, recounted unfold by unfold: every Network.step call of a
     plain snn.play is repeated as ``unfolds`` one-unfold steps of the same network (cm scaled so that
-    cm/dt is the same), and each unfold's spikes are delivered along the graph's edges with numpy."""
+    cm/dt, hence every per-copy constant, is the same), and each unfold's spikes are delivered along the
+    graph's edges with numpy."""
     net = policy.network
     g = net.graph
     one = dataclasses.replace(net, cm=net.cm * np.float32(net.unfolds), unfolds=1)
-    original = Network.simulate
+    original = Network.step
     spikes, events, steps = np.zeros(g.n_nodes), np.zeros(g.n_nodes), [0]
 
-    def recount(self, v, current, weights=None, *, fired=None, **kwargs):
-        step = original(self, v, current, weights, fired=fired, **kwargs)
+    def recount(self, copies, v, current, fired=None):
+        step = original(self, copies, v, current, fired)
         for _ in range(net.unfolds):
-            v, _, _, fired = original(one, v, current, weights, fired=fired, **kwargs)
+            v, _, _, fired = original(one, copies, v, current, fired)
             spikes[:] += fired.sum(axis=1)
             np.add.at(events, g.sources, fired[g.sources].sum(axis=1))   # one event per edge out of a spike
         np.testing.assert_array_equal(v, step.v)
         steps[0] += v.shape[1]
         return step
 
-    monkeypatch.setattr(Network, "simulate", recount)
+    monkeypatch.setattr(Network, "step", recount)
     played = play(trained_policy, episodes)
     monkeypatch.undo()
     layers = np.array(g.layers)
