@@ -31,12 +31,22 @@ switches per edge flip 20 m cells of O(n / 64) words each, against a recount's ~
 
 from __future__ import annotations
 
+import os
+
 import numba
 import numpy as np
 from llvmlite import ir
 from numba import types
 from numba.core import cgutils
 from numba.extending import intrinsic
+
+# numba's OpenMP layer (libgomp) spins for milliseconds at the end of every parallel region unless told
+# otherwise; on a machine shared with other work that spinning takes the core from the main thread and
+# from everyone else (measured: 2 threads burnt 2x the CPU of one on NET-46's G(n, m) nulls, the same
+# with passive waiting). Waiting passively costs a futex wake per region, microseconds against regions
+# of milliseconds. The user's own setting wins; it takes effect if numba's threads have not started (importing
+# numba starts none).
+os.environ.setdefault("OMP_WAIT_POLICY", "passive")
 
 _LOW = (1 << 32) - 1
 
