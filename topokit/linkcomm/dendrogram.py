@@ -8,15 +8,18 @@ joined last, at height exactly 1 (similarity 0), so the tree is always complete.
 
 ``single``
     Ahn et al.'s single linkage, via the minimum spanning forest of the similarity graph (Gower &
-    Ross 1969), by a compiled Kruskal over only the lowest pairs; equal heights are merged in
-    (height, first link) order.
+    Ross 1969), by a compiled filter-Kruskal (the lowest pairs sorted a slice at a time, pairs whose links
+    are already joined dropped in between); the forest is unique under the order (height, pair index)
+    and its edges are merged in (height, first link) order.
 ``average``
     UPGMA (linkcomm R's default) exact over the full similarity matrix in which absent pairs are
     0: the similarity of clusters A and B is sum S(a, b) / (|A| |B|). Large cluster sets are
     reduced by merging all reciprocal nearest neighbours at once on the sparse cluster graph
     (exact for a reducible linkage such as UPGMA), the last ``DENSE_CLUSTER_LIMIT`` clusters by the
     nearest-neighbour chain on a dense cluster-by-cluster matrix. Ties go to the lowest cluster
-    index; floating-point noise that would put a parent below a child is clamped.
+    index; floating-point noise that would put a parent below a child is clamped. Heights are
+    sums of similarities, so mathematically equal heights reached by different sums can differ in
+    the last bit (1 ulp) and then count as two levels.
 """
 
 from __future__ import annotations
@@ -28,7 +31,7 @@ from topokit.errors import UnknownNameError
 from topokit.linkcomm.similarity import LinkPairs
 
 LINKAGES = ("single", "average")
-KRUSKAL_CANDIDATES = 32  # single linkage sorts this many pairs per link first (x4 until they span)
+KRUSKAL_CANDIDATES = 2  # single linkage sorts this many pairs per link at a time (filter-Kruskal)
 DENSE_CLUSTER_LIMIT = 1024  # clusters; the dense n x n phase stays in cache (8 MB)
 
 
@@ -95,45 +98,96 @@ def _components(m, a, b):
 
 
 @numba.njit(cache=True)
-def _kruskal(m, a, b, order, want):
-    """The minimum spanning forest edges among the pairs ``order`` (sorted by height, ties by index):
-    their positions, or fewer than ``want`` when these pairs do not span the link graph."""
-    parent = np.arange(m)
-    tree = np.empty(want, np.int64)
-    t = 0
+def _kruskal(parent, a, b, order, tree, t):
+    """Kruskal's scan of the pairs ``order`` (ascending height, ties by index), growing the forest
+    ``parent`` whose first ``t`` edges are in ``tree``; stops when ``tree`` is full. Returns the new t."""
     for k in order:
+        if t == len(tree):
+            break
         x, y = _find(parent, a[k]), _find(parent, b[k])
         if x != y:
             parent[max(x, y)] = min(x, y)
             tree[t] = k
             t += 1
-            if t == want:
-                break
-    return tree[:t]
+    return t
+
+
+@numba.njit(cache=True)
+def _split(parent, a, b, height, rest, cut):
+    """The pairs of ``rest`` whose links are still in different trees of ``parent``, split into
+    those with height <= ``cut`` and the others (both in order); the joined ones are dropped."""
+    apart = np.empty(len(rest), np.bool_)
+    n_low = n_high = 0
+    for p in range(len(rest)):
+        apart[p] = _find(parent, a[rest[p]]) != _find(parent, b[rest[p]])
+        if apart[p]:
+            if height[rest[p]] <= cut:
+                n_low += 1
+            else:
+                n_high += 1
+    low, high = np.empty(n_low, rest.dtype), np.empty(n_high, rest.dtype)
+    n_low = n_high = 0
+    for p in range(len(rest)):
+        if apart[p]:
+            if height[rest[p]] <= cut:
+                low[n_low] = rest[p]
+                n_low += 1
+            else:
+                high[n_high] = rest[p]
+                n_high += 1
+    return low, high
+
+
+def _cut_for(height: np.ndarray, rest: np.ndarray, k: int) -> float:
+    """A height below which about ``k`` of the pairs ``rest`` lie (from an evenly strided sample of
+    them; any value is correct, the sample only sizes the round); infinite when k covers them all."""
+    if k >= len(rest):
+        return np.inf
+    sample = height[rest[::max(1, len(rest) // 65536)]]
+    return float(np.partition(sample, k * len(sample) // len(rest))[k * len(sample) // len(rest)])
+
+
+@numba.njit(cache=True)
+def _ties_by_index(order, height):
+    """``order`` (pair ids sorted by height) with every run of equal heights put in ascending id
+    order, in place: the order (height, pair id) at the cost of an unstable sort."""
+    start = 0
+    for k in range(1, len(order) + 1):
+        if k == len(order) or height[order[k]] != height[order[start]]:
+            if k - start > 1:
+                order[start:k] = np.sort(order[start:k])
+            start = k
+    return order
+
+
+def _by_height(pairs: np.ndarray, height: np.ndarray) -> np.ndarray:
+    """``pairs`` (pair ids) sorted by (height, pair id)."""
+    return _ties_by_index(pairs[np.argsort(height[pairs])], height)
+
+
+def _spanning_forest(m: int, a, b, height) -> np.ndarray:
+    """Positions of the minimum spanning forest's pairs, unique under the order (height, pair index).
+
+    Filter-Kruskal: about ``KRUSKAL_CANDIDATES * m`` of the lowest pairs left (every pair up to a
+    height) are sorted and scanned, the pairs above them whose links are already joined are
+    dropped, and so on until the forest spans as many links as all pairs do."""
+    want = m - _components(m, a, b)
+    parent, tree, t = np.arange(m), np.empty(want, np.int64), 0
+    rest = np.arange(len(height), dtype=np.int32 if len(height) < 2**31 else np.int64)
+    while t < want:
+        chosen, rest = _split(parent, a, b, height, rest, _cut_for(height, rest, KRUSKAL_CANDIDATES * m))
+        t = _kruskal(parent, a, b, _by_height(chosen, height), tree, t)
+    return tree
 
 
 def single_linkage(m: int, pairs: LinkPairs, progress: bool = False) -> np.ndarray:
     """Single-linkage tree of ``m`` links from their pair similarities (via the minimum spanning forest).
 
-    Kruskal over the lowest pairs only: the k lowest heights (all pairs tied with the k-th included)
-    are sorted, ties by pair index, and scanned until they span as many links as all pairs do (k = 32 m,
-    x4 until they do). The forest is the unique one under the order (height, pair index); its edges are
-    merged in (height, first link) order."""
+    The forest (:func:`_spanning_forest`) is the unique one under the order (height, pair index);
+    its edges are merged in (height, first link) order."""
     height = 1.0 - pairs.s
     a, b = pairs.a, pairs.b
-    want = m - _components(m, a, b)
-    k = min(len(height), KRUSKAL_CANDIDATES * m)
-    while True:
-        if k < len(height):
-            cut = np.partition(height, k - 1)[k - 1]
-            candidates = np.flatnonzero(height <= cut)
-        else:
-            candidates = np.arange(len(height))
-        order = candidates[np.argsort(height[candidates], kind="stable")]
-        tree = _kruskal(m, a, b, order, want)
-        if len(tree) == want or k >= len(height):
-            break
-        k = min(len(height), 4 * k)
+    tree = _spanning_forest(m, a, b, height)
     u, v, h = a[tree], b[tree], height[tree]
     first = np.lexsort((np.minimum(u, v), h))
     from tqdm.auto import tqdm

@@ -15,6 +15,7 @@ of the node's links adjacent in that order (a range-maximum query).
 
 from __future__ import annotations
 
+import numba
 import numpy as np
 
 from topokit.linkcomm.links import LinkSet
@@ -48,18 +49,17 @@ def density_of_labels(links: LinkSet, labels: np.ndarray, directed: bool) -> flo
     return float(_scale(links, directed) * cluster_term(m_c, n_c, directed).sum())
 
 
-def _leaf_ranges(Z: np.ndarray, m: int) -> np.ndarray:
-    """First leaf position of every tree node in left-to-right dendrogram order."""
-    left = Z[:, 0].astype(np.int64).tolist()
-    right = Z[:, 1].astype(np.int64).tolist()
-    size = [1] * m + Z[:, 3].astype(np.int64).tolist()
-    lo = [0] * (2 * m - 1)
+@numba.njit(cache=True)
+def _leaf_ranges(left, right, size):
+    """First leaf position of every tree node in left-to-right dendrogram order (``size``: leaves
+    under every node, the m leaves first), from the root down."""
+    m = len(left) + 1
+    lo = np.zeros(2 * m - 1, np.int64)
     for t in range(m - 2, -1, -1):
-        a, b = left[t], right[t]
         start = lo[m + t]
-        lo[a] = start
-        lo[b] = start + size[a]
-    return np.array(lo, dtype=np.int64)
+        lo[left[t]] = start
+        lo[right[t]] = start + size[left[t]]
+    return lo
 
 
 def _range_max(values: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
@@ -83,9 +83,9 @@ def _range_max(values: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> np.ndarray
 def density_after_merges(Z: np.ndarray, links: LinkSet, directed: bool) -> np.ndarray:
     """Partition density after each of the ``m - 1`` merges of ``Z`` (rows in order)."""
     m = links.m
-    lo = _leaf_ranges(Z, m)
     a, b = Z[:, 0].astype(np.int64), Z[:, 1].astype(np.int64)
     sizes = np.r_[np.ones(m, np.int64), Z[:, 3].astype(np.int64)]
+    lo = _leaf_ranges(a, b, sizes)
     pos = lo[:m]
     gap_owner = np.empty(m - 1, np.int64)  # gap g sits between leaf positions g and g + 1
     gap_owner[lo[b] - 1] = np.arange(m - 1)
@@ -93,7 +93,7 @@ def density_after_merges(Z: np.ndarray, links: LinkSet, directed: bool) -> np.nd
     loop = links.is_loop
     node = np.r_[links.sources, links.targets[~loop]]
     leaf = np.r_[np.arange(m), np.flatnonzero(~loop)]
-    order = np.lexsort((pos[leaf], node))
+    order = np.argsort(node * m + pos[leaf])  # by (node, leaf position): distinct keys
     node, p = node[order], pos[leaf[order]]
     same = node[1:] == node[:-1]
     joins = _range_max(gap_owner, p[:-1][same], p[1:][same] - 1)

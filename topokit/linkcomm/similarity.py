@@ -32,9 +32,11 @@ Per mode (see :mod:`topokit.linkcomm.links`):
     in both vectors, dot product and norms alike, multiplied by ``dirweight`` (linkcomm R itself
     treats ``dirweight=0`` as 1, a quirk not copied).
 
-Everything is vectorised: pairs are enumerated node by node (sum over nodes of C(k, 2)) and the dot
-products come from node-level sparse matrix products (scipy's own loops, summing in index order: no
-BLAS, so the thread count cannot change a bit), gathered from a dense copy for small graphs; no
+Pairs are enumerated node by node (sum over nodes of C(k, 2)). The dot products are node-level
+matrix products read at the pairs' other endpoints: up to ``DENSE_NODE_LIMIT`` nodes scipy's sparse
+products, gathered from a dense copy; above, each pair's entry alone, as the dot product of two sparse
+rows (compiled, pairs split between threads), so no node-by-node product is built. Both sum in
+ascending index order (no BLAS), so they agree bit for bit and no thread count changes a bit; no
 m x m matrix is ever built.
 """
 
@@ -42,6 +44,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, replace
 
+import numba
 import numpy as np
 import scipy.sparse as sp
 
@@ -85,6 +88,26 @@ class LinkPairs:
         return len(self.a)
 
 
+@numba.njit(cache=True)
+def _pairs_within_groups(starts, link, other, role):
+    """Every pair ``p < q`` of entries inside each group ``starts[g]:starts[g + 1]``, group by group:
+    the link ids, other endpoints and roles of both entries."""
+    total = 0
+    for g in range(len(starts) - 1):
+        k = starts[g + 1] - starts[g]
+        total += k * (k - 1) // 2
+    la, lb = np.empty(total, link.dtype), np.empty(total, link.dtype)
+    oa, ob = np.empty(total, other.dtype), np.empty(total, other.dtype)
+    ra, rb = np.empty(total, role.dtype), np.empty(total, role.dtype)
+    t = 0
+    for g in range(len(starts) - 1):
+        for p in range(starts[g], starts[g + 1]):
+            for q in range(p + 1, starts[g + 1]):
+                la[t], lb[t], oa[t], ob[t], ra[t], rb[t] = link[p], link[q], other[p], other[q], role[p], role[q]
+                t += 1
+    return la, lb, oa, ob, ra, rb
+
+
 def _incident_pairs(links: LinkSet):
     """All (link, link) pairs meeting at a node: link ids, their other endpoints and orientations."""
     e = np.arange(links.m)
@@ -97,13 +120,8 @@ def _incident_pairs(links: LinkSet):
     order = np.lexsort((link, node))
     small = np.int32 if max(links.m, links.n_nodes) < 2**31 else np.int64  # halves memory traffic
     node, link, other, role = node[order], link[order].astype(small), other[order].astype(small), role[order]
-    starts = np.flatnonzero(np.r_[True, node[1:] != node[:-1]])
-    sizes = np.diff(np.r_[starts, len(node)])
-    rank = np.arange(len(node)) - np.repeat(starts, sizes)
-    count = np.repeat(sizes, sizes) - rank - 1
-    p = np.repeat(np.arange(len(node)), count)
-    q = p + (np.arange(len(p)) - np.repeat(np.cumsum(count) - count, count) + 1)
-    return link[p], link[q], other[p], other[q], role[p], role[q]
+    starts = np.flatnonzero(np.r_[True, node[1:] != node[:-1], True])
+    return _pairs_within_groups(starts, link, other, role)
 
 
 def _diag(values: np.ndarray) -> sp.csr_array:
@@ -128,58 +146,107 @@ def _node_matrices(links: LinkSet, similarity: str, diagonal: str):
     return sp.csr_array((wn, (s, t)), shape=(n, n)), d + loop_w
 
 
-def _lookup(matrix, i: np.ndarray, j: np.ndarray) -> np.ndarray:
-    """``matrix[i, j]`` of a sparse matrix for index arrays, without densifying."""
+ROW_DOT_CHUNKS = 64  # pairs are split into this many chunks, whatever the thread count
+
+
+@numba.njit(cache=True, parallel=True)
+def _row_dots(xp, xi, xv, yp, yi, yv, i, j, width):
+    """``sum_k X[i[p], k] Y[j[p], k]`` for every p (sparse rows, sorted indices): row ``i[p]`` is
+    scattered into a dense accumulator once per run of equal ``i`` and row ``j[p]`` read against it,
+    ascending k as in scipy's own product, so the sums have its bits (absent entries add an exact 0).
+    Chunks of pairs run in parallel; no sum depends on the chunking."""
+    out = np.empty(len(i))
+    bounds = np.linspace(0, len(i), ROW_DOT_CHUNKS + 1).astype(np.int64)
+    for c in numba.prange(ROW_DOT_CHUNKS):
+        dense = np.zeros(width)
+        row = -1
+        for p in range(bounds[c], bounds[c + 1]):
+            if i[p] != row:
+                if row >= 0:
+                    dense[xi[xp[row]:xp[row + 1]]] = 0.0
+                row = i[p]
+                dense[xi[xp[row]:xp[row + 1]]] = xv[xp[row]:xp[row + 1]]
+            acc = 0.0
+            for e in range(yp[j[p]], yp[j[p] + 1]):
+                acc += dense[yi[e]] * yv[e]
+            out[p] = acc
+    return out
+
+
+def _sorted_rows(matrix) -> sp.csr_array:
     csr = sp.csr_array(matrix)
-    csr.sum_duplicates()
-    csr.sort_indices()
-    n = csr.shape[1]
-    keys = np.repeat(np.arange(csr.shape[0], dtype=np.int64), np.diff(csr.indptr)) * n + csr.indices
-    query = i.astype(np.int64) * n + j
-    if not len(keys):
-        return np.zeros(len(query))
-    order = np.argsort(query, kind="stable")  # sorted queries search ~7x faster (cache locality)
-    pos = np.empty(len(query), np.int64)
-    pos[order] = np.searchsorted(keys, query[order])
-    np.minimum(pos, len(keys) - 1, out=pos)
-    return np.where(keys[pos] == query, csr.data[pos], 0.0)
+    csr.sum_duplicates()  # also sorts the indices
+    return csr
+
+
+@dataclass(frozen=True, eq=False)
+class _NodePairs:
+    """Node-by-node matrices evaluated for the node pairs ``(i[p], j[p])`` only.
+
+    Up to ``DENSE_NODE_LIMIT`` nodes the terms are whole dense n x n matrices, combined elementwise
+    and gathered once (:meth:`values`); above, each term is a vector over the pairs, an entry
+    ``(X Y)_ij`` being the dot product of row ``i`` of ``X`` and column ``j`` of ``Y`` (:func:`_row_dots`),
+    so no product matrix is built. Both give the bits of scipy's product."""
+
+    i: np.ndarray
+    j: np.ndarray
+    n: int
+
+    @property
+    def dense(self) -> bool:
+        return self.n <= DENSE_NODE_LIMIT
+
+    def subset(self, mask: np.ndarray) -> _NodePairs:
+        """The pairs where ``mask`` holds."""
+        return _NodePairs(self.i[mask], self.j[mask], self.n)
+
+    def product(self, X, Y) -> np.ndarray:
+        """The term ``(X @ Y)_ij``."""
+        if self.dense:
+            return (X @ Y).toarray()
+        x, yt = _sorted_rows(X), _sorted_rows(Y.T)
+        return _row_dots(x.indptr, x.indices, x.data, yt.indptr, yt.indices, yt.data, self.i, self.j, x.shape[1])
+
+    def rows(self, v: np.ndarray) -> np.ndarray:
+        """The term ``v_i``."""
+        return v[:, None] if self.dense else v[self.i]
+
+    def cols(self, v: np.ndarray) -> np.ndarray:
+        """The term ``v_j``."""
+        return v[None, :] if self.dense else v[self.j]
+
+    def values(self, term: np.ndarray) -> np.ndarray:
+        """A combined term's value at every pair."""
+        return term[self.i, self.j] if self.dense else term
 
 
 def _rowsum(x) -> np.ndarray:
     return np.asarray(x.sum(axis=1)).ravel()
 
 
-def _tanimoto_at(gram, norm: np.ndarray, i: np.ndarray, j: np.ndarray, shrink=None) -> np.ndarray:
-    """T_ij = gram_ij / (n_i + n_j - gram_ij) at the pairs (i, j), n_i = norm_i - shrink_ij.
-
-    Up to ``DENSE_NODE_LIMIT`` nodes: the whole n x n coefficient matrix, then one gather; above:
-    lookups in the sparse matrices."""
-    if len(norm) <= DENSE_NODE_LIMIT:
-        gram = gram.toarray()
-        n_i = norm[:, None] - (0.0 if shrink is None else shrink.toarray())
-        with np.errstate(divide="ignore", invalid="ignore"):  # nodes without links are never gathered
-            return (gram / (n_i + n_i.T - gram))[i, j]
-    dot = _lookup(gram, i, j)
-    n_i, n_j = norm[i], norm[j]
-    if shrink is not None:
-        n_i, n_j = n_i - _lookup(shrink, i, j), n_j - _lookup(shrink, j, i)
-    return dot / (n_i + n_j - dot)
+def _tanimoto(at: _NodePairs, dot, n_i, n_j) -> np.ndarray:
+    """T = dot / (n_i + n_j - dot) at every pair, from the terms of ``at``."""
+    den = n_i + n_j  # in place from here: every array of a large graph's pairs costs its page faults
+    den -= dot
+    with np.errstate(divide="ignore", invalid="ignore"):  # dense terms: nodes without links are never gathered
+        return at.values(np.divide(dot, den, out=den))
 
 
-def _similarity_undirected(W, diag, oi, oj):
+def _similarity_undirected(W, diag, at: _NodePairs):
     U = W + W.T + _diag(diag)
-    return _tanimoto_at(U @ U, _rowsum(U * U), oi, oj)
+    norm = _rowsum(U * U)
+    return _tanimoto(at, at.product(U, U), at.rows(norm), at.cols(norm))
 
 
-def _similarity_directed(W, diag, oi, oj, opposite):
+def _similarity_directed(W, diag, at: _NodePairs, opposite):
+    """Same orientation: out_i . out_j + in_i . in_j; opposite (a chain): out_i . in_j + in_i . out_j."""
     A = W + _diag(diag)
     sq = A * A
     norm = _rowsum(sq) + _rowsum(sq.T)
-    s = np.empty(len(oi))
-    same = ~opposite
-    s[same] = _tanimoto_at(A @ A.T + A.T @ A, norm, oi[same], oj[same])
-    chain = A @ A  # (A A)_ij = out_i . in_j: a chain i -> k -> j
-    s[opposite] = _tanimoto_at(chain + chain.T, norm, oi[opposite], oj[opposite])
+    s = np.empty(len(at.i))
+    same, chain = at.subset(~opposite), at.subset(opposite)  # (A A)_ij = out_i . in_j: a chain i -> k -> j
+    s[~opposite] = _tanimoto(same, same.product(A, A.T) + same.product(A.T, A), same.rows(norm), same.cols(norm))
+    s[opposite] = _tanimoto(chain, chain.product(A, A) + chain.product(A.T, A.T), chain.rows(norm), chain.cols(norm))
     return s
 
 
@@ -191,16 +258,19 @@ def _max_over_duplicates(a, b, s, m):
     return a[first], b[first], s[first]
 
 
-def _similarity_linkcomm(W, diag, oi, oj, dirweight: float):
+def _similarity_linkcomm(W, diag, at: _NodePairs, dirweight: float):
     """linkcomm's directed Tanimoto, as matrix products (see the module docstring)."""
     U = W + W.T + _diag(diag)
     Out = (W > 0).astype(np.float64)
     B = (U > 0).astype(np.float64)
     shrink = 1.0 - dirweight**2
     W2, U2 = W * W, U * U
-    gram = U @ U - shrink * (W @ U + U @ W.T - 2 * (W @ W.T))
-    mixed = W2 @ B + U2 @ Out.T - 2 * (W2 @ Out.T)  # sum of a_ix^2 over common x of mixed orientation
-    return _tanimoto_at(gram, _rowsum(U2), oi, oj, shrink * mixed)
+    gram = at.product(U, U) - shrink * (at.product(W, U) + at.product(U, W.T) - 2 * at.product(W, W.T))
+    # sum of a_ix^2 over common x of mixed orientation, at (i, j) and at (j, i): (X Y)_ji = (Y^T X^T)_ij
+    mixed_ij = at.product(W2, B) + at.product(U2, Out.T) - 2 * at.product(W2, Out.T)
+    mixed_ji = at.product(B.T, W2.T) + at.product(Out, U2.T) - 2 * at.product(Out, W2.T)
+    norm = _rowsum(U2)
+    return _tanimoto(at, gram, at.rows(norm) - shrink * mixed_ij, at.cols(norm) - shrink * mixed_ji)
 
 
 def _power_of_two_scaled(links: LinkSet) -> LinkSet:
@@ -277,16 +347,17 @@ def link_similarities(links: LinkSet, similarity: str = "tanimoto", diagonal: st
                               "divide the weights by a common scale (diagonal='one' adds a unit self-weight, so its "
                               "result depends on that scale; diagonal='mean' does not)")
     W, diag = _node_matrices(links, similarity, diagonal)
+    at = _NodePairs(oi, oj, links.n_nodes)
     if links.mode == "undirected":
-        s = _similarity_undirected(W, diag, oi, oj)
+        s = _similarity_undirected(W, diag, at)
     elif links.mode == "directed":
         opposite = (ra != rb) & (ra != _LOOP) & (rb != _LOOP)
-        s = _similarity_directed(W, diag, oi, oj, opposite)
+        s = _similarity_directed(W, diag, at, opposite)
         s = np.where(opposite, dirweight * s, s)
         twice = oi == oj  # only the two links of a reciprocal pair share both endpoints
         if twice.any():
             da, db, ds = _max_over_duplicates(a[twice], b[twice], s[twice], links.m)
             a, b, s = np.r_[a[~twice], da], np.r_[b[~twice], db], np.r_[s[~twice], ds]
     else:
-        s = _similarity_linkcomm(W, diag, oi, oj, dirweight)
-    return LinkPairs(a, b, np.clip(s, 0.0, 1.0))
+        s = _similarity_linkcomm(W, diag, at, dirweight)
+    return LinkPairs(a, b, np.clip(s, 0.0, 1.0, out=s))

@@ -1,6 +1,6 @@
-"""The compiled dendrograms: single linkage over the lowest pairs only equals scipy's single linkage
-on the full distance matrix at every height (also when the first candidates do not span), and
-neither linkage depends on the numba thread count."""
+"""The compiled kernels: single linkage by filter-Kruskal equals scipy's single linkage on the full
+distance matrix at every height (also over many rounds), the similarities of the sparse-row path have
+the bits of the dense path, and nothing depends on the numba thread count."""
 
 from __future__ import annotations
 
@@ -14,8 +14,10 @@ from hypothesis import strategies as st
 from scipy.cluster.hierarchy import fcluster, linkage
 from scipy.spatial.distance import squareform
 
-from topokit.linkcomm import LinkPairs, link_communities
+from topokit import Graph
+from topokit.linkcomm import LinkPairs, link_communities, link_similarities, select_links
 from topokit.linkcomm.dendrogram import single_linkage
+from topokit.linkcomm.similarity import DENSE_NODE_LIMIT
 
 import atlas
 
@@ -48,15 +50,28 @@ def test_single_linkage_equals_scipy_on_the_full_matrix(m, density, values, fact
 
 @pytest.mark.skipif(numba.config.NUMBA_NUM_THREADS < 2, reason="numba has one thread here")
 @pytest.mark.parametrize("linkage_", ["single", "average"])
-def test_one_and_two_threads_give_the_same_bits(linkage_):
+@pytest.mark.parametrize("dense_nodes", [DENSE_NODE_LIMIT, 0])  # 0: the parallel sparse-row kernel
+def test_one_and_two_threads_give_the_same_bits(linkage_, dense_nodes):
     g = atlas.presets.net46().to_graph()
     before = numba.get_num_threads()
     try:
         runs = []
         for threads in (1, 2):
             numba.set_num_threads(threads)
-            runs.append(link_communities(g, linkage=linkage_))
+            with mock.patch("topokit.linkcomm.similarity.DENSE_NODE_LIMIT", dense_nodes):
+                runs.append(link_communities(g, linkage=linkage_))
     finally:
         numba.set_num_threads(before)
     assert runs[0].dendrogram.tobytes() == runs[1].dendrogram.tobytes()
     assert runs[0].partition_density.tobytes() == runs[1].partition_density.tobytes()
+
+
+@pytest.mark.parametrize("mode", ["directed", "linkcomm", "undirected"])
+def test_sparse_row_similarities_have_the_dense_bits(mode):
+    rng = np.random.default_rng(3)
+    W = rng.random((60, 60)) * (rng.random((60, 60)) < 0.15)
+    links = select_links(Graph(W), mode, self_loops=mode != "linkcomm")
+    dense = link_similarities(links)
+    with mock.patch("topokit.linkcomm.similarity.DENSE_NODE_LIMIT", 0):
+        sparse = link_similarities(links)
+    assert dense.s.tobytes() == sparse.s.tobytes() and np.array_equal(dense.a, sparse.a)
