@@ -6,7 +6,8 @@ first call of a process loads numba's cached machine code, ~0.5 s once). Issue 3
 <= 500 MB, the same bits for 1 and 2 numba threads; the 1M-edge random graph single linkage <= 15 s
 and <= 3 GB, average linkage reported; peak memory at 10k, 100k and 1M links. ``before`` is the code
 of ``--baseline-ref`` (``git archive`` of its ``topokit`` into a temporary folder), run the same way
-in the same run.
+in the same run. Connectome timings are the median of ``--repeats`` fresh processes (``seconds_all``:
+every one), since a 2-core machine shared with other work gives single runs a spread of 2x.
 
 Targets (issue 3): the full ipsilateral connectome, complete dendrogram + partition density at every
 height, <= 2 s single / <= 10 s average linkage, <= 1 GB, in every mode; a random graph of 100,000
@@ -16,7 +17,7 @@ On the large graph the baseline runs on a 10,000-node, 100,000-edge graph of the
 (ours is timed there too, for the ratio). ``--part paper`` tabulates the clusters at height 0.8
 under each setting against Wang et al. 2024's "71 clusters in < 10, 30-60 and > 100 nodes".
 
-    python -m bench.linkcomm [--part connectome|random|paper|all] [--skip-baseline]
+    python -m bench.linkcomm [--part connectome|random|paper|all] [--skip-baseline] [--repeats 3]
 """
 
 from __future__ import annotations
@@ -109,7 +110,17 @@ def _before_dir(ref: str = BASELINE_REF) -> str:
     return _BEFORE["dir"]
 
 
-def _run(spec: dict, timeout: float) -> dict:
+def _run(spec: dict, timeout: float, repeats: int = 1) -> dict:
+    """``spec`` measured in ``repeats`` fresh processes: the run of median time, with every time."""
+    runs = [_run_once(spec, timeout) for _ in range(repeats)]
+    failed = [r for r in runs if "seconds" not in r]
+    if failed or repeats == 1:
+        return (failed or runs)[0]
+    median = sorted(runs, key=lambda r: r["seconds"])[repeats // 2]
+    return {**median, "seconds_all": [r["seconds"] for r in runs]}
+
+
+def _run_once(spec: dict, timeout: float) -> dict:
     cmd = [sys.executable, "-m", "bench.linkcomm", "--measure", json.dumps(spec)]
     if spec["impl"] == "before":  # the baseline ref's topokit first on the path
         cmd = [sys.executable, "-c", f"import sys; sys.path.insert(0, {_before_dir()!r}); import topokit; "
@@ -125,11 +136,11 @@ def _run(spec: dict, timeout: float) -> dict:
     return json.loads(done.stdout.strip().splitlines()[-1])
 
 
-def _side_by_side(spec: dict, baseline: bool, timeout: float, before: bool = True) -> dict:
-    ours = _run({**spec, "impl": "topokit"}, timeout)
+def _side_by_side(spec: dict, baseline: bool, timeout: float, before: bool = True, repeats: int = 1) -> dict:
+    ours = _run({**spec, "impl": "topokit"}, timeout, repeats)
     row = {**spec, "topokit": ours}
     if before:
-        old = _run({**spec, "impl": "before"}, timeout)
+        old = _run({**spec, "impl": "before"}, timeout, repeats)
         row["before"] = old
         if "seconds" in old and "seconds" in ours:
             row["speedup_vs_before"] = old["seconds"] / ours["seconds"]
@@ -144,11 +155,11 @@ def _side_by_side(spec: dict, baseline: bool, timeout: float, before: bool = Tru
     return row
 
 
-def connectome(baseline: bool, timeout: float) -> dict:
+def connectome(baseline: bool, timeout: float, repeats: int) -> dict:
     rows = []
     for m, lk in itertools.product(MODES, LINKAGES):
-        row = _side_by_side({"graph": "connectome", "mode": m, "linkage": lk}, baseline, timeout)
-        one = _run({"graph": "connectome", "mode": m, "linkage": lk, "impl": "topokit", "threads": 1}, timeout)
+        row = _side_by_side({"graph": "connectome", "mode": m, "linkage": lk}, baseline, timeout, repeats=repeats)
+        one = _run({"graph": "connectome", "mode": m, "linkage": lk, "impl": "topokit", "threads": 1}, timeout, repeats)
         row["topokit_1_thread"] = one
         row["same_bits_1_and_2_threads"] = one.get("sha256_z_and_d") == row["topokit"].get("sha256_z_and_d")
         rows.append(row)
@@ -213,6 +224,7 @@ def main(argv=None) -> int:
     ap.add_argument("--baseline-timeout", type=float, default=300.0, help="seconds per baseline run (default 300)")
     ap.add_argument("--nodes", type=int, default=100_000)
     ap.add_argument("--edges", type=int, default=1_000_000)
+    ap.add_argument("--repeats", type=int, default=3, help="fresh processes per connectome timing, median kept (default 3)")
     ap.add_argument("--measure", help=argparse.SUPPRESS)
     args = ap.parse_args(argv)
     if args.measure:
@@ -224,7 +236,7 @@ def main(argv=None) -> int:
     parts = ("connectome", "random", "paper") if args.part == "all" else (args.part,)
     for part in parts:
         if part == "connectome":
-            results["connectome"] = connectome(not args.skip_baseline, args.baseline_timeout)
+            results["connectome"] = connectome(not args.skip_baseline, args.baseline_timeout, args.repeats)
         elif part == "random":
             results["random"] = random_graph(not args.skip_baseline, args.baseline_timeout, args.nodes, args.edges)
         else:

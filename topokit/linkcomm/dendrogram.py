@@ -199,10 +199,11 @@ def single_linkage(m: int, pairs: LinkPairs, progress: bool = False) -> np.ndarr
 
 
 @numba.njit(cache=True)
-def _round(k, r, c, w, size, ids, next_id, ma, mb, mh, t):  # noqa: C901  one compiled pass per step
+def _round(k, r, c, w, size, ids, next_id, ma, mb, mh, t, nr, nc, nw):  # noqa: C901  one compiled pass per step
     """One round on the cluster graph (pairs r < c with summed similarity w, k clusters): merge every
     pair of reciprocal nearest neighbours (average similarity, ties to the lowest index). Appends the
-    merges to (ma, mb, mh) from row t; returns the contracted graph, sizes, ids, next id and t."""
+    merges to (ma, mb, mh) from row t and writes the contracted graph's pairs to the first entries of
+    the buffers (nr, nc, nw); returns its cluster count, pair count, sizes, ids, next id and t."""
     best = np.full(k, -1, np.int64)
     best_val = np.full(k, -1.0)
     for e in range(len(r)):
@@ -244,9 +245,6 @@ def _round(k, r, c, w, size, ids, next_id, ma, mb, mh, t):  # noqa: C901  one co
             count[min(x, y) + 1] += 1
     start = np.cumsum(count)
     fill = start[:-1].copy()
-    nr = np.empty(start[-1], np.int32)
-    nc = np.empty(start[-1], np.int32)
-    nw = np.empty(start[-1])
     for e in range(len(r)):
         x, y = coarse[r[e]], coarse[c[e]]
         if x != y:
@@ -266,17 +264,23 @@ def _round(k, r, c, w, size, ids, next_id, ma, mb, mh, t):  # noqa: C901  one co
                 out += 1
             else:
                 nw[pos[col]] += nw[e]
-    return keep, nr[:out].copy(), nc[:out].copy(), nw[:out].copy(), new_size, new_ids, next_id, t
+    return keep, out, new_size, new_ids, next_id, t
 
 
 def _reciprocal_rounds(m: int, pairs: LinkPairs, limit: int, merges, bar):
-    """Merge reciprocal nearest neighbours on the sparse cluster graph until <= limit clusters."""
+    """Merge reciprocal nearest neighbours on the sparse cluster graph until <= limit clusters (the
+    rounds write their cluster graphs to two buffers in turn: fresh pages of a large graph cost more
+    than the round's work)."""
     ma, mb, mh = merges
     k, r, c, w = m, pairs.a, pairs.b, pairs.s
     size, ids, next_id, t = np.ones(m), np.arange(m, dtype=np.int64), m, 0
+    buffers = [(np.empty(len(r), np.int32), np.empty(len(r), np.int32), np.empty(len(r))) for _ in range(2)]
+    turn = 0
     while k > limit and len(r):
         before = t
-        k, r, c, w, size, ids, next_id, t = _round(k, r, c, w, size, ids, next_id, ma, mb, mh, t)
+        nr, nc, nw = buffers[turn]
+        k, n, size, ids, next_id, t = _round(k, r, c, w, size, ids, next_id, ma, mb, mh, t, nr, nc, nw)
+        r, c, w, turn = nr[:n], nc[:n], nw[:n], 1 - turn
         bar.update(t - before)
     return k, r, c, w, size, ids, next_id, t
 

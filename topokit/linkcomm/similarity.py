@@ -353,7 +353,7 @@ def link_similarities(links: LinkSet, similarity: str = "tanimoto", diagonal: st
     elif links.mode == "directed":
         opposite = (ra != rb) & (ra != _LOOP) & (rb != _LOOP)
         s = _similarity_directed(W, diag, at, opposite)
-        s = np.where(opposite, dirweight * s, s)
+        s[opposite] *= dirweight
         twice = oi == oj  # only the two links of a reciprocal pair share both endpoints
         if twice.any():
             da, db, ds = _max_over_duplicates(a[twice], b[twice], s[twice], links.m)
