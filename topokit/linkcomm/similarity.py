@@ -91,25 +91,27 @@ class LinkPairs:
 @numba.njit(cache=True)
 def _pairs_within_groups(starts, link, other, role):
     """Every pair ``p < q`` of entries inside each group ``starts[g]:starts[g + 1]``, group by group:
-    the link ids, other endpoints and roles of both entries."""
+    the link ids and other endpoints of both entries, and whether the two links meet in opposite
+    orientation (one leaves the node, the other enters it; a loop has no orientation)."""
     total = 0
     for g in range(len(starts) - 1):
         k = starts[g + 1] - starts[g]
         total += k * (k - 1) // 2
     la, lb = np.empty(total, link.dtype), np.empty(total, link.dtype)
     oa, ob = np.empty(total, other.dtype), np.empty(total, other.dtype)
-    ra, rb = np.empty(total, role.dtype), np.empty(total, role.dtype)
+    opposite = np.empty(total, np.bool_)
     t = 0
     for g in range(len(starts) - 1):
         for p in range(starts[g], starts[g + 1]):
             for q in range(p + 1, starts[g + 1]):
-                la[t], lb[t], oa[t], ob[t], ra[t], rb[t] = link[p], link[q], other[p], other[q], role[p], role[q]
+                la[t], lb[t], oa[t], ob[t] = link[p], link[q], other[p], other[q]
+                opposite[t] = role[p] != role[q] and role[p] != _LOOP and role[q] != _LOOP
                 t += 1
-    return la, lb, oa, ob, ra, rb
+    return la, lb, oa, ob, opposite
 
 
 def _incident_pairs(links: LinkSet):
-    """All (link, link) pairs meeting at a node: link ids, their other endpoints and orientations."""
+    """All (link, link) pairs meeting at a node: link ids, their other endpoints, opposite orientation."""
     e = np.arange(links.m)
     loop = links.is_loop
     nl = ~loop
@@ -339,7 +341,7 @@ def link_similarities(links: LinkSet, similarity: str = "tanimoto", diagonal: st
     """
     check_choice("similarity", similarity, SIMILARITIES)
     check_choice("diagonal convention", diagonal, DIAGONALS)
-    a, b, oi, oj, ra, rb = _incident_pairs(links)
+    a, b, oi, oj, opposite = _incident_pairs(links)
     if diagonal == "mean":  # scale-free: only the weights' ratios count
         links = _power_of_two_scaled(links)
     elif links.m and float(np.max(links.weights)) > np.sqrt(np.finfo(np.float64).max) / links.n_nodes:
@@ -351,13 +353,13 @@ def link_similarities(links: LinkSet, similarity: str = "tanimoto", diagonal: st
     if links.mode == "undirected":
         s = _similarity_undirected(W, diag, at)
     elif links.mode == "directed":
-        opposite = (ra != rb) & (ra != _LOOP) & (rb != _LOOP)
         s = _similarity_directed(W, diag, at, opposite)
         s[opposite] *= dirweight
         twice = oi == oj  # only the two links of a reciprocal pair share both endpoints
         if twice.any():
             da, db, ds = _max_over_duplicates(a[twice], b[twice], s[twice], links.m)
-            a, b, s = np.r_[a[~twice], da], np.r_[b[~twice], db], np.r_[s[~twice], ds]
+            once = ~twice
+            a, b, s = np.r_[a[once], da], np.r_[b[once], db], np.r_[s[once], ds]
     else:
         s = _similarity_linkcomm(W, diag, at, dirweight)
     return LinkPairs(a, b, np.clip(s, 0.0, 1.0, out=s))
