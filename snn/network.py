@@ -4,13 +4,13 @@ One neuron per node, one conductance synapse per edge (Wang et al. 2024, Section
 Hidden neurons are leaky integrators (Eq. 5), input and motor neurons leaky integrate-and-fire
 (Eq. 6) by default; the model of each layer is a parameter. Excitatory edges get reversal
 potential ``E > 0``, inhibitory ones ``E < 0``. The state of B copies is a ``(n_neurons, B)``
-float32 array (batch last, so gathers over edges read contiguous rows); every copy may carry its
-own synaptic weights ``(n_edges, B)``. A synapse from a leaky integrator conducts through the
+float32 array (batch last); every copy may carry its own synaptic weights ``(n_edges, B)``. A synapse from a leaky integrator conducts through the
 Eq. 5 gate of its presynaptic potential; a synapse from a spiking neuron conducts ``g = 1`` in the
 unfold after a spike (the spike is what a LIF neuron transmits). One unfold costs
 O(neurons + synapses) per copy: the gates (once per neuron when sigma and mu are shared per source,
-else per synapse), then each target sums its in-edges; the loop is compiled (:mod:`snn.kernel`)
-and a copy's result does not depend on the batch it runs in.
+else per synapse), then each target sums its in-edges in edge order; the loop is compiled
+(:mod:`snn.kernel`, which lays the B copies out as flat lanes and the edges as jagged diagonals, so
+that it vectorises at any B) and a copy's result does not depend on the batch it runs in.
 """
 
 from __future__ import annotations
@@ -34,14 +34,23 @@ F32 = np.float32
 
 
 class Copies(NamedTuple):
-    """The per-copy constants of B copies (:meth:`Network.copies`): ``gleak vleak`` (n, 1 or B),
-    ``cm/dt + gleak`` (n, B), ``cm/dt`` (n,), weights (m, B), gate half-slopes and offsets (per
-    presynaptic neuron (n, 1), or per synapse (m, B) when ``per_synapse``)."""
+    """The per-copy constants of B copies (:meth:`Network.copies`), in the kernel's lanes
+    (:mod:`snn.kernel`): ``gleak vleak`` (n, 1 or B, neuron order, for the drive), and per neuron lane
+    (n B,) ``cm/dt + gleak``, ``cm/dt``, thresholds and resets; per synapse lane (m B,), slot by slot,
+    weights and reversal potentials; the slots' lane bounds; per synapse, the position of its
+    presynaptic neuron; the gates' half-slopes and offsets and which gates come from LIF neurons (one gate per neuron lane, or per synapse lane when
+    ``per_synapse``)."""
 
     gleak_vleak: np.ndarray
     leak: np.ndarray
     cm_dt: np.ndarray
+    threshold: np.ndarray
+    reset: np.ndarray
     w: np.ndarray
+    reversal: np.ndarray
+    slot_lanes: np.ndarray
+    sources: np.ndarray
+    gate_spiking: np.ndarray
     half_sigma: np.ndarray
     mu: np.ndarray
     per_synapse: bool
@@ -65,6 +74,24 @@ def _contiguous(a, shape) -> np.ndarray:
     out = np.empty(shape, F32)
     out[...] = a            # broadcasts; much cheaper than np.broadcast_to on small arrays
     return out
+
+
+def _slots(targets, n):
+    """The kernel's layout of a graph's edges (jagged diagonals): the neurons ordered by in-degree,
+    descending (stable), and the edges slot by slot, slot ``k`` holding the ``k``-th in-edge (in edge
+    order) of every neuron with more than ``k``, in that neuron order; so each neuron still sums its
+    in-edges in edge order, and the neurons a slot reaches are a prefix of the order.
+
+    Returns ``rows`` (n,), the neuron of each position, ``edges`` (m,), the edges slot by slot, and
+    ``ptr``, slot ``k`` being ``edges[ptr[k]:ptr[k + 1]]``."""
+    in_degree = np.bincount(targets, minlength=n)
+    rows = np.argsort(-in_degree, kind="stable")
+    by_target = np.argsort(targets, kind="stable")
+    rank = np.arange(len(targets)) - np.repeat(np.cumsum(in_degree) - in_degree, in_degree)   # k of each edge of by_target
+    position = np.argsort(rows)[targets[by_target]]
+    edges = by_target[np.lexsort((position, rank))]
+    ptr = np.r_[0, np.cumsum(np.bincount(rank, minlength=in_degree.max(initial=0)))]
+    return rows, edges, ptr
 
 
 @dataclass(frozen=True, eq=False)
@@ -152,8 +179,9 @@ class Network:
     reset: np.ndarray                # (n,)
     unfolds: int = 6
     synapse: str = "conductance"
-    _in_ptr: np.ndarray = field(init=False, repr=False)      # CSR over targets: edges of neuron t are
-    _in_edges: np.ndarray = field(init=False, repr=False)    # _in_edges[_in_ptr[t]:_in_ptr[t + 1]]
+    _rows: np.ndarray = field(init=False, repr=False)        # the kernel's lane blocks: neurons by in-degree, descending
+    _slot_edges: np.ndarray = field(init=False, repr=False)  # edges slot by slot (jagged diagonals, :func:`_slots`)
+    _slot_ptr: np.ndarray = field(init=False, repr=False)    # slot k is _slot_edges[_slot_ptr[k]:_slot_ptr[k + 1]]
     _spiking: np.ndarray = field(init=False, repr=False)     # (n,) LIF neurons (finite threshold)
     _layers: dict = field(init=False, repr=False)
     _neuron_gate: tuple | None = field(init=False, repr=False)   # (sigma/2, mu) per source, if shared
@@ -161,10 +189,9 @@ class Network:
     def __post_init__(self):
         check_number("unfolds", self.unfolds, low=1, integer=True)
         check_choice("synapse", self.synapse, SYNAPSES)
-        targets = self.graph.targets
         object.__setattr__(self, "_spiking", np.isfinite(self.threshold))
-        object.__setattr__(self, "_in_edges", np.argsort(targets, kind="stable").astype(np.int64))
-        object.__setattr__(self, "_in_ptr", np.r_[0, np.cumsum(np.bincount(targets, minlength=self.n_neurons))])
+        for name, value in zip(("_rows", "_slot_edges", "_slot_ptr"), _slots(self.graph.targets, self.n_neurons)):
+            object.__setattr__(self, name, value)
         object.__setattr__(self, "_layers", {layer: self.graph.layer_indices(layer) for layer in LAYERS})
         object.__setattr__(self, "_neuron_gate", self._shared_gates())
 
@@ -363,20 +390,26 @@ class Network:
         Copies
             The kernel's per-copy arrays (float32, C-contiguous).
         """
-        n = self.n_neurons
-        per_copy = lambda a, rows: _contiguous(a, (rows, batch))
+        n, m, rows, edges = self.n_neurons, self.n_synapses, self._rows, self._slot_edges
+        per_copy = lambda a, count: _contiguous(a, (count, batch))
+        neuron_lanes = lambda a: np.repeat(a[rows], batch) if a.ndim == 1 else per_copy(a, n)[rows].ravel()
+        synapse_lanes = lambda a: np.ascontiguousarray(a[edges]).ravel() if a.ndim == 2 else np.repeat(a[edges], batch)
         gleak = self.gleak[:, None] if gleak is None else np.asarray(gleak, F32)
         cm_dt = self.cm * F32(self.unfolds)
-        leak = per_copy(cm_dt[:, None] + gleak, n)
-        w = per_copy(self.weights[:, None] if weights is None else weights, self.n_synapses)
+        sources = np.argsort(rows)[self.graph.sources[edges]]      # positions of the presynaptic neurons
+        spiking = np.flatnonzero(neuron_lanes(self._spiking))
         per_synapse = sigma is not None or mu is not None or self._neuron_gate is None
         if per_synapse:
-            half_sigma = per_copy(F32(0.5) * (self.sigma[:, None] if sigma is None else np.asarray(sigma, F32)),
-                                  self.n_synapses)
-            mu = per_copy(self.mu[:, None] if mu is None else mu, self.n_synapses)
+            half_sigma = synapse_lanes(per_copy(F32(0.5) * (self.sigma[:, None] if sigma is None else np.asarray(sigma, F32)), m))
+            mu = synapse_lanes(per_copy(self.mu[:, None] if mu is None else mu, m))
+            spiking = np.flatnonzero(synapse_lanes(self._spiking[self.graph.sources]))
         else:
-            half_sigma, mu = self._neuron_gate
-        return Copies(gleak * self.vleak[:, None], leak, cm_dt, w, half_sigma, mu, per_synapse)
+            half_sigma, mu = (neuron_lanes(a[:, 0]) for a in self._neuron_gate)
+        return Copies(gleak * self.vleak[:, None], neuron_lanes(per_copy(cm_dt[:, None] + gleak, n)), neuron_lanes(cm_dt),
+                      neuron_lanes(self.threshold), neuron_lanes(self.reset),
+                      synapse_lanes(per_copy(self.weights[:, None] if weights is None else weights, m)),
+                      synapse_lanes(self.reversal), self._slot_ptr * batch, sources.astype(np.uint32), spiking.astype(np.uint32),
+                      half_sigma, mu, per_synapse)
 
     def step(self, copies: Copies, v, current, fired=None) -> Step:
         """Advance B copies by one environment step with their :meth:`copies` constants.
@@ -404,9 +437,10 @@ class Network:
         drive = _contiguous(copies.gleak_vleak + np.asarray(current, F32), (n, batch))   # gleak vleak + I
         fired = np.zeros((n, batch), bool) if fired is None else np.ascontiguousarray(np.asarray(fired) > 0)
         spikes, v_sum = np.zeros((n, batch), F32), np.zeros((n, batch), F32)
-        advance(v, fired, drive, copies.leak, copies.w, self._in_ptr, self._in_edges, self.graph.sources,
-                self.reversal, self._spiking, self.threshold, self.reset, copies.half_sigma, copies.mu,
-                copies.per_synapse, copies.cm_dt, self.unfolds, spikes, v_sum, self.synapse == "conductance")
+        c = copies
+        advance(v, fired, spikes, v_sum, drive, self._rows, c.leak, c.cm_dt, c.threshold, c.reset, c.w, c.reversal,
+                c.slot_lanes, c.sources, c.gate_spiking, c.half_sigma, c.mu, c.per_synapse, self.unfolds,
+                self.synapse == "conductance")
         return Step(v, spikes, v_sum / F32(self.unfolds), fired)
 
     def dense_weights(self, weights=None) -> np.ndarray:

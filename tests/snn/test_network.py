@@ -215,13 +215,13 @@ def test_kernel_tanh_is_accurate_and_odd():
     assert tanh(np.float32(0.0)) == 0.0 and abs(tanh(np.float32(30.0))) <= 1.0
 
 
+@pytest.mark.parametrize("batch", [11, 20])   # both sides of snn.kernel._SHORT_BLOCKS
 @pytest.mark.parametrize("per_synapse", [False, True])
-def test_a_copy_gives_the_same_bits_in_any_batch(per_synapse):
+def test_a_copy_gives_the_same_bits_in_any_batch(per_synapse, batch):
     """Each copy's arithmetic is independent of the batch it runs in (vectorised or not)."""
     graph = random_graph(seed=7)
     net = Network.from_layered(graph)
     rng = np.random.default_rng(3)
-    batch = 11
     w = (net.weights[:, None] * rng.uniform(0.5, 2.0, (graph.n_edges, batch))).astype(np.float32)
     v = rng.uniform(-0.5, 0.8, (graph.n_nodes, batch)).astype(np.float32)
     current = rng.normal(0.8, 1.0, (graph.n_nodes, batch)).astype(np.float32)
@@ -231,3 +231,18 @@ def test_a_copy_gives_the_same_bits_in_any_batch(per_synapse):
     for b in range(batch):
         alone = net.simulate(v[:, b:b + 1], current[:, b:b + 1], w[:, b:b + 1], **kw(slice(b, b + 1)))
         assert np.array_equal(alone.v[:, 0], together.v[:, b]) and np.array_equal(alone.v_mean[:, 0], together.v_mean[:, b])
+
+
+def test_kernel_slots_keep_each_neurons_edge_order():
+    """The kernel's jagged diagonals: slot k holds the k-th in-edge (in edge order) of every neuron with
+    more than k, the neurons by in-degree, descending: each neuron's sum keeps its order."""
+    from snn.network import _slots
+
+    graph = random_graph(m=30, seed=5)
+    rows, edges, ptr = _slots(graph.targets, graph.n_nodes)
+    degree = np.bincount(graph.targets, minlength=graph.n_nodes)
+    assert np.all(np.diff(degree[rows]) <= 0) and sorted(edges) == list(range(graph.n_edges))
+    for k in range(len(ptr) - 1):
+        slot = edges[ptr[k]:ptr[k + 1]]
+        assert list(graph.targets[slot]) == list(rows[:len(slot)])
+        assert all(np.flatnonzero(graph.targets == t)[k] == e for t, e in zip(graph.targets[slot], slot))
