@@ -22,7 +22,7 @@ from topokit.files import write_atomic, write_text_atomic
 from brain_topokit.markdown import markdown_table, save_figure
 from brain_topokit.study import stats
 from brain_topokit.study.efficiency import efficiency_text, per_step_means, study_efficiency
-from brain_topokit.study.grid import REFERENCE, Grid, describe, is_topology, paper_row, resolve, rule
+from brain_topokit.study.grid import PAPER_ARCHITECTURES, REFERENCE, Grid, describe, is_topology, paper_row, resolve, rule
 from brain_topokit.study.paper import CLAIMS, PAPER_N_SEEDS, PAPER_TASK_SPACES, paper_score, paper_task
 from brain_topokit.study.run import JobRecord, read_job_record, record_path
 from brain_topokit.study.tuning import fairness_markdown
@@ -210,7 +210,7 @@ def table1_markdown(frame, grid: Grid) -> str:
     header.append("sparsity")
     lines = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
     for arch in grid.architectures:
-        cells = [arch, rule(arch)]
+        cells = [f"{arch} †" if beyond_the_paper(arch) else arch, rule(arch)]
         for task in grid.tasks:
             row = frame[(frame.task == task) & (frame.architecture == arch)].iloc[0]
             ours = _cell(row["mean"], row["std"], int(row["n_seeds"]) if row["n_seeds"] else None)
@@ -219,7 +219,18 @@ def table1_markdown(frame, grid: Grid) -> str:
         sp = frame[frame.architecture == arch]["sparsity"].iloc[0]
         cells.append(f"{sp:.3f}" if np.isfinite(sp) else "0 (dense)")
         lines.append("| " + " | ".join(cells) + " |")
+    extra = [a for a in grid.architectures if beyond_the_paper(a)]
+    if extra:
+        lines += ["", "† Beyond the paper (no Table 1 row of Wang et al. 2024 to compare with): "
+                  + "; ".join(f"{a}: {describe(a, grid.netrand_seed).removesuffix(' (beyond the paper)')}" for a in extra)
+                  + "."]
     return "\n".join(lines)
+
+
+def beyond_the_paper(name: str) -> bool:
+    """Whether study row ``name`` is one of ours, not one of the paper's Table 1 rows or their stand-ins
+    (motor populations, the LIF-hidden family, select candidates, the authors' own NET-46 files)."""
+    return name not in PAPER_ARCHITECTURES
 
 
 def plot_curves(results: StudyResults, task: str, ax=None, architectures=None):

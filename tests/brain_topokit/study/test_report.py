@@ -287,3 +287,15 @@ def test_settings_per_row_name_each_rows_source():
     assert "zoo" in setting_source(grid, "Humanoid-v4", "MLP-PPO")[0]
     table = settings_markdown(grid)
     assert table.count("\n") == 1 + 2 * 4          # header rule + one line per task and row
+
+
+def test_rows_beyond_the_paper_are_marked_in_table1():
+    from brain_topokit.study.report import beyond_the_paper, table1_markdown
+
+    grid = paper_grid(seeds=1, tasks=["HalfCheetah"], architectures=["NET-46", "NET-46-M4", "NET-46-LIF", "MLP-ARS"])
+    frame = table1(collect(grid, "/nonexistent-study"))
+    text = table1_markdown(frame, grid)
+    assert "| NET-46-M4 † |" in text and "| NET-46-LIF † |" in text and "| NET-46 |" in text and "| MLP-ARS |" in text
+    assert "NET-46-M4: atlas.presets, every connectome edge among the paper's regions, with 4 LIF neurons per motor region;" in text
+    assert "NIR-exact" in text and "(beyond the paper)" not in text
+    assert [a for a in grid.architectures if beyond_the_paper(a)] == ["NET-46-M4", "NET-46-LIF"]
