@@ -286,8 +286,24 @@ def _reciprocal_rounds(m: int, pairs: LinkPairs, limit: int, merges, bar):
 
 
 @numba.njit(cache=True)
+def _nearest(total, size, active, x):
+    """The active cluster of highest average similarity to ``x`` (ties to the lowest index), and it."""
+    y, best = -1, -np.inf
+    for j in range(len(size)):
+        val = total[x, j] / (size[x] * size[j]) if active[j] and j != x else -1.0
+        if val > best:
+            y, best = j, val
+    return y, best
+
+
+@numba.njit(cache=True)
 def _nn_chain(k, r, c, w, size, ids, next_id, ma, mb, mh, t):
-    """Nearest-neighbour chain UPGMA on a dense cluster-by-cluster matrix of summed similarities."""
+    """Nearest-neighbour chain UPGMA on a dense cluster-by-cluster matrix of summed similarities.
+
+    Nearest neighbours as in :func:`_round` (ties to the lowest index; a merged cluster takes the
+    lower index of its two), and only reciprocal pairs merge, so both phases break ties alike: a
+    chain whose top points back to a predecessor that now prefers another cluster (an equal
+    similarity to a cluster merged since, at a lower index) drops its top instead."""
     total = np.zeros((k, k))
     for e in range(len(r)):
         total[r[e], c[e]] += w[e]
@@ -306,36 +322,30 @@ def _nn_chain(k, r, c, w, size, ids, next_id, ma, mb, mh, t):
             chain[0] = first
             depth = 1
         x = chain[depth - 1]
-        y, best = -1, -np.inf
-        for j in range(k):
-            val = total[x, j] / (size[x] * size[j]) if active[j] and j != x else -1.0
-            if val > best:
-                y, best = j, val
-        if depth > 1:
-            prev = chain[depth - 2]
-            val = total[x, prev] / (size[x] * size[prev])
-            if val >= best:
-                y, best = prev, val
-        if depth > 1 and y == chain[depth - 2]:
+        y, best = _nearest(total, size, active, x)
+        if depth == 1 or y != chain[depth - 2]:
+            chain[depth] = y
+            depth += 1
+        elif _nearest(total, size, active, y)[0] != x:
+            depth -= 1
+        else:
             depth -= 2
             ma[t], mb[t], mh[t] = ids[x], ids[y], 1.0 - best
             t += 1
+            lo, hi = min(x, y), max(x, y)
             for j in range(k):
-                total[x, j] += total[y, j]
+                total[lo, j] += total[hi, j]
             for j in range(k):
-                total[j, x] = total[x, j]
-            total[x, x] = 0.0
+                total[j, lo] = total[lo, j]
+            total[lo, lo] = 0.0
             for j in range(k):
-                total[y, j] = 0.0
-                total[j, y] = 0.0
-            size[x] += size[y]
-            active[y] = False
-            ids[x] = next_id
+                total[hi, j] = 0.0
+                total[j, hi] = 0.0
+            size[lo] += size[hi]
+            active[hi] = False
+            ids[lo] = next_id
             next_id += 1
             left -= 1
-        else:
-            chain[depth] = y
-            depth += 1
     return t
 
 

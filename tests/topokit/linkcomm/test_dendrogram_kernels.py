@@ -16,7 +16,7 @@ from scipy.spatial.distance import squareform
 
 from topokit import Graph
 from topokit.linkcomm import LinkPairs, link_communities, link_similarities, select_links
-from topokit.linkcomm.dendrogram import single_linkage
+from topokit.linkcomm.dendrogram import average_linkage, single_linkage
 from topokit.linkcomm.similarity import DENSE_NODE_LIMIT
 
 import atlas
@@ -75,3 +75,19 @@ def test_sparse_row_similarities_have_the_dense_bits(mode):
     with mock.patch("topokit.linkcomm.similarity.DENSE_NODE_LIMIT", 0):
         sparse = link_similarities(links)
     assert dense.s.tobytes() == sparse.s.tobytes() and np.array_equal(dense.a, sparse.a)
+
+
+def _same_tree(Z1, Z2, every=50):
+    """Same heights up to float noise and the same partition at every ``every``-th level."""
+    assert np.allclose(Z1[:, 2], Z2[:, 2], atol=1e-12, rtol=0)
+    heights = np.unique(np.round(Z1[:, 2], 12))[::every] + 1e-13
+    assert partitions(Z1, heights) == partitions(Z2, heights)
+
+
+def test_average_linkage_on_the_connectome_does_not_depend_on_the_phase_boundary():
+    """linkcomm mode has exact ties among ~3500 clusters: the chain (used below 4096 clusters before
+    issue 34) merged a cluster with its predecessor where the rounds merge it with the lower index,
+    and the trees parted from height 0.803."""
+    links = select_links(atlas.load_connectome().graph, "linkcomm")
+    pairs = link_similarities(links)
+    _same_tree(average_linkage(links.m, pairs, dense_limit=1024), average_linkage(links.m, pairs, dense_limit=4096))
