@@ -78,7 +78,9 @@ def tuning_section() -> list[str]:
              "Studies in `experiments/learner/results/tune.db` (TPE, sampler seed 0, median pruning on the learning curve; "
              "every architecture of a round got the same space, trials and budget per trial; tuning seeds 1000+, "
              "never the report seeds 0-9; see `docs/learner/findings.md` for the spaces). Importance: optuna's "
-             "fANOVA (`optuna.importance.get_param_importances`, evaluator seed 0) over the completed trials. **With 3-8 completed "
+             "fANOVA (`optuna.importance.get_param_importances`, evaluator seed 0) over the completed trials "
+             f"(optuna {optuna.__version__}, scikit-learn {_version('scikit-learn')}: fANOVA's random forest differs "
+             "between scikit-learn releases, so do the importances). **With 3-8 completed "
              "trials per study these importances are indicative only.**", ""]
     rows = []
     for name in optuna.get_all_study_names(storage):
@@ -108,9 +110,11 @@ def defaults_section() -> list[str]:
             a = task.ars_for(family)
             rows.append([task_id, "SNN" if family == "snn" else "MLP / LSTM / linear", a.n_directions, a.top_directions,
                          f"{a.step_size:g}", f"{a.noise:g}", f"{a.reward_shift:g}",
-                         f"{updates_within(a, 300_000, task.max_episode_steps):.1f}"])
+                         f"{updates_within(a, 300_000, task.max_episode_steps):.1f}",
+                         task.provenance_of(family) or "never tuned (`snn.errors.UntunedDefaultWarning`)"])
     return ["## Chosen defaults (`snn.tasks`, per task and policy family)", "",
-            _table(["task", "family", "N", "b", "step size α", "noise ν", "reward shift", "updates in 300k steps"], rows), "",
+            _table(["task", "family", "N", "b", "step size α", "noise ν", "reward shift", "updates in 300k steps",
+                    "provenance (`Task.provenance_of`)"], rows), "",
             "Updates = 300k / (2 N × the episode limit): at least 30 everywhere (`tests/snn/test_defaults.py`); "
             "`snn.train` warns (`FewUpdatesWarning`) below 10.", ""]
 
@@ -229,6 +233,12 @@ def throughput_section() -> list[str]:
             f"HalfCheetah NET-46 ARS rollouts {t['ars_rollout_steps_per_s']:.0f} steps/s vs raw `env.step` "
             f"{t['raw_env_steps_per_s']:.0f} steps/s measured side by side: ratio {t['ratio']:.2f} (median over "
             f"{t['rounds']} rounds, min {t['ratio_per_round']['min']:.2f}), measured {data['machine']['date']}.", ""]
+
+
+def _version(distribution: str) -> str:
+    from importlib.metadata import version
+
+    return version(distribution)
 
 
 def main() -> int:
