@@ -104,10 +104,14 @@ class Grid:
     def row_ars(self, task: str, architecture: str, family: str | None = None) -> ARSConfig:
         """The ARS setting of one row on a task: its own tuned one (:attr:`tuned`) if it has one, else
         its family's default (:meth:`ars_config`); this grid's overrides on top of either."""
-        own = {(t, a): dict(fields) for t, a, fields in self.tuned}.get((task, architecture))
+        own = self.tuned_fields(task, architecture)
         if own is None:
             return self.ars_config(task, family)
         return replace(ARSConfig(**own), **dict(self.ars))
+
+    def tuned_fields(self, task: str, architecture: str) -> dict | None:
+        """The ARSConfig fields of the row's own tuned setting on the task (:attr:`tuned`), or None."""
+        return next((dict(fields) for t, a, fields in self.tuned if (t, a) == (task, architecture)), None)
 
     def fingerprint(self) -> str:
         """Short hash of what makes a finished job reusable: the protocol, NET-Rand's seed, ARS overrides."""
@@ -190,6 +194,13 @@ def resolve(name: str, netrand_seed: int = 0):
     if name in BASELINES:
         return BASELINES[name][0]
     return _topology(name, netrand_seed)
+
+
+def policy_family(name: str, netrand_seed: int = 0) -> str:
+    """The ARS policy family of architecture ``name`` (the key of ``Task.ars_for``): a baseline's own
+    (``mlp``, ``lstm``, ...), ``snn`` for a topology."""
+    entry = resolve(name, netrand_seed)
+    return entry if isinstance(entry, str) else "snn"
 
 
 def snn_options(name: str) -> dict:

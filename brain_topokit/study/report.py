@@ -22,7 +22,17 @@ from topokit.files import write_atomic, write_text_atomic
 from brain_topokit.markdown import markdown_table, save_figure
 from brain_topokit.study import stats
 from brain_topokit.study.efficiency import efficiency_text, per_step_means, study_efficiency
-from brain_topokit.study.grid import PAPER_ARCHITECTURES, REFERENCE, Grid, describe, is_topology, paper_row, resolve, rule
+from brain_topokit.study.grid import (
+    PAPER_ARCHITECTURES,
+    REFERENCE,
+    Grid,
+    describe,
+    is_topology,
+    paper_row,
+    policy_family,
+    resolve,
+    rule,
+)
 from brain_topokit.study.paper import CLAIMS, PAPER_N_SEEDS, PAPER_TASK_SPACES, paper_score, paper_task
 from brain_topokit.study.run import JobRecord, read_job_record, record_path
 from brain_topokit.study.tuning import fairness_markdown
@@ -363,19 +373,23 @@ def setting_source(grid: Grid, task: str, architecture: str) -> tuple[str, str]:
     default, or rl-baselines3-zoo's hyperparameters (the PPO rows)."""
     from snn.tasks import get_task
 
-    entry = resolve(architecture, grid.netrand_seed)
-    family = entry if isinstance(entry, str) else "snn"
+    family = policy_family(architecture, grid.netrand_seed)
     if rule(architecture) != "ARS":
         return ("rl-baselines3-zoo's entry for the task (`snn.sb3.ZOO_HYPERPARAMETERS`)",
                 "the zoo's authors, for the zoo's own budgets; not tuned for this protocol")
     a = grid.row_ars(task, architecture, family)
-    setting = f"N={a.n_directions}, b={a.top_directions}, α={a.step_size:.4g}, ν={a.noise:.4g}"
-    if any(t == task and arch == architecture for t, arch, _ in grid.tuned):
+    setting = ars_label(a)
+    if grid.tuned_fields(task, architecture) is not None:
         return setting, "its own tuned setting (`study paper --tuned`): the best trial of its plan (Tuning fairness)"
     where = get_task(task).provenance_of(family)
     overrides = f"; overridden here: {', '.join(f'{k}={v:g}' for k, v in grid.ars)}" if grid.ars else ""
     return setting, (f"the {family} default of `snn.tasks`: {where}" if where else
                      f"the {family} default of `snn.tasks`, never tuned") + overrides
+
+
+def ars_label(a) -> str:
+    """``N=.., b=.., α=.., ν=..`` of an ARSConfig (4 significant digits)."""
+    return f"N={a.n_directions}, b={a.top_directions}, α={a.step_size:.4g}, ν={a.noise:.4g}"
 
 
 def settings_markdown(grid: Grid) -> str:
@@ -393,13 +407,11 @@ def _ars_text(grid: Grid) -> str:
     for task in grid.tasks:
         for family, label in (("snn", "SNNs"), ("mlp", "baselines")):
             a = grid.ars_config(task, family)
-            per_task.append(f"{task} ({label}) N={a.n_directions}, b={a.top_directions}, α={a.step_size:g}, "
-                            f"ν={a.noise:g}"
+            per_task.append(f"{task} ({label}) {ars_label(a)}"
                             + (f", survival bonus {a.reward_shift:g} removed in training" if a.reward_shift else ""))
         for _, arch, _ in (t for t in grid.tuned if t[0] == task):
             a = grid.row_ars(task, arch)
-            per_task.append(f"{task} {arch} (its own tuned setting, see Tuning fairness) N={a.n_directions}, "
-                            f"b={a.top_directions}, α={a.step_size:.4g}, ν={a.noise:.4g}")
+            per_task.append(f"{task} {arch} (its own tuned setting, see Tuning fairness) {ars_label(a)}")
     source = "each task's defaults (`snn.tasks`) with " + ", ".join(f"{k}={v:g}" for k, v in grid.ars) \
         if grid.ars else "each task's defaults (`snn.tasks`)"
     return f"{source}: " + "; ".join(per_task) + " (2N episodes per update)"

@@ -28,7 +28,7 @@ from dataclasses import asdict, dataclass
 from functools import cache
 from pathlib import Path
 
-from brain_topokit.study.grid import REFERENCE, Grid, Job, resolve, snn_options
+from brain_topokit.study.grid import REFERENCE, Grid, Job, policy_family, resolve, snn_options
 from snn.jobs import run_jobs
 from snn.training import ALGORITHM_VERSION, TrainResult, config_hash
 
@@ -139,7 +139,7 @@ def score_arguments(grid: Grid, task: str, architecture: str, seeds) -> dict:
     entry = resolve(architecture, grid.netrand_seed)
     baseline_params = reference_params(task, grid.netrand_seed) if isinstance(entry, str) else None
     return {"graphs": {architecture: entry}, "task": task, "seeds": list(seeds), "protocol": grid.protocol,
-            "ars": grid.row_ars(task, architecture, entry if isinstance(entry, str) else "snn"), "baseline_params": baseline_params,
+            "ars": grid.row_ars(task, architecture, policy_family(architecture, grid.netrand_seed)), "baseline_params": baseline_params,
             "snn_options": snn_options(architecture)}
 
 
