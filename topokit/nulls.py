@@ -153,8 +153,10 @@ def _switched(adj: np.ndarray, b: int, reciprocal: bool, swaps_per_edge: float, 
     cores (:mod:`topokit.motifs.kernels`). With ``census``, their triad counts instead of adjacencies."""
     from numba import get_num_threads
 
+    from topokit._threads import prepare_parallel
     from topokit.motifs.kernels import switch_batch
 
+    prepare_parallel()
     singles, mutual = _switch_lists(adj, reciprocal)
     if not len(singles) and not len(mutual):
         raise ConstraintError("fewer than two edges of a kind to switch: no degree-preserving null exists but the graph")

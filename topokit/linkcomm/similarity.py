@@ -48,6 +48,7 @@ import numba
 import numpy as np
 import scipy.sparse as sp
 
+from topokit._threads import prepare_parallel
 from topokit.errors import ConstraintError
 from topokit.linkcomm.links import LinkSet
 from topokit.validation import check_choice
@@ -207,6 +208,7 @@ class _NodePairs:
         if self.dense:
             return (X @ Y).toarray()
         x, yt = _sorted_rows(X), _sorted_rows(Y.T)
+        prepare_parallel()
         return _row_dots(x.indptr, x.indices, x.data, yt.indptr, yt.indices, yt.data, self.i, self.j, x.shape[1])
 
     def rows(self, v: np.ndarray) -> np.ndarray:

@@ -118,8 +118,10 @@ def bit_census(adjacency: np.ndarray) -> np.ndarray:
     """``(b, 16)`` triad counts of a batch ``(b, n, n)`` by the compiled bit-parallel census
     (:mod:`topokit.motifs.kernels`), the nulls spread over the cores; exact, and the same for any
     thread count."""
+    from topokit._threads import prepare_parallel
     from topokit.motifs.kernels import census_batch
 
+    prepare_parallel()
     adj = np.ascontiguousarray(adjacency, dtype=bool)
     if adj.ndim == 2:
         adj = adj[None]

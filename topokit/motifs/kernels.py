@@ -6,7 +6,7 @@ the caller draws per null: a null's graph depends on its seed only, never on the
 it, so the results are the same bit for bit for any numba thread count (``numba.set_num_threads``).
 The threads take the nulls of a batch one at a time from an atomic counter (a work queue, not
 prange's fixed blocks), so a thread that the system holds up on a shared machine leaves its share
-to the other. For a motif profile each null is counted from its bit rows as soon as its chain ends
+to the other (callers run :func:`topokit._threads.prepare_parallel` first). For a motif profile each null is counted from its bit rows as soon as its chain ends
 (``switch_batch(..., census=True)``): no adjacency is written and read back.
 
 Chain: the graph is held as out-neighbour bit rows, flat (64 nodes a word: the connectome's 213
@@ -31,22 +31,12 @@ switches per edge flip 20 m cells of O(n / 64) words each, against a recount's ~
 
 from __future__ import annotations
 
-import os
-
 import numba
 import numpy as np
 from llvmlite import ir
 from numba import types
 from numba.core import cgutils
 from numba.extending import intrinsic
-
-# numba's OpenMP layer (libgomp) spins for milliseconds at the end of every parallel region unless told
-# otherwise; on a machine shared with other work that spinning takes the core from the main thread and
-# from everyone else (measured: 2 threads burnt 2x the CPU of one on NET-46's G(n, m) nulls, the same
-# with passive waiting). Waiting passively costs a futex wake per region, microseconds against regions
-# of milliseconds. The user's own setting wins; it takes effect if numba's threads have not started (importing
-# numba starts none).
-os.environ.setdefault("OMP_WAIT_POLICY", "passive")
 
 _LOW = (1 << 32) - 1
 
