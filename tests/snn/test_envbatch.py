@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 import snn.rollout
-from snn.envbatch import GymEnvBatch, MujocoEnvBatch, env_batch
+from snn.envbatch import GymEnvBatch, MountainCarBatch, MujocoEnvBatch, env_batch
 from snn.policies import LinearPolicy
 from snn.rollout import RolloutWorker
 from snn.tasks import ARSConfig, Task, get_task
@@ -47,7 +47,7 @@ def test_mujoco_batch_is_bit_identical_to_gym_step(env_id, kwargs):
 def test_env_batch_picks_mujoco_only_for_supported_unwrapped_envs():
     assert type(env_batch(get_task("HalfCheetah-v5").make)) is MujocoEnvBatch
     assert type(env_batch(get_task("HalfCheetah-v4").make)) is MujocoEnvBatch
-    assert type(env_batch(get_task("MountainCarContinuous-v0").make)) is GymEnvBatch
+    assert type(env_batch(get_task("MountainCarContinuous-v0").make)) is MountainCarBatch
     assert type(env_batch(lambda: gym.make("HalfCheetah-v5"))) is GymEnvBatch  # wrappers keep env.step
 
 

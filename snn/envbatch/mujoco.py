@@ -1,19 +1,14 @@
-"""B environments of one task stepped together: the stepping half of a lockstep rollout.
-
-:func:`env_batch` picks the implementation. :class:`GymEnvBatch` calls ``env.step`` on each
-environment (any gymnasium environment). :class:`MujocoEnvBatch` serves the gymnasium MuJoCo tasks of
-:data:`snn.TASKS` (HalfCheetah-v5/-v4, Humanoid-v5/-v4, HumanoidStandup-v5/-v4, unwrapped, any make
-kwargs): it calls ``mujoco.mj_step`` on each environment's own ``MjData`` and computes observations,
-rewards and terminations for the whole batch with numpy, bit-identical to gymnasium's ``env.step``
-(tested: tests/snn/test_envbatch.py, tests/snn/test_envbatch_humanoid.py). That skips gymnasium's
-per-step Python (action checks, property lookups, info dicts, ``np.concatenate`` of copies).
-HalfCheetah's observation and reward read only qpos/qvel, so it also skips ``mj_rnePostConstraint``
-(it only fills force outputs, ``cacc``/``cfrc_*``, that ``mj_step`` never reads): measured on 64
-HalfCheetah-v5 environments round robin, about 40 -> 30 us per env step (a bare ``mj_step`` loop: 29).
-The Humanoid tasks observe ``cinert``, ``cvel``, ``qfrc_actuator`` and ``cfrc_ext`` and pay for contact
-forces, so they call ``mj_rnePostConstraint`` once after the ``frame_skip`` substeps, exactly where
-gymnasium's ``do_simulation`` does. Resets always go through gymnasium's ``env.reset(seed=...)``, so
-reset noise and the reset observation are gymnasium's own.
+"""gymnasium's MuJoCo tasks stepped through ``mujoco.mj_step`` on each environment's own ``MjData``, with
+observations, rewards and terminations computed for the whole batch with numpy, bit-identical to
+gymnasium's ``env.step`` (tested: tests/snn/test_envbatch.py, tests/snn/test_envbatch_humanoid.py).
+That skips gymnasium's per-step Python (action checks, property lookups, info dicts, ``np.concatenate``
+of copies). HalfCheetah's observation and reward read only qpos/qvel, so it also skips
+``mj_rnePostConstraint`` (it only fills force outputs, ``cacc``/``cfrc_*``, that ``mj_step`` never
+reads): measured on 64 HalfCheetah-v5 environments round robin, about 40 -> 30 us per env step (a bare
+``mj_step`` loop: 29). The Humanoid tasks observe ``cinert``, ``cvel``, ``qfrc_actuator`` and
+``cfrc_ext`` and pay for contact forces, so they call ``mj_rnePostConstraint`` once after the
+``frame_skip`` substeps, exactly where gymnasium's ``do_simulation`` does. Resets always go through
+gymnasium's ``env.reset(seed=...)``, so reset noise and the reset observation are gymnasium's own.
 """
 
 from __future__ import annotations
@@ -22,57 +17,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-
-class EnvBatch:
-    """Environments made by ``make`` on demand (the first one at once, for its spaces); env ``i`` is
-    row ``i``. Subclasses implement :meth:`step`."""
-
-    def __init__(self, make, first=None):
-        self._make = make
-        self.envs = []
-        self._add(make() if first is None else first)
-
-    @property
-    def observation_space(self):
-        return self.envs[0].observation_space
-
-    @property
-    def action_space(self):
-        return self.envs[0].action_space
-
-    def _add(self, env):
-        self.envs.append(env)
-
-    def reset(self, seeds) -> np.ndarray:
-        """Reset env ``i`` with ``seeds[i]`` (creating envs as needed); observations (B, obs_dim) float64."""
-        while len(self.envs) < len(seeds):
-            self._add(self._make())
-        obs = np.empty((len(seeds),) + self.observation_space.shape)
-        for i, seed in enumerate(seeds):
-            obs[i] = self.envs[i].reset(seed=int(seed))[0]
-        return obs
-
-    def step(self, rows, actions) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """Step env ``rows[j]`` with ``actions[j]``; (observations (k, obs_dim), rewards (k,), ended (k,))."""
-        raise NotImplementedError
-
-    def close(self):
-        for env in self.envs:
-            env.close()
-        self.envs = []
-
-
-class GymEnvBatch(EnvBatch):
-    """Any gymnasium environment, through its own ``env.step``; an episode ends on termination or truncation."""
-
-    def step(self, rows, actions):
-        k = len(rows)
-        obs = np.empty((k,) + self.observation_space.shape)
-        rewards, ended = np.empty(k), np.empty(k, bool)
-        for j, i in enumerate(rows):
-            obs[j], rewards[j], terminated, truncated, _ = self.envs[i].step(actions[j])
-            ended[j] = terminated or truncated
-        return obs, rewards, ended
+from snn.envbatch.base import EnvBatch
 
 
 def _flat(array) -> np.ndarray:
@@ -306,13 +251,3 @@ class MujocoEnvBatch(EnvBatch):
     def close(self):
         super().close()
         self._sims = []
-
-
-def env_batch(make) -> EnvBatch:
-    """:class:`MujocoEnvBatch` when ``make()`` gives an unwrapped env of a supported class (a wrapper
-    could change observations, rewards or episode ends, so wrapped envs keep ``env.step``), else
-    :class:`GymEnvBatch`."""
-    first = make()
-    if getattr(first, "unwrapped", None) is first and type(first) in _direct_tasks():
-        return MujocoEnvBatch(make, first)
-    return GymEnvBatch(make, first)
