@@ -82,18 +82,29 @@ def _steps(states, wide, actions, goal_velocity, two, obs, rewards, ended):
 
 class MountainCarBatch(EnvBatch):
     """gymnasium's ``Continuous_MountainCarEnv`` (unwrapped, any ``goal_velocity``), all rows in one
-    compiled call, bit-identical to ``env.step`` for float64 actions (what a rollout passes)."""
+    compiled call, bit-identical to ``env.step`` for float64 actions (what a rollout passes).
+
+    After its first step each env's ``env.state`` is a row of one float32 array that the batch updates
+    in place (gymnasium assigns a new float32 array each step; the values are the same). A state the
+    env got otherwise (``reset``, or set by hand) is read before the step."""
+
+    def _add(self, env):
+        super()._add(env)
+        self._state = np.zeros((len(self.envs), 2), np.float32)   # a new buffer: every env is read again
+        self._views = [None] * len(self.envs)
 
     def step(self, rows, actions):
-        envs, k = self.envs, len(rows)
-        states, wide = np.empty((k, 2)), np.empty(k, bool)
-        for j, i in enumerate(rows):
-            state = envs[i].state
+        envs, views, k = self.envs, self._views, len(rows)
+        states, wide = self._state[rows].astype(np.float64), np.zeros(k, bool)
+        fresh = [j for j, i in enumerate(rows) if envs[i].state is not views[i]]
+        for j in fresh:
+            state = envs[rows[j]].state
             states[j], wide[j] = state, state.dtype != np.float32
         obs, rewards, ended = np.empty((k, 2)), np.empty(k), np.empty(k, bool)
         _steps(states, wide, np.asarray(actions, np.float64)[:, 0], float(envs[0].goal_velocity), 2.0,
                obs, rewards, ended)
-        new = obs.astype(np.float32)
-        for j, i in enumerate(rows):
-            envs[i].state = new[j]
+        self._state[rows] = obs
+        for j in fresh:
+            i = rows[j]
+            envs[i].state = views[i] = self._state[i]
         return obs, rewards, ended

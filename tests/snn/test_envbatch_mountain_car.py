@@ -75,6 +75,14 @@ def test_whole_episodes_with_rows_dropping_out_are_bit_identical():
         if not rows.size:
             break
     assert goals == 6
+    for batch in (fast, slow):  # some envs reset on their own, the others go on from where they stopped
+        for i in (0, 3):
+            batch.envs[i].reset(seed=10 + i)
+    rows = np.arange(6)
+    for _ in range(50):
+        push = rng.uniform(-1, 1, (6, 1))
+        assert all(np.array_equal(x, y) for x, y in zip(fast.step(rows, push), slow.step(rows, push)))
+    assert all(np.array_equal(f.state, g.state) for f, g in zip(fast.envs, slow.envs))
 
 
 def test_env_batch_picks_it_only_for_the_unwrapped_env():
