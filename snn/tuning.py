@@ -321,7 +321,10 @@ def tune(policy, task, *, n_trials: int, steps: int, seeds=(1000,), space: dict 
     done = sum(t.state in (optuna.trial.TrialState.COMPLETE, optuna.trial.TrialState.PRUNED) for t in study.trials)
     todo = max(0, n_trials - done)
     if todo:
-        callbacks = [callback] if callback else []
+        # stop when the storage holds n_trials finished trials, also those of another process tuning
+        # the same study at the same time (each process alone would run its own todo)
+        finished = (optuna.trial.TrialState.COMPLETE, optuna.trial.TrialState.PRUNED)
+        callbacks = [optuna.study.MaxTrialsCallback(n_trials, states=finished)] + ([callback] if callback else [])
         if progress:
             callbacks.append(_printer(done, n_trials))
         study.optimize(objective, n_trials=todo, callbacks=callbacks, gc_after_trial=False)

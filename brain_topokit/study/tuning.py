@@ -158,10 +158,15 @@ def tune_row(task: str, architecture: str, out, *, n_trials: int = N_TRIALS, ste
 
 
 def write_summary(path: Path, study, plan: TuningPlan, task: str, architecture: str) -> None:
-    """``path``: the row's trials as JSON (text beside the SQLite file, so a diff shows what a run added)."""
+    """``path``: the row's trials as JSON (text beside the SQLite file, so a diff shows what a run added).
+
+    The plan's trials are its first ``plan.n_trials`` finished ones by trial number; trials beyond
+    them (two processes tuning one row at once can finish a few more) are listed in ``beyond_plan``
+    and take no part in the best trial, so every row is judged on the same number of trials."""
     from topokit.files import write_text_atomic
 
-    finished = [t for t in study.trials if t.state.name in ("COMPLETE", "PRUNED")]
+    finished = sorted((t for t in study.trials if t.state.name in ("COMPLETE", "PRUNED")), key=lambda t: t.number)
+    finished, beyond = finished[:plan.n_trials], finished[plan.n_trials:]
     complete = [t for t in finished if t.state.name == "COMPLETE"]
     best = max(complete, key=lambda t: t.value) if complete else None
     data = {"task": task, "architecture": architecture, "plan": asdict(plan), "study": study.study_name,
@@ -174,7 +179,8 @@ def write_summary(path: Path, study, plan: TuningPlan, task: str, architecture: 
                         "seed_values": {str(s): t.user_attrs[f"seed{s}"] for s in plan.seeds if f"seed{s}" in t.user_attrs},
                         "wall_s": (t.datetime_complete - t.datetime_start).total_seconds()
                         if t.datetime_complete and t.datetime_start else None}
-                       for t in finished]}
+                       for t in finished],
+            **({"beyond_plan": [t.number for t in beyond]} if beyond else {})}
     write_text_atomic(path, json.dumps(data, indent=1) + "\n")
 
 

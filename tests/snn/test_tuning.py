@@ -35,6 +35,24 @@ def test_two_trials_then_resume_from_storage(tmp_path):
     assert len(optuna.load_study(study_name="mc", storage=storage).trials) == 3
 
 
+def test_a_study_tuned_by_two_processes_at_once_stops_at_n_trials(tmp_path):
+    storage = f"sqlite:///{tmp_path / 'study.db'}"
+    kw = dict(steps=2000, seeds=(1000,), space=SPACE, storage=storage, study_name="mc",
+              ars=ARSConfig(4, 2, 0.02, 0.3), protocol=SHORT, progress=False)
+    other = []
+
+    def another_process(study, trial):  # finishes two trials of the same study meanwhile
+        if not other:
+            for value in (1.0, 2.0):
+                other.append(study.add_trial(optuna.trial.create_trial(
+                    params={"step_size": 0.05, "noise": 0.1}, distributions=study.trials[0].distributions,
+                    value=value)))
+
+    study = tune("linear", "MountainCarContinuous-v0", n_trials=4, callback=another_process, **kw)
+    ours = [t for t in study.trials if "seed1000" in t.user_attrs]
+    assert len(other) == 2 and len(ours) == 2 and len(study.trials) == 4   # not 4 of its own
+
+
 def test_snn_graph_tunes_a_policy_parameter(tmp_path):
     from atlas.presets import net46
 

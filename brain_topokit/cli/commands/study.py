@@ -99,7 +99,7 @@ def register(subparsers) -> None:
 def run_tune(args) -> int:
     from brain_topokit.cli.checks import at_least, output_folder
     from brain_topokit.study.grid import check_architecture, task_id
-    from brain_topokit.study.tuning import tune_row
+    from brain_topokit.study.tuning import read_summaries, tune_row
 
     for flag in ("--trials", "--steps"):
         at_least(flag, getattr(args, flag[2:]), 1)
@@ -111,9 +111,12 @@ def run_tune(args) -> int:
     output_folder(args.out)
     for task in tasks:
         for name in args.architectures:
-            study = tune_row(task, name, args.out, n_trials=args.trials, steps=args.steps, seeds=args.seeds,
-                             objective=args.objective, progress=not args.quiet)
-            print(f"{task} {name}: best {study.best_value:.2f} {study.best_params} ({len(study.trials)} trials)")
+            tune_row(task, name, args.out, n_trials=args.trials, steps=args.steps, seeds=args.seeds,
+                     objective=args.objective, progress=not args.quiet)
+            summary = read_summaries(args.out)[task, name]   # the plan's trials (brain_topokit.study.tuning.write_summary)
+            best = summary["best"] or {"value": float("nan"), "params": None}
+            print(f"{task} {name}: best {best['value']:.2f} {best['params']} ({summary['n_finished']} trials"
+                  + (f"; {len(summary['beyond_plan'])} beyond the plan, not counted)" if "beyond_plan" in summary else ")"))
     return 0
 
 

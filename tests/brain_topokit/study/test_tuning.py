@@ -80,3 +80,18 @@ def test_only_rows_whose_tuning_is_complete_give_a_setting(tmp_path):
                                 ("MLP-PPO", 16, {"options": {"n_steps": 8}, "value": 80.0}), ("MLP-ARS", 16, None)):
         (folder / f"{row}.json").write_text(json.dumps({"plan": {"n_trials": 16}, "n_finished": finished, "best": best}))
     assert tuned_settings(tmp_path) == {("MountainCarContinuous-v0", "NET-46"): ars}
+
+
+def test_trials_beyond_the_plan_take_no_part_in_the_summary(tmp_path):
+    import optuna
+
+    from brain_topokit.study.tuning import TuningPlan, write_summary
+
+    study = optuna.create_study(direction="maximize")
+    dist = {"noise": optuna.distributions.FloatDistribution(0.01, 0.3)}
+    for value in (1.0, 3.0, 2.0, 9.0, 0.5):   # trials 3 and 4 come from a second process, beyond 3 trials
+        study.add_trial(optuna.trial.create_trial(params={"noise": 0.1}, distributions=dist, value=value))
+    write_summary(tmp_path / "row.json", study, TuningPlan(n_trials=3, steps=1000, seeds=(1000,)), "T", "NET-46")
+    summary = json.loads((tmp_path / "row.json").read_text())
+    assert summary["n_finished"] == 3 and [t["number"] for t in summary["trials"]] == [0, 1, 2]
+    assert summary["best"]["trial"] == 1 and summary["beyond_plan"] == [3, 4]
