@@ -214,6 +214,8 @@ def fairness_markdown(out) -> str:
     untuned = {task: [a for a in PAPER_ARCHITECTURES if a not in set(frame[frame.task == task].row)]
                for task in sorted(set(frame.task))}
     missing = "; ".join(f"{task}: {', '.join(rows)}" for task, rows in untuned.items() if rows)
+    beyond = "; ".join(f"{task} {a}: trials {', '.join(map(str, s['beyond_plan']))}"
+                       for (task, a), s in read_summaries(out).items() if s.get("beyond_plan"))
     return ("Every row of a task is tuned by one protocol (`topokit study tune`, `brain_topokit.study.tuning`): "
             "the same search space per optimiser family, the same first points, the same number of trials, the "
             "budget per trial and seed below, on tuning seeds no table reports; value = the plan's objective (the mean, "
@@ -223,6 +225,8 @@ def fairness_markdown(out) -> str:
             "being tuned: compare rows only at the same count.\n\n" + markdown_table(frame)
             + (f"\n\nRows of Table 1 this plan has not started (they train their family defaults, see Settings per row): {missing}."
                if missing else "")
+            + (f"\n\nFinished beyond a plan (two processes tuned the row at once; not counted, not in the best trial): {beyond}."
+               if beyond else "")
             + ("\n\nReport runs of tuned settings on the report's seeds, with what they showed: "
                f"`{Path(out) / 'report_runs' / 'README.md'}`." if (Path(out) / "report_runs" / "README.md").exists() else ""))
 

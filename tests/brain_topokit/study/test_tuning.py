@@ -95,3 +95,9 @@ def test_trials_beyond_the_plan_take_no_part_in_the_summary(tmp_path):
     summary = json.loads((tmp_path / "row.json").read_text())
     assert summary["n_finished"] == 3 and [t["number"] for t in summary["trials"]] == [0, 1, 2]
     assert summary["best"]["trial"] == 1 and summary["beyond_plan"] == [3, 4]
+    from brain_topokit.study.tuning import fairness_markdown
+
+    (tmp_path / "T").mkdir()
+    (tmp_path / "row.json").rename(tmp_path / "T" / "NET-46.json")
+    text = fairness_markdown(tmp_path)
+    assert "| T | NET-46 | ARS | 3 | 3 |" in text and "T NET-46: trials 3, 4." in text
