@@ -37,6 +37,27 @@ def _as(x, kind, c):
     return x, c
 
 
+@numba.njit(cache=True, inline="always")
+def _add(x, xk, y, yk):
+    """``x + y`` as numpy promotes it: a float32 with a float32 or a Python float stays float32, else float64."""
+    if xk == _F32 and yk != _F64:
+        return np.float64(np.float32(np.float32(x) + np.float32(y))), _F32
+    return x + y, _F64
+
+
+@numba.njit(cache=True, inline="always")
+def _clip(x, kind, low, high):
+    """gymnasium's ``if x > high: x = high`` then ``if x < low: x = low``, compared as numpy does; a
+    bound taken is a Python float."""
+    a, h = _as(x, kind, high)
+    if a > h:
+        x, kind = high, _PY
+    a, lo = _as(x, kind, low)
+    if a < lo:
+        x, kind = low, _PY
+    return x, kind
+
+
 @numba.njit(cache=True)
 def _steps(states, wide, actions, goal_velocity, two, obs, rewards, ended):
     """One step of each row: ``states`` (k, 2) position and velocity (exact values), ``wide`` whether a
@@ -50,26 +71,10 @@ def _steps(states, wide, actions, goal_velocity, two, obs, rewards, ended):
         fk = _PY if (a < -1.0 or a > 1.0) else _F64   # min/max returned the bound, a Python float
         force = -1.0 if a < -1.0 else 1.0 if a > 1.0 else a
         rhs = force * 0.0015 - 0.0025 * c
-        if pk == _F32 and fk == _PY:
-            v, vk = np.float64(np.float32(np.float32(v) + np.float32(rhs))), _F32
-        else:
-            v, vk = v + rhs, _F64
-        x, lim = _as(v, vk, 0.07)
-        if x > lim:
-            v, vk = 0.07, _PY
-        x, lim = _as(v, vk, -0.07)
-        if x < lim:
-            v, vk = -0.07, _PY
-        if pk == _F32 and vk != _F64:
-            p = np.float64(np.float32(np.float32(p) + np.float32(v)))
-        else:
-            p, pk = p + v, _F64
-        x, lim = _as(p, pk, 0.6)
-        if x > lim:
-            p, pk = 0.6, _PY
-        x, lim = _as(p, pk, -1.2)
-        if x < lim:
-            p, pk = -1.2, _PY
+        v, vk = _add(v, pk, rhs, fk)   # the velocity has the state's precision
+        v, vk = _clip(v, vk, -0.07, 0.07)
+        p, pk = _add(p, pk, v, vk)
+        p, pk = _clip(p, pk, -1.2, 0.6)
         x, lim = _as(p, pk, -1.2)
         if x == lim and v < 0.0:
             v, vk = 0.0, _PY
