@@ -6,7 +6,8 @@ steps (one update costs up to 2N x max_episode_steps, so N <= 5 for 1000-step ep
 HalfCheetah N=32, b=4, alpha=0.02, nu=0.03; Humanoid N=230, b=230, alpha=0.02, nu=0.0075 with the
 survival bonus (5 per step) subtracted during training only) left about 5 and fewer than 1 update
 in 300k steps. HalfCheetah has per-family defaults (:meth:`Task.ars_for`, keyed by
-``Policy.config()["kind"]``) chosen by :func:`snn.tuning.tune` (docs/learner/findings.md);
+``Policy.config()["kind"]``) from the shared tuning plan of Table 1's rows (``topokit study tune``,
+the rule in the comment above ``_HALFCHEETAH``);
 Humanoid keeps the paper's alpha/nu/shift with N=b=4 (not measured). HumanoidStandup and
 MountainCarContinuous are not in the ARS paper: HumanoidStandup uses Humanoid's step/noise with
 N=b=4 (no shift, it has no termination), MountainCarContinuous a small N=4, b=2 and a large
@@ -299,9 +300,9 @@ class Task:
         --------
         >>> from snn import get_task
         >>> task = get_task("HalfCheetah-v5")
-        >>> task.ars_for("snn")
-        ARSConfig(n_directions=2, top_directions=2, step_size=0.02, noise=0.042, reward_shift=0.0)
-        >>> task.ars_for("mlp") == task.ars
+        >>> task.ars_for("mlp").n_directions, round(task.ars_for("mlp").step_size, 5)
+        (4, 0.00539)
+        >>> task.ars_for("linear") == task.ars
         True
         """
         return self.family_ars.get(family, self.ars)
@@ -387,18 +388,27 @@ def _drop_native_stderr_lines(pattern: str):
 
 
 # Learner study (docs/learner/findings.md): N <= 5 gives >= 30 updates in 300k steps of 1000-step episodes.
-# HalfCheetah: the SNN default is the round-2 optuna winner of experiments/learner/tune_study.py (rounded from
-# alpha 0.019994, nu 0.042247; report runs, seeds 0-9: NET-46 1851 +- 481 vs 1243 +- 423 with the old N=8).
-# MLP/linear: their tuner picked the old N=8, b=4 (18.75 updates, outside the >= 30 rule), so they get
-# N=4, b=2 with the ARS paper's alpha/nu.
+# HalfCheetah (issue 31's plan, docs/study/tuning/HalfCheetah-v4.db: 16 trials, 300k steps, tuning seeds
+# 1000-1002, mean objective, successive halving): a family's default is the setting with the best mean over
+# the tuning seeds of every row of the family, among the settings each of them ran on all three seeds. The
+# snn family has four rows (NET-31/46/49, NET-Rand); only the enqueued trial 0 ran on all three seeds in
+# each (the old snn default, N=2, b=2, alpha 0.02, nu 0.042, was trial 1 and pruned in all four), so snn
+# keeps the task-wide setting. A row's own best (NET-46's trial 14) is tuned to that one topology: as a
+# family default it would favour it over the nulls of issue 32's design. mlp and lstm have one row each:
+# their best trial, its exact values (so Table 1's rows are the plan's report runs,
+# docs/study/tuning/report_runs). -v5 shares -v4's defaults (not tuned on -v5).
 _HALFCHEETAH = ARSConfig(4, 2, 0.02, 0.03)
-_HALFCHEETAH_FAMILY = {"snn": ARSConfig(2, 2, 0.02, 0.042)}
+_HALFCHEETAH_FAMILY = {"snn": _HALFCHEETAH, "mlp": ARSConfig(4, 2, 0.005386206540096608, 0.012993886335421081),
+                       "lstm": ARSConfig(2, 2, 0.021964873688745397, 0.019259533176876606)}
 _HUMANOID = ARSConfig(4, 4, 0.02, 0.0075, reward_shift=5.0)  # ARS paper's alpha/nu/shift, N=230 -> 4 (unmeasured)
 _STANDUP = ARSConfig(4, 4, 0.02, 0.0075)                     # (unmeasured)
 _MOUNTAINCAR = ARSConfig(4, 2, 0.02, 0.3)                    # N=8 -> 4 (37 updates)
 
-_HALFCHEETAH_PROVENANCE = {"snn": "experiments/learner/results/tune.db, NET-46-HalfCheetah-v4-300000-r2 trial 7 "
-                                   "(1 tuning seed), rounded"}
+_HC_PLAN = "docs/study/tuning/HalfCheetah-v4.db (16 trials, seeds 1000-1002, mean)"
+_HALFCHEETAH_PROVENANCE = {
+    "snn": f"{_HC_PLAN}: trial 0 of NET-31, NET-46, NET-49 and NET-Rand, mean 1711 over their 12 tuning runs",
+    "mlp": f"{_HC_PLAN}: MLP-ARS trial 10, mean 1876",
+    "lstm": f"{_HC_PLAN}: LSTM-ARS trial 13, mean 1061"}
 _MOUNTAINCAR_PROVENANCE = {"default": "experiments/learner/results/tune.db, *-MountainCarContinuous-v0-300000-mc "
                                       "trial 0 (enqueued; the tuned winners scored lower on seeds 0-9, findings.md)"}
 

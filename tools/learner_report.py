@@ -103,15 +103,18 @@ def tuning_section() -> list[str]:
 def defaults_section() -> list[str]:
     from snn.tasks import TASKS, get_task, updates_within
 
+    labels = {"snn": "SNN", "mlp": "MLP", "lstm": "LSTM", "linear": "linear"}
     rows = []
     for task_id in TASKS:
         task = get_task(task_id)
-        for family in ("snn", "mlp"):
-            a = task.ars_for(family)
-            rows.append([task_id, "SNN" if family == "snn" else "MLP / LSTM / linear", a.n_directions, a.top_directions,
+        groups = defaultdict(list)   # families sharing one default and its provenance share a row
+        for family in labels:
+            groups[task.ars_for(family), task.provenance_of(family)].append(labels[family])
+        for (a, provenance), families in groups.items():
+            rows.append([task_id, " / ".join(families), a.n_directions, a.top_directions,
                          f"{a.step_size:g}", f"{a.noise:g}", f"{a.reward_shift:g}",
                          f"{updates_within(a, 300_000, task.max_episode_steps):.1f}",
-                         task.provenance_of(family) or "never tuned (`snn.errors.UntunedDefaultWarning`)"])
+                         provenance or "never tuned (`snn.errors.UntunedDefaultWarning`)"])
     return ["## Chosen defaults (`snn.tasks`, per task and policy family)", "",
             _table(["task", "family", "N", "b", "step size α", "noise ν", "reward shift", "updates in 300k steps",
                     "provenance (`Task.provenance_of`)"], rows), "",

@@ -38,6 +38,7 @@ PAPER_ARCHITECTURES = ("NET-31", "NET-46", "NET-49", "NET-Rand", "MLP-PPO", "LST
 # the authors' own 720-edge NET-46 (atlas.presets.net46(edges="authors")); NET-46 with every neuron LIF and
 # current synapses (snn.policies.LIF_CURRENT), the family snn.export.to_nir exports exactly
 EXTRA_ARCHITECTURES = ("NET-46-authors", "NET-46-LIF")
+VARIANT_OF = {"NET-46-authors": "NET-46", "NET-46-LIF": "NET-46"}  # extra architecture -> the row it varies
 SELECT_PREFIX = "SELECT-"
 POPULATION_MARK = "-M"   # NET-46-M4: NET-46 with 4 neurons per motor region
 # study name -> (what snn.score trains, the rule that trains it, the paper's Table 1 row it stands beside)
@@ -110,8 +111,10 @@ class Grid:
         return replace(ARSConfig(**own), **dict(self.ars))
 
     def tuned_fields(self, task: str, architecture: str) -> dict | None:
-        """The ARSConfig fields of the row's own tuned setting on the task (:attr:`tuned`), or None."""
-        return next((dict(fields) for t, a, fields in self.tuned if (t, a) == (task, architecture)), None)
+        """The ARSConfig fields of the tuned setting the row trains on the task (:attr:`tuned`): its own, or
+        for a variant its base row's (:func:`tuning_row`); None if there is none."""
+        row = tuning_row(architecture)
+        return next((dict(fields) for t, a, fields in self.tuned if (t, a) == (task, row)), None)
 
     def fingerprint(self) -> str:
         """Short hash of what makes a finished job reusable: the protocol, NET-Rand's seed, ARS overrides."""
@@ -143,6 +146,16 @@ def parse_population(name: str) -> tuple[str, int]:
     if mark and k.isdigit() and int(k) >= 2 and base not in BASELINES:
         return base, int(k)
     return name, 1
+
+
+def tuning_row(name: str) -> str:
+    """The row whose tuned setting architecture ``name`` trains under ``--tuned``: itself, or for a variant
+    of a row (``NET-46-M4``, ``NET-Rand-M16``, ``NET-46-LIF``, ``NET-46-authors``) that row, so that a
+    variant differs from its row in one thing only (the readout, the neuron, the edges)."""
+    base, k = parse_population(name)
+    if k > 1:
+        return tuning_row(base)
+    return VARIANT_OF.get(name, name)
 
 
 def check_architecture(name: str) -> str:
@@ -184,7 +197,7 @@ def paper_grid(seeds: int = PAPER_N_SEEDS, steps: int = PAPER_STEPS, tasks=None,
     overrides = tuple(sorted((k, v) for k, v in (ars or {}).items() if v is not None))
     archs = tuple(dict.fromkeys(archs))
     rows = tuple(sorted((t, a, tuple(sorted(fields.items()))) for (t, a), fields in (tuned or {}).items()
-                        if t in ids and a in archs))
+                        if t in ids and a in {tuning_row(x) for x in archs}))
     return Grid(archs, ids, tuple(range(seeds)), protocol, netrand_seed, overrides, rows)
 
 

@@ -32,6 +32,7 @@ from brain_topokit.study.grid import (
     policy_family,
     resolve,
     rule,
+    tuning_row,
 )
 from brain_topokit.study.paper import CLAIMS, PAPER_N_SEEDS, PAPER_TASK_SPACES, paper_score, paper_task
 from brain_topokit.study.run import JobRecord, read_job_record, record_path
@@ -380,7 +381,9 @@ def setting_source(grid: Grid, task: str, architecture: str) -> tuple[str, str]:
     a = grid.row_ars(task, architecture, family)
     setting = ars_label(a)
     if grid.tuned_fields(task, architecture) is not None:
-        return setting, "its own tuned setting (`study paper --tuned`): the best trial of its plan (Tuning fairness)"
+        row = tuning_row(architecture)
+        owner = "its own" if row == architecture else f"{row}'s"
+        return setting, f"{owner} tuned setting (`study paper --tuned`): the best trial of {row}'s plan (Tuning fairness)"
     where = get_task(task).provenance_of(family)
     overrides = f"; overridden here: {', '.join(f'{k}={v:g}' for k, v in grid.ars)}" if grid.ars else ""
     return setting, (f"the {family} default of `snn.tasks`: {where}" if where else

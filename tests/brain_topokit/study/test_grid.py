@@ -145,3 +145,20 @@ def test_a_tuned_row_trains_its_own_setting_and_leaves_the_others_alone():
     for job in plain.jobs():                                # ... and only the tuned row's jobs rerun
         assert (before[job] == after[job]) == (job.architecture == "NET-Rand")
     assert len(tuned.tuned) == 1                            # a task outside the grid is dropped
+
+
+def test_a_variant_trains_its_rows_tuned_setting_so_it_differs_from_the_row_in_one_thing():
+    from brain_topokit.study.grid import tuning_row
+    from brain_topokit.study.run import score_arguments
+    from snn.tasks import ARSConfig
+
+    assert [tuning_row(a) for a in ("NET-46-M4", "NET-Rand-M16", "NET-46-LIF", "NET-46-authors", "NET-31", "MLP-ARS")] \
+        == ["NET-46", "NET-Rand", "NET-46", "NET-46", "NET-31", "MLP-ARS"]
+    task = "MountainCarContinuous-v0"
+    own = {"n_directions": 2, "top_directions": 1, "step_size": 0.005, "noise": 0.07, "reward_shift": 0.0}
+    # the row's tuning reaches its variants even when the row itself is not in the grid
+    grid = paper_grid(seeds=1, tasks=[task], architectures=["NET-46-M4", "NET-46-LIF", "NET-Rand-M4"],
+                      tuned={(task, "NET-46"): own})
+    for variant in ("NET-46-M4", "NET-46-LIF"):
+        assert score_arguments(grid, task, variant, [0])["ars"] == ARSConfig(**own)
+    assert score_arguments(grid, task, "NET-Rand-M4", [0])["ars"] == grid.ars_config(task, "snn")

@@ -276,17 +276,20 @@ def test_settings_per_row_name_each_rows_source():
     tuned = {("HalfCheetah-v4", "NET-Rand"): {"n_directions": 2, "top_directions": 1, "step_size": 0.0125,
                                              "noise": 0.08}}
     grid = paper_grid(seeds=1, tasks=["HalfCheetah", "Humanoid"],
-                      architectures=["NET-46", "NET-Rand", "MLP-ARS", "MLP-PPO"], tuned=tuned)
+                      architectures=["NET-46", "NET-Rand", "NET-Rand-M4", "MLP-ARS", "MLP-PPO"], tuned=tuned)
     setting, source = setting_source(grid, "HalfCheetah-v4", "NET-Rand")
-    assert setting == "N=2, b=1, α=0.0125, ν=0.08" and "own tuned setting" in source
+    assert setting == "N=2, b=1, α=0.0125, ν=0.08" and "its own tuned setting" in source
+    setting, source = setting_source(grid, "HalfCheetah-v4", "NET-Rand-M4")
+    assert setting == "N=2, b=1, α=0.0125, ν=0.08" and "NET-Rand's tuned setting" in source
     setting, source = setting_source(grid, "HalfCheetah-v4", "NET-46")
-    assert setting == "N=2, b=2, α=0.02, ν=0.042"
+    assert setting == "N=4, b=2, α=0.02, ν=0.03"
     assert get_task("HalfCheetah-v4").provenance["snn"] in source
+    assert get_task("HalfCheetah-v4").provenance["mlp"] in setting_source(grid, "HalfCheetah-v4", "MLP-ARS")[1]
     assert "never tuned" in setting_source(grid, "Humanoid-v4", "NET-46")[1]
-    assert "never tuned" in setting_source(grid, "HalfCheetah-v4", "MLP-ARS")[1]
+    assert "never tuned" in setting_source(grid, "Humanoid-v4", "MLP-ARS")[1]
     assert "zoo" in setting_source(grid, "Humanoid-v4", "MLP-PPO")[0]
     table = settings_markdown(grid)
-    assert table.count("\n") == 1 + 2 * 4          # header rule + one line per task and row
+    assert table.count("\n") == 1 + 2 * 5          # header rule + one line per task and row
 
 
 def test_rows_beyond_the_paper_are_marked_in_table1():
