@@ -30,7 +30,9 @@ seed, reward``), ``OUT/variance.json`` (per task the keys of :data:`VARIANCE_KEY
 :func:`brain_topokit.variance.variance_components`), ``OUT/profiles.png`` (performance profiles,
 :func:`brain_topokit.aggregate.performance_profiles`), ``OUT/fit.csv`` (the structure -> reward regression
 of :func:`brain_topokit.structure.fit` on these jobs, from the features in ``OUT/features.csv`` that the
-training command writes once per topology) and ``OUT/report.md``.
+training command writes once per topology), ``OUT/paired.json`` (brain minus each null paired by the
+brain topology it was drawn from, :func:`brain_topokit.paired.paired_contrasts`: the check that leans on
+neither normality nor the mixed model) and ``OUT/report.md``.
 """
 
 from __future__ import annotations
@@ -77,6 +79,11 @@ def brain_topologies(select_top: int | None = None) -> dict:
     return {**{c.layered.name: c.layered for c in candidates}, **{n: presets.preset(n) for n in presets.PRESETS}}
 
 
+def null_name(brain: str, family: str) -> str:
+    """The name of the ``family`` null drawn from brain topology ``brain``: ``"<brain> <family>"``."""
+    return f"{brain} {family}"
+
+
 def family_topologies(brain: dict) -> dict:
     """``{name: (family, LayeredGraph)}``: each brain topology, its degree-preserving rewiring and its
     uniform NET-Rand draw (see the module docstring)."""
@@ -86,7 +93,7 @@ def family_topologies(brain: dict) -> dict:
     for name, graph in brain.items():
         out[name] = ("brain", graph)
         for family, model in (("degree", "degree"), ("uniform", "erdos_renyi")):
-            label = f"{name} {family}"
+            label = null_name(name, family)
             out[label] = (family, net_rand(graph, null_model=model, seed=NULL_SEED, name=label))
     return out
 
@@ -303,6 +310,7 @@ def write_report(out, *, draws: int = 300, seed: int = 0) -> Path:
 
     from brain_topokit.aggregate import aggregate_metrics
     from brain_topokit.markdown import markdown_table
+    from brain_topokit.paired import paired_contrasts
     from brain_topokit.variance import VarianceWarning, check_table, design, variance_components
 
     out = Path(out)
@@ -358,6 +366,19 @@ def write_report(out, *, draws: int = 300, seed: int = 0) -> Path:
                               + ", ".join(f"{k} outside [{v['ci_low']:.4g}, {v['ci_high']:.4g}]"
                                           for k, v in c["contrasts"].items())
                               for t, c in components.items()) + ".", ""]
+    paired = paired_contrasts(frame, seed=seed)
+    write_text_atomic(out / "paired.json", json.dumps(paired, indent=2))
+    if paired:
+        rows = [{"task": t, "contrast": k, "pairs": v["pairs"], "mean (95% CI)":
+                 f"{v['mean']:.4g} ({v['ci_low']:.4g} to {v['ci_high']:.4g})", "median": v["median"],
+                 "brain wins": f"{v['wins']} of {v['pairs']}", "p (Wilcoxon)": v["p_wilcoxon"]}
+                for t, by in paired.items() for k, v in by.items()]
+        lines += ["## Paired by brain topology (no normality, no mixed model)", "",
+                  "Each null is drawn from one brain topology and trained on the same seeds: per pair, the brain "
+                  "topology's mean reward minus its null's over the seeds both have (`brain_topokit.paired`, "
+                  "`paired.json`); the mean over pairs with a 95% BCa bootstrap interval over pairs (10,000 "
+                  "resamples), the two-sided Wilcoxon signed-rank test of the pair differences.", "",
+                  markdown_table(pd.DataFrame(rows)), ""]
     if "brain" in set(frame.family):
         agg = aggregate_metrics(frame, seed=seed)
         rows = [{"metric": f"IQM {f}", **v} for f, v in agg["iqm"].items()]
