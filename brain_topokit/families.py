@@ -49,6 +49,7 @@ import numpy as np
 
 from topokit.errors import ConstraintError
 
+from brain_topokit.paired import null_name, paired_contrasts
 from brain_topokit.study.grid import Job
 from brain_topokit.study.run import read_job_record, record_path, write_job_record
 from snn.tasks import Protocol
@@ -77,11 +78,6 @@ def brain_topologies(select_top: int | None = None) -> dict:
 
     candidates = select(presets.shipped_connectome()).candidates[:select_top]
     return {**{c.layered.name: c.layered for c in candidates}, **{n: presets.preset(n) for n in presets.PRESETS}}
-
-
-def null_name(brain: str, family: str) -> str:
-    """The name of the ``family`` null drawn from brain topology ``brain``: ``"<brain> <family>"``."""
-    return f"{brain} {family}"
 
 
 def family_topologies(brain: dict) -> dict:
@@ -310,7 +306,6 @@ def write_report(out, *, draws: int = 300, seed: int = 0) -> Path:
 
     from brain_topokit.aggregate import aggregate_metrics
     from brain_topokit.markdown import markdown_table
-    from brain_topokit.paired import paired_contrasts
     from brain_topokit.variance import VarianceWarning, check_table, design, variance_components
 
     out = Path(out)

@@ -3,7 +3,7 @@
 The mixed model of :mod:`brain_topokit.variance` assumes normal topology effects and seed noise; a few
 tasks' rewards are far from that (MountainCar: most seeds reach the flag, a few never do). This is the
 check that assumes neither. In the three-family design (:mod:`brain_topokit.families`) every null is
-drawn from one brain topology ``b`` and named :func:`~brain_topokit.families.null_name` ``(b, family)``,
+drawn from one brain topology ``b`` and named :func:`null_name` ``(b, family)``,
 and all are trained on the same seeds. Per task and null family, with ``S`` the seeds both have:
 
     d_b = mean_{s in S} reward(b, s) - mean_{s in S} reward(null of b, s)
@@ -18,8 +18,13 @@ from __future__ import annotations
 
 import numpy as np
 
-from brain_topokit.families import FAMILIES, null_name
 from brain_topokit.variance import CONFIDENCE, REFERENCE, check_table
+
+
+def null_name(brain: str, family: str) -> str:
+    """The name of the ``family`` null drawn from brain topology ``brain``: ``"<brain> <family>"``
+    (:func:`brain_topokit.families.family_topologies` names its nulls so)."""
+    return f"{brain} {family}"
 
 
 def pair_differences(frame, task: str, family: str) -> dict:
@@ -48,7 +53,7 @@ def paired_contrasts(frame, *, draws: int = 10_000, seed: int = 0) -> dict:
     out = {}
     for task in sorted(frame.task.unique(), key=str):
         rows = {}
-        for family in (f for f in FAMILIES if f != REFERENCE):
+        for family in sorted(set(frame.family[frame.task == task]) - {REFERENCE}):
             d = np.array(list(pair_differences(frame, task, family).values()))
             if len(d) < 2:
                 continue

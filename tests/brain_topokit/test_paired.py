@@ -7,8 +7,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from brain_topokit.families import null_name
-from brain_topokit.paired import pair_differences, paired_contrasts
+from brain_topokit.paired import null_name, pair_differences, paired_contrasts
 
 TASK = "MountainCarContinuous-v0"
 
