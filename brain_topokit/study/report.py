@@ -343,17 +343,23 @@ def versionsmarkdown_table(grid: Grid) -> str:
     return "\n".join(lines)
 
 
-#: Where each row's hyperparameters come from (``snn.tasks``, ``snn.sb3``): not from one tuning budget.
+#: Where each row's hyperparameters come from (``snn.tasks``, ``snn.sb3``), task by task.
 TUNING_TEXT = (
-    "The rows were not tuned with one budget, so a row's lead may be partly a tuning lead. The SNN rows' "
-    "ARS settings were picked by optuna on NET-46 on HalfCheetah (`snn.tune`, docs/learner/findings.md) and "
-    "by a small noise sweep on MountainCarContinuous; on Humanoid and HumanoidStandup they are the ARS "
-    "paper's Humanoid step and noise with N = b = 4, not tuned (HumanoidStandup is not in the ARS paper). "
-    "MLP-ARS and LSTM-ARS share them except on HalfCheetah (the ARS paper's α and ν with N = 4, b = 2). "
-    "MLP-PPO and LSTM-PPO take rl-baselines3-zoo's hyperparameters, tuned by the zoo's authors for the "
-    "zoo's own training budgets, not for this protocol (each row's setting and its source: the table below). "
-    "`topokit study tune` tunes every row by one protocol (next section); a row trains its own tuned setting only with `--tuned`, once its tuning is complete, and "
-    "the defaults change only when every row of a task is tuned.")
+    "Where the rows' settings come from, task by task (each row's setting and its source: the table below). "
+    "MountainCarContinuous: one ARS setting for every ARS row (N = 4, b = 2, α 0.02, ν 0.3). Two tuning plans "
+    "(next section: the worst of 5 tuning seeds for every ARS row, the mean over 3 for most); on the "
+    "report's seeds their per-row winners helped one row and hurt others, failing on seeds the tuning seeds "
+    "never showed (docs/study/tuning*/report_runs), so the shared setting stays. HalfCheetah: every ARS row "
+    "was tuned by the same plan (16 trials, 300k steps, 3 tuning seeds, successive halving); a family's "
+    "default is the setting with the best mean over all its rows' tuning seeds among those each row ran on "
+    "every seed: for the four SNN rows the enqueued N = 4, b = 2, α 0.02, ν 0.03, for MLP-ARS and LSTM-ARS "
+    "(one row each) their best trial. Humanoid and HumanoidStandup: the ARS paper's Humanoid step and noise "
+    "with N = b = 4 for every ARS row, not tuned yet (HumanoidStandup is not in the ARS paper). MLP-PPO and "
+    "LSTM-PPO take rl-baselines3-zoo's hyperparameters, tuned by the zoo's authors for the zoo's own "
+    "training budgets, not for this protocol: a PPO plan of the same trials costs ~15 core-hours on "
+    "MountainCar and ~33 on HalfCheetah here, more than this machine has given it. "
+    "`topokit study paper --tuned DIR` trains each row at its own best trial instead (a variant row such as "
+    "NET-46-M4 at its row's).")
 
 
 def tuning_sections(out) -> list[str]:
