@@ -35,18 +35,21 @@ from brain_topokit.study.grid import (
     tuning_row,
 )
 from brain_topokit.study.paper import CLAIMS, PAPER_N_SEEDS, PAPER_TASK_SPACES, paper_score, paper_task
-from brain_topokit.study.run import JobRecord, read_job_record, record_path
+from brain_topokit.study.run import JobRecord, job_hashes, read_job_record, record_path
 from brain_topokit.study.tuning import fairness_markdown
+from snn.training import config_hash
 
 STEP_UNIT = 10_000  # the paper's figures count training steps in units of 10k
 
 
 @dataclass(frozen=True)
 class StudyResults:
-    """The grid and the records of its jobs found so far (done and failed)."""
+    """The grid and the records of its jobs found so far (done and failed), and the jobs whose record was
+    trained under another configuration than the job has now (``stale``: not counted)."""
 
     grid: Grid
     records: tuple[JobRecord, ...]
+    stale: tuple = ()
 
     def done(self, task: str, architecture: str) -> list[JobRecord]:
         return [r for r in self.records if r.status == "done" and r.job.task == task
@@ -62,9 +65,14 @@ class StudyResults:
 
 
 def collect(grid: Grid, out) -> StudyResults:
-    """Read every record of ``grid``'s jobs that exists in ``out``."""
-    found = (read_job_record(record_path(out, grid, job)) for job in grid.jobs())
-    return StudyResults(grid, tuple(r for r in found if r is not None))
+    """Read every record of ``grid``'s jobs that exists in ``out`` and was trained under the configuration
+    the job has now (:func:`~brain_topokit.study.run.job_hashes`); a done record of another configuration
+    (a default changed since) is left where it is, not counted, and its job listed in ``stale``."""
+    found = {job: read_job_record(record_path(out, grid, job)) for job in grid.jobs()}
+    found = {job: r for job, r in found.items() if r is not None}
+    now = job_hashes(grid, [job for job, r in found.items() if r.status == "done"])
+    stale = tuple(job for job in now if config_hash(found[job].result.config) != now[job])
+    return StudyResults(grid, tuple(r for job, r in found.items() if job not in stale), stale)
 
 
 def _sparsity(name: str, grid: Grid):
@@ -209,6 +217,19 @@ def completeness_line(frame, grid: Grid) -> str:
         costs = f"Of the {_jobs(estimated + unknown)}, {estimated} {cost}; {unknown} {not_estimated}"
     return (f"**Incomplete: {len(short)} of {len(frame)} cells** have fewer than {len(grid.seeds)} seeds: {cells}. "
             f"{costs}. Running the same study command again continues them from the committed job records.")
+
+
+def stale_lines(results: StudyResults) -> list[str]:
+    """Where records trained under another configuration than their job's now were left out (empty if none)."""
+    if not results.stale:
+        return []
+    by_cell: dict[tuple[str, str], int] = {}
+    for job in results.stale:
+        by_cell[job.architecture, job.task] = by_cell.get((job.architecture, job.task), 0) + 1
+    cells = "; ".join(f"{arch} on {task} ({n})" for (arch, task), n in sorted(by_cell.items()))
+    return ["", f"**Not counted: {len(results.stale)} records trained under another configuration** than their job "
+                f"has now (a default changed since): {cells}. The study command retrains them (and sets the old "
+                "records aside as `*.stale`)."]
 
 
 def _jobs(n: int) -> str:
@@ -446,7 +467,8 @@ def write_report(grid: Grid, out, *, report_dir=None, nulls: int = 1000, motifs:
              f"{_ars_text(grid)}. Score = the last evaluation's mean reward; mean ± sample std "
              "(ddof 1) over seeds. MLP-ARS and LSTM-ARS are sized to NET-46's parameter count on each task; "
              "MLP-PPO and LSTM-PPO are trained by stable-baselines3 under the same protocol (the optimiser above does not apply).", "",
-             "## Table 1", "", table1_markdown(frame, grid), "", completeness_line(frame, grid), "",
+             "## Table 1", "", table1_markdown(frame, grid), "", completeness_line(frame, grid), *stale_lines(results),
+             "",
              "Sparsity = 1 − edges / (n(n − 1)) of our topology (`LayeredGraph.sparsity`; the paper's column says "
              "0.61 for both SNNs). The paper's 16 cells ship in `brain_topokit/study/data/wang2024_table1.csv` "
              "(Wang et al. 2024, Table 1); NET-31 and NET-49 have none (\"n/a\"). The paper trained its MLP by PPO "

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import zlib
+from functools import cache
 
 import numpy as np
 
@@ -14,13 +15,31 @@ def fake_final(job) -> float:
     return float(zlib.crc32(f"{job.task}|{job.architecture}|{job.seed}".encode()) % 1000) / 10.0
 
 
+@cache
+def _job_shape(grid, task: str, architecture: str) -> tuple[dict, int, int]:
+    """The configurations of the cell's jobs (by seed), its policy's parameter count and observation size."""
+    from brain_topokit.study.run import score_arguments
+    from snn.scoring import configurations, prepare
+
+    args = score_arguments(grid, task, architecture, list(grid.seeds))
+    configs = configurations(**args)
+    (entry,) = prepare(args["graphs"], task, ars=args["ars"], snn_options=args["snn_options"],
+                       baseline_params=args["baseline_params"])
+    policy = getattr(entry, "policy", None)
+    return configs, (policy.n_params if policy is not None else 5), (policy.obs_dim if policy is not None else 2)
+
+
 def fake_result(job, grid) -> TrainResult:
+    """A result whose configuration is the one the job really has (so the report's configuration check
+    keeps it), with a synthetic learning curve ending at :func:`fake_final`."""
     steps = np.arange(0, grid.protocol.steps + 1, grid.protocol.eval_every, dtype=np.int64)
     final = fake_final(job)
     curve = np.linspace(0.0, final, len(steps))
-    return TrainResult(config={"task": job.task, "arch": job.architecture, "seed": job.seed}, eval_steps=steps,
+    configs, n_params, obs_dim = _job_shape(grid, job.task, job.architecture)
+    return TrainResult(config=configs[job.architecture, job.seed], eval_steps=steps,
                        eval_mean=curve, eval_std=np.ones(len(steps)), train_steps=int(steps[-1]), iterations=len(steps),
-                       wall_s=0.01, nan_episodes=0, theta=np.zeros(5), obs_mean=np.zeros(2), obs_std=np.ones(2))
+                       wall_s=0.01, nan_episodes=0, theta=np.zeros(n_params), obs_mean=np.zeros(obs_dim),
+                       obs_std=np.ones(obs_dim))
 
 
 def fake_runner(job, grid, cache_dir, *, workers=1, progress=False) -> TrainResult:

@@ -56,6 +56,23 @@ def test_table1_from_partial_results(partial_study):
         1 - frame.loc["NET-46"].n_edges / (46 * 45))
 
 
+def test_a_record_of_another_configuration_is_not_counted_and_not_moved(partial_study):
+    """After a row's setting changes (here: a tuned setting for NET-46), its old records are no longer
+    its results: the report leaves them out and says so; only the study command sets them aside."""
+    grid, out = partial_study
+    tuned = paper_grid(seeds=3, tasks=["HalfCheetah"], architectures=["NET-46", "NET-Rand", "MLP-ARS"], **TINY,
+                       tuned={("HalfCheetah-v4", "NET-46"): {"n_directions": 2, "top_directions": 1,
+                                                              "step_size": 0.01, "noise": 0.05}})
+    results = collect(tuned, out)
+    assert sorted(j.seed for j in results.stale if j.architecture == "NET-46") == [0, 1, 2]
+    assert {j.architecture for j in results.stale} == {"NET-46"}
+    frame = table1(results).set_index("architecture")
+    assert frame.loc["NET-46"].n_seeds == 0 and frame.loc["NET-Rand"].n_seeds == 2
+    text = write_report(tuned, out, nulls=10, motifs=False).read_text()
+    assert "Not counted: 3 records trained under another configuration" in text and "NET-46 on HalfCheetah-v4 (3)" in text
+    assert len(list(out.glob("jobs/HalfCheetah-v4/NET-46/*.json"))) == 3 and not list(out.rglob("*.stale"))
+
+
 def test_report_regenerates_from_partial_results(partial_study):
     grid, out = partial_study
     path = write_report(grid, out, nulls=20)
