@@ -21,6 +21,7 @@ from topokit.files import write_atomic, write_text_atomic
 
 from brain_topokit.markdown import markdown_table, save_figure
 from brain_topokit.study import stats
+from brain_topokit.study.carry_over import carry_over_markdown
 from brain_topokit.study.efficiency import efficiency_text, per_step_means, study_efficiency
 from brain_topokit.study.grid import (
     PAPER_ARCHITECTURES,
@@ -383,15 +384,19 @@ TUNING_TEXT = (
     "NET-46-M4 at its row's).")
 
 
-def tuning_sections(out) -> list[str]:
+def tuning_sections(out, results: StudyResults) -> list[str]:
     """The fairness table of ``OUT/tuning`` and of every other tuning folder ``OUT/tuning-*`` (another
-    plan, e.g. a failure-aware objective), one after the other."""
+    plan, e.g. a failure-aware objective), one after the other, each with what its report runs showed
+    (:func:`~brain_topokit.study.carry_over.carry_over_markdown`)."""
     folders = [Path(out) / "tuning"] + sorted(Path(out).glob("tuning-*"))
     parts = []
     for folder in folders:
         if folder.name != "tuning":
             parts += [f"### Plan `{folder.name}`", ""]
         parts += [fairness_markdown(folder), ""]
+        carried = carry_over_markdown(folder, results)
+        if carried:
+            parts += [carried, ""]
     return parts
 
 
@@ -482,7 +487,7 @@ def write_report(grid: Grid, out, *, report_dir=None, nulls: int = 1000, motifs:
              "The optimiser setting that trained each row's jobs and its provenance (ARS: N directions, the b "
              "best of them, step size α, noise ν; 300k steps per job):", "",
              settings_markdown(grid), "",
-             "## Tuning fairness", "", *tuning_sections(out),
+             "## Tuning fairness", "", *tuning_sections(out, results),
              *efficiency_text(frame, efficiency),
              "## The paper's claims", "",
              "Each claim the paper makes about NET-46 (Figure 5, Table 1, Section 4.4 with its P-values; "
