@@ -36,7 +36,7 @@ from __future__ import annotations
 import inspect
 import math
 import sqlite3
-from dataclasses import dataclass, replace
+from dataclasses import asdict, dataclass, replace
 from functools import partial
 from numbers import Integral
 from pathlib import Path
@@ -140,12 +140,14 @@ def check_storage(storage: str | None) -> None:
 def suggest(trial, space: dict, base: ARSConfig) -> tuple[ARSConfig, dict]:
     """The trial's ARS configuration and policy keyword arguments."""
     values = {name: _suggest_one(trial, name, dist) for name, dist in space.items()}
-    ars_kw = {k: values[k] for k in ("n_directions", "top_directions", "step_size", "noise") if k in values}
-    ars = replace(base, **ars_kw)
+    fields = {**asdict(base), **{k: values[k] for k in ("n_directions", "top_directions", "step_size", "noise")
+                                 if k in values}}
     if "top_fraction" in values:
-        ars = replace(ars, top_directions=max(1, round(values["top_fraction"] * ars.n_directions)))
-    ars = replace(ars, top_directions=min(ars.top_directions, ars.n_directions))
-    return ars, {k: v for k, v in values.items() if k not in ARS_PARAMS}
+        fields["top_directions"] = max(1, round(values["top_fraction"] * fields["n_directions"]))
+    fields["top_directions"] = min(fields["top_directions"], fields["n_directions"])
+    # one ARSConfig from every field at once: a base with b = N = 4 (the Humanoids) and a trial's N = 2 is
+    # a valid setting once b follows N, never an invalid step on the way
+    return ARSConfig(**fields), {k: v for k, v in values.items() if k not in ARS_PARAMS}
 
 
 def _suggest_one(trial, name, dist):

@@ -9,7 +9,7 @@ optuna = pytest.importorskip("optuna")
 from topokit.errors import ConstraintError, UnknownNameError
 
 from snn.tasks import ARSConfig, Protocol
-from snn.tuning import check_storage, tune
+from snn.tuning import check_storage, suggest, tune
 
 SHORT = Protocol(steps=2000, eval_every=1000, eval_episodes=1, max_episode_steps=200)
 SPACE = {"step_size": (0.01, 0.1, "log"), "noise": [0.1, 0.3]}
@@ -210,3 +210,18 @@ def test_min_aggregate_is_the_worst_seed_and_prunes_on_it(tmp_path):
         if t.state.name == "COMPLETE":
             assert t.value == min(values)
     assert study.user_attrs["setting"]["aggregate"] == "min"
+
+
+def test_a_trial_with_fewer_directions_than_the_base_keeps_b_within_n():
+    """The Humanoids' base is N = b = 4: a trial's N = 2 must take b = round(fraction x 2), not fail on the
+    base's b = 4 (it crashed the first Humanoid plan at its second trial)."""
+    space = {"n_directions": optuna.distributions.CategoricalDistribution((2, 4)),
+             "top_fraction": optuna.distributions.CategoricalDistribution((0.5, 1.0)),
+             "noise": optuna.distributions.FloatDistribution(0.003, 0.1, log=True)}
+    base = ARSConfig(4, 4, 0.02, 0.0075, reward_shift=5.0)
+    for n, fraction, b in ((2, 1.0, 2), (2, 0.5, 1), (4, 0.5, 2), (4, 1.0, 4)):
+        ars, extra = suggest(optuna.trial.FixedTrial({"n_directions": n, "top_fraction": fraction, "noise": 0.01}),
+                             space, base)
+        assert (ars.n_directions, ars.top_directions, ars.noise, ars.step_size, ars.reward_shift) == \
+            (n, b, 0.01, 0.02, 5.0)
+        assert extra == {}
