@@ -28,6 +28,7 @@ from pathlib import Path
 import numpy as np
 
 # issue 32's entry point: the variance components of any rewards table (task, topology, family, seed, reward)
+from brain_topokit.variance import task_rng
 from brain_topokit.variance import variance_components as variance_components
 
 MOTIF_COLUMNS = tuple(f"motif{m}" for m in range(1, 14))
@@ -193,10 +194,10 @@ def fit(rewards, feature_table, *, permutations: int = 2000, seed: int = 0, resp
     import statsmodels.api as sm
     from statsmodels.stats.multitest import multipletests
 
-    rng = np.random.default_rng(seed)
     rows = []
     by_topology = feature_table.set_index("topology")
     for task, jobs in rewards.groupby("task", sort=True):
+        rng = task_rng(seed, task)  # a task's permutations do not depend on the other tasks
         data = jobs.merge(feature_table, on="topology", how="inner")
         names = data.topology.unique()
         index = data.topology.map({t: i for i, t in enumerate(names)}).to_numpy()

@@ -347,8 +347,8 @@ def variance_components(frame, *, draws: int = 300, seed: int = 0, effect_fracti
     reward``): ``{task: {between_topology_sd, between_topology_sd_ci, icc, icc_ci, contrasts,
     seeds_for_80pct_power, n_topologies, n_seeds, method, boundary, ...}}``.
 
-    ``draws`` parametric bootstrap draws per task (seeded by ``seed``: the same table gives the same
-    answer); ``effect_fraction``: the between-topology SD, as a fraction of the task's mean reward,
+    ``draws`` parametric bootstrap draws per task (seeded by ``seed`` and the task's name: the same
+    table gives the same answer, and a task's answer does not depend on the other tasks in it); ``effect_fraction``: the between-topology SD, as a fraction of the task's mean reward,
     that ``seeds_for_80pct_power`` is sized for (:func:`seeds_for_sd_power`). ``n_seeds`` is the median
     number of seeds per topology. The extra keys: ``boundary`` (REML estimate at 0), ``seed_sd``,
     ``mean_reward``, ``families`` (topologies per family), ``draws``. ``engine="profile"`` takes the
@@ -359,13 +359,20 @@ def variance_components(frame, *, draws: int = 300, seed: int = 0, effect_fracti
     if draws < 20:
         raise _error(f"draws={draws}: a bootstrap interval needs at least 20 draws (default 300)")
     frame = check_table(frame)
-    rng = np.random.default_rng(seed)
     out = {}
     for task in sorted(frame.task.unique(), key=str):
         d = design(frame, task)
-        out[task] = _task_components(frame[frame.task == task], d, draws=draws, rng=rng, effect_fraction=effect_fraction,
-                                     engine=engine)
+        out[task] = _task_components(frame[frame.task == task], d, draws=draws, rng=task_rng(seed, task),
+                                     effect_fraction=effect_fraction, engine=engine)
     return out
+
+
+def task_rng(seed: int, task) -> np.random.Generator:
+    """The random stream of one task's resampling: from ``seed`` and the task's name alone, so a task's
+    answer does not change when another task joins the table."""
+    import zlib
+
+    return np.random.default_rng([seed, zlib.crc32(str(task).encode())])
 
 
 # --- power from a pilot table -------------------------------------------------------------------------

@@ -194,3 +194,14 @@ def test_power_reuses_given_components():
     components = variance.variance_components(table, draws=30, engine="profile")
     assert variance.power(None, contrast=2.0, components=components) == variance.power(
         table, contrast=2.0, draws=30, engine="profile")
+
+
+def test_a_tasks_answer_does_not_depend_on_the_other_tasks_in_the_table():
+    """Adding a task (here one that sorts first) must not move another task's bootstrap intervals."""
+    rng = np.random.default_rng(4)
+    alone = planted(rng, task="Mountain")
+    both = pd.concat([planted(np.random.default_rng(5), task="Alpha"), alone], ignore_index=True)
+    one = variance.variance_components(alone, draws=40, engine="profile")["Mountain"]
+    two = variance.variance_components(both, draws=40, engine="profile")["Mountain"]
+    assert one["between_topology_sd_ci"] == two["between_topology_sd_ci"] and one["icc_ci"] == two["icc_ci"]
+    assert one["contrasts"] == two["contrasts"]
