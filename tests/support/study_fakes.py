@@ -17,15 +17,14 @@ def fake_final(job) -> float:
 
 @cache
 def _job_shape(grid, task: str, architecture: str) -> tuple[dict, int, int]:
-    """The configurations of the cell's jobs (by seed), its policy's parameter count and observation size."""
+    """The configurations of the cell's jobs (by seed), its policy's parameter count and observation size
+    (the policy the study builds for the cell: ``_study_entry``, as the report's efficiency count does)."""
+    from brain_topokit.study.efficiency import _study_entry
     from brain_topokit.study.run import score_arguments
-    from snn.scoring import configurations, prepare
+    from snn.scoring import configurations
 
-    args = score_arguments(grid, task, architecture, list(grid.seeds))
-    configs = configurations(**args)
-    (entry,) = prepare(args["graphs"], task, ars=args["ars"], snn_options=args["snn_options"],
-                       baseline_params=args["baseline_params"])
-    policy = getattr(entry, "policy", None)
+    configs = configurations(**score_arguments(grid, task, architecture, list(grid.seeds)))
+    policy = _study_entry(grid, task, architecture).policy
     return configs, (policy.n_params if policy is not None else 5), (policy.obs_dim if policy is not None else 2)
 
 
