@@ -22,6 +22,7 @@ from topokit.files import write_atomic, write_text_atomic
 from brain_topokit.markdown import markdown_table, save_figure
 from brain_topokit.study import stats
 from brain_topokit.study.carry_over import carry_over_markdown
+from brain_topokit.study.confirm import confirm_markdown
 from brain_topokit.study.efficiency import efficiency_text, per_step_means, study_efficiency
 from brain_topokit.study.grid import (
     PAPER_ARCHITECTURES,
@@ -387,16 +388,17 @@ TUNING_TEXT = (
 def tuning_sections(out, results: StudyResults) -> list[str]:
     """The fairness table of ``OUT/tuning`` and of every other tuning folder ``OUT/tuning-*`` (another
     plan, e.g. a failure-aware objective), one after the other, each with what its report runs showed
-    (:func:`~brain_topokit.study.carry_over.carry_over_markdown`)."""
+    (:func:`~brain_topokit.study.carry_over.carry_over_markdown`) and its confirmation stage
+    (:func:`~brain_topokit.study.confirm.confirm_markdown`)."""
     folders = [Path(out) / "tuning"] + sorted(Path(out).glob("tuning-*"))
     parts = []
     for folder in folders:
         if folder.name != "tuning":
             parts += [f"### Plan `{folder.name}`", ""]
         parts += [fairness_markdown(folder), ""]
-        carried = carry_over_markdown(folder, results)
-        if carried:
-            parts += [carried, ""]
+        for extra in (confirm_markdown(folder), carry_over_markdown(folder, results)):
+            if extra:
+                parts += [extra, ""]
     return parts
 
 

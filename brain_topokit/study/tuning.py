@@ -165,8 +165,8 @@ def write_summary(path: Path, study, plan: TuningPlan, task: str, architecture: 
     and take no part in the best trial, so every row is judged on the same number of trials."""
     from topokit.files import write_text_atomic
 
-    finished = sorted((t for t in study.trials if t.state.name in ("COMPLETE", "PRUNED")), key=lambda t: t.number)
-    finished, beyond = finished[:plan.n_trials], finished[plan.n_trials:]
+    finished = plan_trials(study, plan.n_trials)
+    beyond = plan_trials(study, len(study.trials))[len(finished):]
     complete = [t for t in finished if t.state.name == "COMPLETE"]
     best = max(complete, key=lambda t: t.value) if complete else None
     data = {"task": task, "architecture": architecture, "plan": asdict(plan), "study": study.study_name,
@@ -182,6 +182,12 @@ def write_summary(path: Path, study, plan: TuningPlan, task: str, architecture: 
                        for t in finished],
             **({"beyond_plan": [t.number for t in beyond]} if beyond else {})}
     write_text_atomic(path, json.dumps(data, indent=1) + "\n")
+
+
+def plan_trials(study, n_trials: int) -> list:
+    """The plan's trials: the study's first ``n_trials`` finished (complete or pruned) ones by trial number."""
+    finished = sorted((t for t in study.trials if t.state.name in ("COMPLETE", "PRUNED")), key=lambda t: t.number)
+    return finished[:n_trials]
 
 
 def read_summaries(out) -> dict[tuple[str, str], dict]:

@@ -32,10 +32,21 @@ OUT/<task>/<row>.json, rewritten after every trial (commit them to continue on a
 
     topokit study tune --tasks MountainCarContinuous --architectures NET-46 NET-Rand MLP-ARS
 """
+CONFIRM_DOC = """``topokit study confirm``: the confirmation stage of a finished tuning plan
+(brain_topokit.study.confirm). Per policy family of the given rows (snn: NET-31/46/49, NET-Rand;
+mlp: MLP-ARS; lstm: LSTM-ARS), its current default and its best trials (round robin over its rows)
+train again on every row of the family, on seeds that chose none of them (default 1100-1102),
+racing by successive halving over seeds; the best mean after the last seed is the family's new
+default (snn/tasks.py takes it by hand, with its provenance). Resumable: study job records in
+OUT/confirm/jobs, summaries in OUT/confirm/<task>/<family>.json (commit them).
+
+    topokit study confirm --tasks HalfCheetah --architectures NET-31 NET-46 NET-49 NET-Rand MLP-ARS LSTM-ARS --out docs/study/tuning
+"""
 HELP = "reproduce the paper's experiments (Table 1, Figures 5-7) as a resumable study"
 
 
 def register(subparsers) -> None:
+    from brain_topokit.study.confirm import CONFIRM_SEEDS, N_CHALLENGERS
     from brain_topokit.study.grid import DEFAULT_SELECT_TOP, GYM_VERSIONS, PAPER_ARCHITECTURES, PAPER_TASKS
     from brain_topokit.study.tuning import N_TRIALS, TUNING_SEEDS
     from snn.jobs import JOB_BACKENDS
@@ -94,6 +105,22 @@ def register(subparsers) -> None:
                    "plan; the committed records are docs/study/tuning and docs/study/tuning-*)")
     t.add_argument("--quiet", action="store_true", help="no progress")
     t.set_defaults(run=run_tune)
+    c = which.add_parser("confirm", help="race a finished plan's best trials against each family's default on fresh seeds",
+                         description=CONFIRM_DOC, formatter_class=argparse.RawDescriptionHelpFormatter)
+    c.add_argument("--tasks", nargs="+", metavar="TASK", required=True,
+                   help=f"paper task names ({', '.join(PAPER_TASKS)}) or gymnasium ids")
+    c.add_argument("--architectures", nargs="+", metavar="NAME", required=True,
+                   help="the ARS rows whose plans are finished; grouped by policy family, one race per family")
+    c.add_argument("--seeds", type=int, nargs="+", default=list(CONFIRM_SEEDS),
+                   help=f"confirmation seeds, one rung each (default {' '.join(map(str, CONFIRM_SEEDS))}: >= 1000, "
+                   "none of the plan's; never report them)")
+    c.add_argument("--challengers", type=int, default=N_CHALLENGERS,
+                   help=f"best trials raced against each family's default (default {N_CHALLENGERS})")
+    c.add_argument("--gym-version", default="v4", choices=GYM_VERSIONS, help="gymnasium MuJoCo version (default v4)")
+    c.add_argument("--out", type=Path, default=Path("results/study/tuning"), help="the plan's folder (`study tune --out`)")
+    c.add_argument("--jobs", type=int, default=1, help="jobs in parallel (default 1)")
+    c.add_argument("--quiet", action="store_true", help="no progress")
+    c.set_defaults(run=run_confirm)
 
 
 def run_tune(args) -> int:
@@ -117,6 +144,45 @@ def run_tune(args) -> int:
             best = summary["best"] or {"value": float("nan"), "params": None}
             print(f"{task} {name}: best {best['value']:.2f} {best['params']} ({summary['n_finished']} trials"
                   + (f"; {len(summary['beyond_plan'])} beyond the plan, not counted)" if "beyond_plan" in summary else ")"))
+    return 0
+
+
+def run_confirm(args) -> int:
+    from topokit.errors import ConstraintError
+
+    from brain_topokit.cli.checks import at_least
+    from brain_topokit.study.confirm import FIRST_TUNING_SEED, confirm_family
+    from brain_topokit.study.grid import check_architecture, policy_family, rule, task_id
+    from brain_topokit.study.tuning import read_summaries
+
+    for flag in ("--challengers", "--jobs"):
+        at_least(flag, getattr(args, flag[2:]), 1)
+    for seed in args.seeds:
+        at_least("--seeds", seed, FIRST_TUNING_SEED)
+    if len(set(args.seeds)) < len(args.seeds):
+        raise ConstraintError(f"--seeds {' '.join(map(str, args.seeds))} repeats a seed; give distinct seeds")
+    if not args.out.is_dir():
+        raise ConstraintError(f"--out {args.out}: no such folder; give the --out folder of `topokit study tune`")
+    families: dict[str, list[str]] = {}
+    for name in args.architectures:
+        check_architecture(name)
+        if rule(name) != "ARS":
+            raise ConstraintError(f"--architectures {name}: trained by {rule(name)}, not ARS; the stage races ARS settings")
+        families.setdefault(policy_family(name), []).append(name)
+    plans = read_summaries(args.out)
+    for task in (task_id(t, args.gym_version) for t in args.tasks):
+        used = sorted({s for row in args.architectures if (task, row) in plans for s in plans[task, row]["plan"]["seeds"]})
+        if set(used) & set(args.seeds):
+            raise ConstraintError(f"--seeds {' '.join(map(str, args.seeds))} share seeds with the plan's tuning seeds "
+                                  f"{' '.join(map(str, used))}, which chose the candidates; give others (default "
+                                  "1100 1101 1102)")
+        for family, rows in families.items():
+            s = confirm_family(task, rows, args.out, seeds=args.seeds, n_challengers=args.challengers, jobs=args.jobs,
+                               progress=not args.quiet)
+            win, vs = s["candidates"][s["winner"]], s["versus_default"]
+            print(f"{task} {family}: winner {win['source']} {win['ars']}, mean {win['mean']:.2f}; "
+                  f"minus the default {vs['difference']:.2f}" + (f" (95% CI {vs['ci_low']:.2f} to {vs['ci_high']:.2f}, "
+                                                                  f"p {vs['p']:.2g}, n {vs['n']})" if vs["p"] is not None else ""))
     return 0
 
 

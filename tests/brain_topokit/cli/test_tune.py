@@ -54,3 +54,23 @@ def test_study_tune_bad_input_is_one_line(tmp_path, capsys):
         err = capsys.readouterr().err.strip()
         assert len(err.splitlines()) == 1 and "Traceback" not in err and match in err, err
     assert not (tmp_path / "t" / "MountainCarContinuous-v0.db").exists()   # refused before any work
+
+
+def test_study_confirm_bad_input_is_one_line(tmp_path, capsys):
+    plan = tmp_path / "plan"
+    (plan / "MountainCarContinuous-v0").mkdir(parents=True)
+    (plan / "MountainCarContinuous-v0" / "NET-46.json").write_text(json.dumps(
+        {"plan": {"n_trials": 16, "steps": 300000, "seeds": [1000, 1001, 1002], "eval_episodes": 5}, "n_finished": 3}))
+    base = ["study", "confirm", "--tasks", "MountainCarContinuous", "--out", str(plan), "--quiet"]
+    for argv, match in (([*base, "--architectures", "NET-46", "--seeds", "5"], "--seeds must be 1000"),
+                        ([*base, "--architectures", "NET-46", "--seeds", "1002", "1100"], "--seeds 1002 1100 share"),
+                        ([*base, "--architectures", "NET-46", "--seeds", "1100", "1100"], "repeats"),
+                        ([*base, "--architectures", "MLP-PPO"], "not ARS"),
+                        ([*base, "--architectures", "NET-46", "--challengers", "0"], "--challengers"),
+                        ([*base, "--architectures", "NET-46"], "3 finished trials"),
+                        (["study", "confirm", "--tasks", "HalfCheetah", "--architectures", "NET-46", "--out",
+                          str(tmp_path / "none")], "no such folder")):
+        assert main(argv) == 2
+        err = capsys.readouterr().err.strip()
+        assert len(err.splitlines()) == 1 and "Traceback" not in err and match in err, err
+    assert not (plan / "confirm").exists()   # refused before any work

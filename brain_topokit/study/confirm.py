@@ -1,0 +1,257 @@
+"""The confirmation stage of a tuning plan: a policy family's default is picked on seeds that chose none
+of its candidates (issue 31: tuning fairness).
+
+A plan (:mod:`brain_topokit.study.tuning`) ranks a row's trials by their mean over three tuning seeds,
+most of them pruned after one; its best of 16 is partly the luck of those seeds (a winner's curse: on
+HalfCheetah the rows' best trials scored 100-600 lower on the report's seeds,
+:mod:`brain_topokit.study.carry_over`). This stage trains a few candidates again and decides from
+those runs only:
+
+- candidates (:func:`candidates`): the family's current default (the *incumbent*), then the best
+  complete trials of the family's rows, round robin by rank (each row's best, then each row's second,
+  ...), distinct settings, up to ``n_challengers`` of them, so a family of one row and a family of
+  four get as many challengers;
+- every candidate trains on every row of the family (a default is judged on all the topologies it will
+  be the default of, not only on the one that found it), one confirmation seed at a time (default
+  1100-1102: at least 1000, none of the plan's, never reported), with the plan's budget and final
+  evaluation;
+- racing, successive halving over seeds (Jamieson & Talwalkar 2016): after each seed but the last the
+  better half of the candidates by their mean so far go on (at least two), and the incumbent always
+  does, so the last seed compares the leader with the setting it would replace;
+- the winner: the best mean over rows and seeds after the last seed; beside it its paired difference
+  to the incumbent over the same (row, seed) runs, with a 95% t interval and the t-test's p.
+
+Records: study job records under ``OUT/confirm/jobs`` (one :class:`~brain_topokit.study.grid.Grid` per
+candidate; the grid's fingerprint holds the setting), so the stage resumes on any machine and never
+retrains a run; the race is recomputed from the records. ``OUT/confirm/<task>/<family>.json`` is its
+summary (:func:`confirm_family`).
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from dataclasses import dataclass, fields
+from numbers import Integral
+from pathlib import Path
+
+from topokit.errors import ConstraintError
+from topokit.validation import Interval, Seeds, validate_params
+
+from brain_topokit.study.grid import Grid, check_architecture, policy_family, rule
+from brain_topokit.study.tuning import TuningPlan, plan_trials, read_summaries
+from snn.tasks import ARSConfig, get_task
+
+CONFIRM_SEEDS = (1100, 1101, 1102)
+N_CHALLENGERS = 4
+#: seeds below this are the study's report seeds (0-9): a confirmation seed never is one
+FIRST_TUNING_SEED = 1000
+
+
+@dataclass(frozen=True)
+class Candidate:
+    """A setting in the race: its ARSConfig fields and where it comes from (``default`` or ``<row> trial <k>``)."""
+
+    ars: tuple[tuple[str, float], ...]
+    source: str
+
+    @property
+    def config(self) -> ARSConfig:
+        return ARSConfig(**dict(self.ars))
+
+
+def _fields(config: ARSConfig) -> tuple[tuple[str, float], ...]:
+    return tuple((f.name, getattr(config, f.name)) for f in fields(ARSConfig))
+
+
+def candidates(out, task: str, rows, n_challengers: int = N_CHALLENGERS) -> list[Candidate]:
+    """The incumbent (the family's current default on ``task``) and up to ``n_challengers`` distinct best
+    complete trials of ``rows``' plans in ``out``, round robin by rank, rows in the given order."""
+    import optuna
+
+    task = get_task(task).name
+    family = policy_family(rows[0])
+    chosen = [Candidate(_fields(get_task(task).ars_for(family)), "default")]
+    storage = f"sqlite:///{Path(out) / (task + '.db')}"
+    summaries = read_summaries(out)
+    ranked = []
+    for row in rows:
+        study = optuna.load_study(study_name=row, storage=storage)
+        trials = [t for t in plan_trials(study, summaries[task, row]["plan"]["n_trials"]) if t.state.name == "COMPLETE"]
+        ranked.append([(row, t) for t in sorted(trials, key=lambda t: (-t.value, t.number))])
+    challengers = 0
+    for rank in range(max(map(len, ranked), default=0)):
+        for row, trial in (r[rank] for r in ranked if rank < len(r)):
+            setting = _fields(ARSConfig(**trial.user_attrs["ars"]))
+            if challengers < n_challengers and setting not in {c.ars for c in chosen}:
+                chosen.append(Candidate(setting, f"{row} trial {trial.number}"))
+                challengers += 1
+    return chosen
+
+
+def survivors(alive: list[int], means: dict[int, float], incumbent: int = 0) -> list[int]:
+    """The candidates that go on after a rung: the better half of ``alive`` by mean (at least two; ties to
+    the earlier candidate) and the ``incumbent``, in candidate order."""
+    keep = max(2, math.ceil(len(alive) / 2))
+    best = sorted(alive, key=lambda i: (-means[i], i))[:keep]
+    return sorted(set(best) | ({incumbent} & set(alive)))
+
+
+def _check(task: str, rows, seeds, out) -> dict:
+    """The rows' common plan, refusing rows of several families, PPO rows, unfinished plans, other plans
+    and seeds that are report seeds or the plan's own."""
+    rows = list(rows)
+    if not rows:
+        raise ConstraintError("rows is empty: give the ARS rows of one policy family, e.g. ['NET-46', 'NET-Rand']")
+    for row in rows:
+        check_architecture(row)
+        if rule(row) != "ARS":
+            raise ConstraintError(f"rows: {row} is trained by {rule(row)}, not ARS; the confirmation stage races ARS "
+                                  "settings (give the ARS rows of one family)")
+    families = {row: policy_family(row) for row in rows}
+    if len(set(families.values())) > 1:
+        raise ConstraintError(f"rows are of several policy families ({families}); confirm one family at a time")
+    summaries = read_summaries(out)
+    plans = {}
+    for row in rows:
+        s = summaries.get((task, row))
+        if s is None or s["n_finished"] < s["plan"]["n_trials"]:
+            done = 0 if s is None else s["n_finished"]
+            raise ConstraintError(f"{row}'s tuning plan on {task} in {out} has {done} finished trials, not all of its "
+                                  f"plan; finish it first: topokit study tune --tasks {task} --architectures {row} "
+                                  f"--out {out}")
+        plans[row] = s["plan"]
+    if len({json.dumps(p, sort_keys=True) for p in plans.values()}) > 1:
+        raise ConstraintError(f"the rows were tuned by different plans ({plans}); confirm only rows of one plan")
+    plan = next(iter(plans.values()))
+    low = [s for s in seeds if s < FIRST_TUNING_SEED]
+    if low:
+        raise ConstraintError(f"seeds {low} are below {FIRST_TUNING_SEED}, the study's report seeds; give seeds "
+                              f">= {FIRST_TUNING_SEED} that the plan did not use, e.g. {list(CONFIRM_SEEDS)}")
+    shared = sorted(set(seeds) & set(plan["seeds"]))
+    if shared:
+        raise ConstraintError(f"seeds {shared} are the plan's tuning seeds, which chose the candidates; give other "
+                              f"seeds, e.g. {list(CONFIRM_SEEDS)}")
+    return plan
+
+
+@validate_params(seeds=Seeds(count_ok=False), n_challengers=Interval(Integral, 1), jobs=Interval(Integral, 1))
+def confirm_family(task: str, rows, out, *, seeds=CONFIRM_SEEDS, n_challengers: int = N_CHALLENGERS, jobs: int = 1,
+                   progress: bool = True, runner=None) -> dict:
+    """Race the candidates of one policy family on ``task`` (this module's docstring) and write its summary.
+
+    Parameters
+    ----------
+    task : str
+        A gymnasium id of :data:`snn.TASKS`.
+    rows : sequence of str
+        The ARS rows of one policy family (``snn``: NET-31/46/49, NET-Rand; ``mlp``: MLP-ARS; ...), each
+        with a finished plan in ``out``.
+    out : path-like
+        The plan's folder (``topokit study tune --out``); the stage writes ``OUT/confirm``.
+    seeds : sequence of int, default (1100, 1101, 1102)
+        Confirmation seeds, one rung each: >= 1000 and none of the plan's.
+    n_challengers : int, default 4
+        Trials raced against the incumbent.
+    jobs : int, default 1
+        Jobs at a time (worker processes of :func:`brain_topokit.study.run.run_study`).
+    runner : callable, optional
+        :func:`~brain_topokit.study.run.run_study`'s job runner (tests).
+
+    Returns
+    -------
+    dict
+        The summary written to ``OUT/confirm/<task>/<family>.json``: ``candidates`` (source, setting, seeds
+        raced, per-row means, mean), ``winner`` (its index) and ``versus_default`` (the winner minus the
+        incumbent over their common runs: ``difference``, ``ci_low``, ``ci_high``, ``p``, ``n``).
+    """
+    from topokit.files import write_text_atomic
+
+    from brain_topokit.study.run import run_study
+
+    task = get_task(task).name
+    rows = list(rows)
+    seeds = [int(s) for s in seeds]
+    plan = TuningPlan(**_check(task, rows, seeds, out))
+    cands = candidates(out, task, rows, n_challengers)
+    finals: dict[tuple[int, str, int], float] = {}
+    alive = list(range(len(cands)))
+    reached = {}
+    for rung, seed in enumerate(seeds):
+        for i in alive:
+            grid = Grid(tuple(rows), (task,), (seed,), plan.protocol(), ars=cands[i].ars)
+            run = run_study(grid, Path(out) / "confirm", jobs=jobs, progress=False, runner=runner)
+            if run.failed:
+                raise ConstraintError(f"{len(run.failed)} confirmation job(s) failed ({run.failed[0].job.label}: "
+                                      f"{run.failed[0].error}); run the stage again to retry them")
+            finals.update({(i, r.job.architecture, seed): float(r.result.final_mean) for r in run.records})
+            reached[i] = rung + 1
+            if progress:
+                print(f"{task} {cands[i].source}: seed {seed} done")
+        if rung < len(seeds) - 1:
+            alive = survivors(alive, {i: _mean(finals, i) for i in alive})
+    means = {i: _mean(finals, i) for i in range(len(cands))}
+    winner = min(alive, key=lambda i: (-means[i], i))
+    summary = {"task": task, "family": policy_family(rows[0]), "rows": rows, "seeds": seeds,
+               "n_challengers": n_challengers, "plan": {"steps": plan.steps, "eval_episodes": plan.eval_episodes},
+               "candidates": [{"source": c.source, "ars": dict(c.ars), "seeds_raced": reached[i],
+                               "row_means": {row: _mean(finals, i, row) for row in rows}, "mean": means[i]}
+                              for i, c in enumerate(cands)],
+               "winner": winner, "versus_default": _paired(finals, winner, 0)}
+    path = Path(out) / "confirm" / task / f"{summary['family']}.json"
+    path.parent.mkdir(parents=True, exist_ok=True)
+    write_text_atomic(path, json.dumps(summary, indent=1) + "\n")
+    return summary
+
+
+def _mean(finals: dict, candidate: int, row: str | None = None) -> float:
+    values = [v for (i, r, _), v in finals.items() if i == candidate and row in (None, r)]
+    return sum(values) / len(values)
+
+
+def _paired(finals: dict, a: int, b: int) -> dict:
+    """Candidate ``a`` minus ``b`` over their common (row, seed) runs: mean, 95% t interval, t-test p."""
+    import numpy as np
+    from scipy import stats
+
+    keys = sorted({(r, s) for (i, r, s) in finals if i == a} & {(r, s) for (i, r, s) in finals if i == b})
+    d = np.array([finals[a, r, s] - finals[b, r, s] for r, s in keys])
+    if a == b or len(d) < 2 or np.all(d == d[0]):
+        return {"difference": float(d.mean()) if len(d) else 0.0, "ci_low": None, "ci_high": None, "p": None, "n": len(d)}
+    low, high = stats.t.interval(0.95, len(d) - 1, loc=d.mean(), scale=stats.sem(d))
+    return {"difference": float(d.mean()), "ci_low": float(low), "ci_high": float(high),
+            "p": float(stats.ttest_1samp(d, 0.0).pvalue), "n": len(d)}
+
+
+def read_confirmations(out) -> dict[tuple[str, str], dict]:
+    """Every confirmation summary under ``out``: ``{(task, family): summary}``."""
+    return {(p.parent.name, p.stem): json.loads(p.read_text()) for p in sorted(Path(out, "confirm").glob("*/*.json"))}
+
+
+def confirm_markdown(out) -> str:
+    """The confirmation stage's section of the tuning-fairness report: per task and family, every
+    candidate's mean on the confirmation seeds and the winner against the default ("" if none ran)."""
+    import pandas as pd
+
+    from brain_topokit.markdown import markdown_table
+
+    rows = []
+    for (task, family), s in read_confirmations(out).items():
+        vs = s["versus_default"]
+        for i, c in enumerate(s["candidates"]):
+            won = i == s["winner"]
+            rows.append({"task": task, "family": family, "candidate": c["source"], "seeds_raced": c["seeds_raced"],
+                         "runs": c["seeds_raced"] * len(s["rows"]), "mean": round(c["mean"], 2),
+                         "setting": ", ".join(f"{k}={v:.4g}" if isinstance(v, float) else f"{k}={v}"
+                                              for k, v in sorted(c["ars"].items())),
+                         "winner": "yes" if won else "",
+                         "winner_minus_default": (f"{vs['difference']:.2f}" + (
+                             f" ({vs['ci_low']:.2f} to {vs['ci_high']:.2f}, p {vs['p']:.2g}, n {vs['n']})"
+                             if vs["p"] is not None else "")) if won and i != 0 else ""})
+    if not rows:
+        return ""
+    return ("**Confirmation stage** (`topokit study confirm`, `brain_topokit.study.confirm`): each family's default "
+            "and its best trials (round robin over its rows) trained again on every row of the family, on seeds that "
+            "chose none of them, racing by successive halving over seeds (the default always goes on); the winner is "
+            "the best mean after the last seed, beside its paired difference to the default (95% t interval).\n\n"
+            + markdown_table(pd.DataFrame(rows)))

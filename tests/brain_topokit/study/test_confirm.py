@@ -1,0 +1,136 @@
+"""brain_topokit.study.confirm: the candidates (incumbent first, round robin by rank, distinct), the race
+(successive halving over seeds, the incumbent kept) against hand-worked cases, resuming without
+retraining, and the refusals."""
+
+import json
+from dataclasses import asdict, replace
+
+import numpy as np
+import pytest
+
+optuna = pytest.importorskip("optuna")
+
+from topokit.errors import ConstraintError
+
+from brain_topokit.study.confirm import candidates, confirm_family, confirm_markdown, survivors
+from brain_topokit.study.tuning import TuningPlan, write_summary
+from snn.tasks import ARSConfig, get_task
+from tests.support.study_fakes import fake_result
+
+TASK = "MountainCarContinuous-v0"
+PLAN = TuningPlan(n_trials=4, steps=8000, seeds=(1000, 1001, 1002))
+
+
+def _ars(step_size, noise=0.3, n=4, b=2):
+    return asdict(ARSConfig(n, b, step_size, noise))
+
+
+def _plan(out, row, trials):
+    """A finished plan of ``row`` in ``out``: ``trials`` is a list of (state, value, step_size)."""
+    space = {"step_size": optuna.distributions.FloatDistribution(0.001, 1.0, log=True)}
+    study = optuna.create_study(storage=f"sqlite:///{out / (TASK + '.db')}", study_name=row, direction="maximize")
+    for state, value, step in trials:
+        study.add_trial(optuna.trial.create_trial(
+            params={"step_size": step}, distributions=space, value=value if state == "COMPLETE" else None,
+            state=getattr(optuna.trial.TrialState, state), user_attrs={"ars": _ars(step)},
+            intermediate_values={} if state == "COMPLETE" else {1: value}))
+    (out / TASK).mkdir(exist_ok=True)
+    write_summary(out / TASK / f"{row}.json", study, PLAN, TASK, row)
+
+
+@pytest.fixture
+def plans(tmp_path):
+    # NET-46's ranking: 0.05 (90), 0.04 (80), pruned 0.9; NET-Rand's: 0.06 (70), 0.05 (60, NET-46's best again)
+    _plan(tmp_path, "NET-46", [("COMPLETE", 80.0, 0.04), ("COMPLETE", 90.0, 0.05), ("PRUNED", 99.0, 0.9),
+                               ("COMPLETE", 10.0, 0.01)])
+    _plan(tmp_path, "NET-Rand", [("COMPLETE", 60.0, 0.05), ("COMPLETE", 70.0, 0.06), ("COMPLETE", 5.0, 0.02),
+                                 ("COMPLETE", 1.0, 0.03)])
+    return tmp_path
+
+
+def test_candidates_are_the_default_then_each_rows_best_round_robin_distinct(plans):
+    found = candidates(plans, TASK, ["NET-46", "NET-Rand"], n_challengers=4)
+    # rank 1: NET-46 0.05, NET-Rand 0.06; rank 2: NET-46 0.04, NET-Rand's 0.05 is NET-46's best (skipped); rank 3:
+    # NET-46 0.01 (NET-Rand's 0.02 would be the default's setting)
+    assert [c.source for c in found] == ["default", "NET-46 trial 1", "NET-Rand trial 1", "NET-46 trial 0",
+                                         "NET-46 trial 3"]
+    assert found[0].config == get_task(TASK).ars_for("snn")
+    assert [c.config.step_size for c in found[1:]] == [0.05, 0.06, 0.04, 0.01]   # the pruned 0.9 never
+    assert len(candidates(plans, TASK, ["NET-46", "NET-Rand"], n_challengers=1)) == 2
+
+
+@pytest.mark.parametrize(("alive", "means", "expected"), [
+    ([0, 1, 2, 3, 4], {0: 1.0, 1: 5.0, 2: 4.0, 3: 3.0, 4: 2.0}, [0, 1, 2, 3]),   # best 3 of 5, and the incumbent
+    ([0, 1, 2, 3, 4], {0: 9.0, 1: 5.0, 2: 4.0, 3: 3.0, 4: 2.0}, [0, 1, 2]),
+    ([0, 2], {0: 1.0, 2: 4.0}, [0, 2]),                                         # never fewer than two
+    ([1, 2, 3], {1: 2.0, 2: 2.0, 3: 1.0}, [1, 2]),                              # ties to the earlier one
+])
+def test_survivors_by_hand(alive, means, expected):
+    assert survivors(alive, means) == expected
+
+
+def planted(grid, job):
+    """Reward planted by the candidate's step size, the row and the seed (what the race should find)."""
+    step = dict(grid.ars)["step_size"]
+    return 1000 * step + (5.0 if job.architecture == "NET-Rand" else 0.0) + (job.seed - 1100)
+
+
+calls = []
+
+
+def planted_runner(job, grid, cache_dir, *, workers=1, progress=False):
+    calls.append((job, dict(grid.ars)["step_size"]))
+    result = fake_result(job, grid)
+    return replace(result, eval_mean=np.full(len(result.eval_steps), planted(grid, job)))
+
+
+def test_the_race_finds_the_planted_best_keeps_the_incumbent_and_resumes(plans):
+    calls.clear()
+    rows, seeds = ["NET-46", "NET-Rand"], (1100, 1101, 1102)
+    summary = confirm_family(TASK, rows, plans, seeds=seeds, n_challengers=4, progress=False, runner=planted_runner)
+    steps = [c["ars"]["step_size"] for c in summary["candidates"]]
+    assert steps == [0.02, 0.05, 0.06, 0.04, 0.01]       # the default's, then the challengers above
+    # rung 1: all five; the best 3 by planted mean (0.06, 0.05, 0.04) and the incumbent go on; rung 2: 0.06 and 0.05
+    # and the incumbent; rung 3 the same
+    assert [c["seeds_raced"] for c in summary["candidates"]] == [3, 3, 3, 2, 1]
+    assert len(calls) == 2 * (5 + 4 + 3)
+    assert summary["candidates"][summary["winner"]]["ars"]["step_size"] == 0.06
+    win = summary["candidates"][2]
+    assert win["row_means"] == {"NET-46": pytest.approx(60.0 + 1.0), "NET-Rand": pytest.approx(65.0 + 1.0)}
+    vs = summary["versus_default"]   # 1000 x (0.06 - 0.02) on every (row, seed): a constant difference, no test
+    assert vs["difference"] == pytest.approx(40.0) and vs["n"] == 6 and vs["p"] is None
+    stored = json.loads((plans / "confirm" / TASK / "snn.json").read_text())
+    assert stored == json.loads(json.dumps(summary))
+    calls.clear()
+    again = confirm_family(TASK, rows, plans, seeds=seeds, n_challengers=4, progress=False, runner=planted_runner)
+    assert calls == [] and again == summary                    # every run read back from its record
+    table = confirm_markdown(plans)
+    assert "NET-Rand trial 1" in table and "| yes |" in table and "40.00" in table
+
+
+def test_paired_interval_against_a_hand_computed_t_interval(plans):
+    def noisy(job, grid, cache_dir, *, workers=1, progress=False):
+        result = fake_result(job, grid)
+        bump = {1100: 3.0, 1101: -1.0, 1102: 4.0}[job.seed] * (dict(grid.ars)["step_size"] == 0.06)
+        return replace(result, eval_mean=np.full(len(result.eval_steps), planted(grid, job) + bump))
+
+    summary = confirm_family(TASK, ["NET-46", "NET-Rand"], plans, n_challengers=4, progress=False, runner=noisy)
+    d = np.array([40 + b for b in (3.0, -1.0, 4.0)] * 2)
+    se = d.std(ddof=1) / np.sqrt(len(d))
+    vs = summary["versus_default"]
+    assert vs["difference"] == pytest.approx(d.mean())
+    assert vs["ci_low"] == pytest.approx(d.mean() - 2.5705818366147395 * se)   # t(0.975, 5)
+    assert vs["ci_high"] == pytest.approx(d.mean() + 2.5705818366147395 * se)
+
+
+def test_refusals(plans):
+    rows = ["NET-46", "NET-Rand"]
+    for seeds, words in (((1001, 1100), "the plan's tuning seeds"), ((5, 1100), "report seeds")):
+        with pytest.raises(ConstraintError, match=words):
+            confirm_family(TASK, rows, plans, seeds=seeds, progress=False, runner=planted_runner)
+    with pytest.raises(ConstraintError, match="several policy families"):
+        confirm_family(TASK, ["NET-46", "MLP-ARS"], plans, progress=False, runner=planted_runner)
+    with pytest.raises(ConstraintError, match="not ARS"):
+        confirm_family(TASK, ["MLP-PPO"], plans, progress=False, runner=planted_runner)
+    with pytest.raises(ConstraintError, match="topokit study tune --tasks MountainCarContinuous-v0 --architectures NET-31"):
+        confirm_family(TASK, ["NET-31"], plans, progress=False, runner=planted_runner)
