@@ -37,9 +37,8 @@ from brain_topokit.study.grid import (
     tuning_row,
 )
 from brain_topokit.study.paper import CLAIMS, PAPER_N_SEEDS, PAPER_TASK_SPACES, paper_score, paper_task
-from brain_topokit.study.run import JobRecord, job_hashes, read_job_record, record_path
+from brain_topokit.study.run import JobRecord, current_records
 from brain_topokit.study.tuning import fairness_markdown
-from snn.training import config_hash
 
 STEP_UNIT = 10_000  # the paper's figures count training steps in units of 10k
 
@@ -68,13 +67,10 @@ class StudyResults:
 
 def collect(grid: Grid, out) -> StudyResults:
     """Read every record of ``grid``'s jobs that exists in ``out`` and was trained under the configuration
-    the job has now (:func:`~brain_topokit.study.run.job_hashes`); a done record of another configuration
+    the job has now (:func:`~brain_topokit.study.run.current_records`); a done record of another configuration
     (a default changed since) is left where it is, not counted, and its job listed in ``stale``."""
-    found = {job: read_job_record(record_path(out, grid, job)) for job in grid.jobs()}
-    found = {job: r for job, r in found.items() if r is not None}
-    now = job_hashes(grid, [job for job, r in found.items() if r.status == "done"])
-    stale = tuple(job for job in now if config_hash(found[job].result.config) != now[job])
-    return StudyResults(grid, tuple(r for job, r in found.items() if job not in stale), stale)
+    counted, stale = current_records(grid, out)
+    return StudyResults(grid, tuple(counted.values()), stale)
 
 
 def _sparsity(name: str, grid: Grid):

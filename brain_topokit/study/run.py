@@ -36,6 +36,8 @@ from snn.training import ALGORITHM_VERSION, TrainResult, config_hash
 #: of JSON per job) are recorded by their count only, so the committed records stay small; their
 #: parameters stay in :func:`snn.score`'s cache (``OUT/cache``).
 RECORD_MAX_PARAMS = 100_000
+#: why a done record of another configuration than its job's is set aside (as ``*.stale``)
+STALE_REASON = "was trained with another configuration than this job's now (a default or the code changed)"
 
 
 @dataclass(frozen=True)
@@ -119,8 +121,7 @@ def read_job_record(path: Path, expected_hash: str | None = None) -> JobRecord |
                    suffix=".stale")
         return None
     if expected_hash is not None and record.status == "done" and data["config_hash"] != expected_hash:
-        move_aside(path, "was trained with another configuration than this job's now (a default or the code changed)",
-                   suffix=".stale")
+        move_aside(path, STALE_REASON, suffix=".stale")
         return None
     return record
 
@@ -166,6 +167,18 @@ def job_hashes(grid: Grid, jobs) -> dict[Job, str]:
     return out
 
 
+def current_records(grid: Grid, out, *, check_configuration: bool = True) -> tuple[dict[Job, JobRecord], tuple[Job, ...]]:
+    """The readable records of ``grid``'s jobs in ``out`` (:func:`read_job_record`), split into those that
+    count and ``stale`` ones: done, but trained under another configuration than the job has now
+    (:func:`job_hashes`; a default changed since). Nothing is moved. ``check_configuration=False``
+    (a custom runner's records) counts every readable record."""
+    found = {job: read_job_record(record_path(out, grid, job)) for job in grid.jobs()}
+    found = {job: r for job, r in found.items() if r is not None}
+    now = job_hashes(grid, [job for job, r in found.items() if r.status == "done"]) if check_configuration else {}
+    stale = tuple(job for job in now if config_hash(found[job].result.config) != now[job])
+    return {job: r for job, r in found.items() if job not in stale}, stale
+
+
 def run_job(job: Job, grid: Grid, cache_dir, *, workers: int = 1, progress: bool = False) -> TrainResult:
     """Train one job with :func:`snn.score` (cached by its configuration hash, resumable)."""
     from snn.scoring import score
@@ -198,18 +211,16 @@ def run_study(grid: Grid, out, *, backend: str = "processes", jobs: int = 1, wor
     """
     from tqdm.auto import tqdm
 
-    expected = job_hashes(grid, grid.jobs()) if runner is None else {}
-    runner = runner or run_job
+    from topokit.files import move_aside
+
     out = Path(out)
+    found, stale = current_records(grid, out, check_configuration=runner is None)
+    for job in stale:
+        move_aside(record_path(out, grid, job), STALE_REASON, suffix=".stale")
+    runner = runner or run_job
     cache_dir = str(out / "cache")
-    records: dict[Job, JobRecord] = {}
-    pending = []
-    for job in grid.jobs():
-        rec = read_job_record(record_path(out, grid, job), expected.get(job))
-        if rec is not None and (rec.status == "done" or not retry_failed):
-            records[job] = rec
-        else:
-            pending.append(job)
+    records = {job: r for job, r in found.items() if r.status == "done" or not retry_failed}
+    pending = [job for job in grid.jobs() if job not in records]
 
     def finish(rec: JobRecord, bar) -> None:
         records[rec.job] = rec

@@ -15,6 +15,9 @@ seeds and ``objective="min"``, the worst seed (``topokit study tune --seeds ... 
 and third seed only while its mean is in the better half of the trials that got as far, so a trial
 costs about 1.75 seeds instead of 3 and a tuning run less than a study.
 
+A plan's best trials are then raced on fresh seeds against each family's default, on every row of the
+family, before a default changes (:mod:`brain_topokit.study.confirm`, ``topokit study confirm``).
+
 Records, resumable on any machine (commit them): ``OUT/<task>.db`` (optuna's SQLite storage, one
 study per row, named by the row) and ``OUT/<task>/<row>.json`` (every trial's parameters, per-seed
 rewards and state, and the best setting), rewritten after every trial.

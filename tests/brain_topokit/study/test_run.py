@@ -250,3 +250,24 @@ def test_ray_backend_runs_jobs_and_records_failures(tmp_path):
     assert {r.job.architecture for r in run.failed} == {"MLP-ARS"} and "simulated" in run.failed[0].error
     done = [r for r in run.records if r.status == "done"]
     assert [r.result.final_mean for r in done] == pytest.approx([fake_final(r.job) for r in done])
+
+
+def test_a_record_of_another_configuration_is_set_aside_and_rerun(tmp_path, monkeypatch):
+    """With the default runner, a done record trained before a default changed (another configuration
+    hash) is moved aside as ``*.stale`` and its job trains again; one of the same configuration is kept."""
+    from dataclasses import replace
+
+    from brain_topokit.study.run import STALE_REASON
+    from snn import tasks
+
+    grid = paper_grid(architectures=["Linear-ARS"], **{**TINY, "steps": 800, "eval_every": 400})
+    first = run_study(grid, tmp_path, progress=False)
+    assert first.executed == 2 and not first.failed
+    assert run_study(grid, tmp_path, progress=False).executed == 0          # same configuration: kept
+    task = tasks.TASKS["MountainCarContinuous-v0"]
+    monkeypatch.setitem(tasks.TASKS, task.name, replace(task, ars=replace(task.ars, step_size=task.ars.step_size / 2)))
+    with pytest.warns(UserWarning, match=STALE_REASON[:40]):
+        again = run_study(grid, tmp_path, progress=False)
+    assert again.executed == 2
+    assert len(list(tmp_path.rglob("*.stale"))) == 2
+    assert {r.result.config["ars"]["step_size"] for r in again.records} == {task.ars.step_size / 2}
