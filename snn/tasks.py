@@ -395,20 +395,25 @@ def _drop_native_stderr_lines(pattern: str):
 # each (the old snn default, N=2, b=2, alpha 0.02, nu 0.042, was trial 1 and pruned in all four), so snn
 # keeps the task-wide setting. A row's own best (NET-46's trial 14) is tuned to that one topology: as a
 # family default it would favour it over the nulls of issue 32's design. mlp and lstm have one row each:
-# their best trial, its exact values (so Table 1's rows are the plan's report runs,
-# docs/study/tuning/report_runs). -v5 shares -v4's defaults (not tuned on -v5).
+# their best trial, its exact values. Then the confirmation stage (docs/study/tuning/confirm/HalfCheetah-v4,
+# brain_topokit.study.confirm: each family's default and 4 of its best trials raced on every row of the family
+# on seeds 1100-1102) kept the snn and mlp defaults and replaced lstm's (trial 13: 417 there) by trial 1
+# (1265; N=2, b=2, alpha 0.02, nu 0.042). -v5 shares -v4's defaults (not tuned on -v5).
 _HALFCHEETAH = ARSConfig(4, 2, 0.02, 0.03)
 _HALFCHEETAH_FAMILY = {"snn": _HALFCHEETAH, "mlp": ARSConfig(4, 2, 0.005386206540096608, 0.012993886335421081),
-                       "lstm": ARSConfig(2, 2, 0.021964873688745397, 0.019259533176876606)}
+                       "lstm": ARSConfig(2, 2, 0.02, 0.042)}
 _HUMANOID = ARSConfig(4, 4, 0.02, 0.0075, reward_shift=5.0)  # ARS paper's alpha/nu/shift, N=230 -> 4 (unmeasured)
 _STANDUP = ARSConfig(4, 4, 0.02, 0.0075)                     # (unmeasured)
 _MOUNTAINCAR = ARSConfig(4, 2, 0.02, 0.3)                    # N=8 -> 4 (37 updates)
 
 _HC_PLAN = "docs/study/tuning/HalfCheetah-v4.db (16 trials, seeds 1000-1002, mean)"
+_HC_CONFIRM = "confirmed on seeds 1100-1102 (docs/study/tuning/confirm/HalfCheetah-v4"
 _HALFCHEETAH_PROVENANCE = {
-    "snn": f"{_HC_PLAN}: trial 0 of NET-31, NET-46, NET-49 and NET-Rand, mean 1711 over their 12 tuning runs",
-    "mlp": f"{_HC_PLAN}: MLP-ARS trial 10, mean 1876",
-    "lstm": f"{_HC_PLAN}: LSTM-ARS trial 13, mean 1061"}
+    "snn": f"{_HC_PLAN}: trial 0 of NET-31, NET-46, NET-49 and NET-Rand, mean 1711 over their 12 tuning runs; "
+           f"{_HC_CONFIRM}/snn.json: mean 1511 over 12 runs, the best of 5)",
+    "mlp": f"{_HC_PLAN}: MLP-ARS trial 10, mean 1876; {_HC_CONFIRM}/mlp.json: mean 2359, the best of 4)",
+    "lstm": f"{_HC_PLAN}: LSTM-ARS trial 1; {_HC_CONFIRM}/lstm.json: mean 1265, the best of 4; "
+            "trial 13, the plan's best, 417)"}
 _MOUNTAINCAR_PROVENANCE = {"default": "experiments/learner/results/tune.db, *-MountainCarContinuous-v0-300000-mc "
                                       "trial 0 (enqueued; the tuned winners scored lower on seeds 0-9, findings.md)"}
 

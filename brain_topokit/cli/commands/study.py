@@ -180,9 +180,12 @@ def run_confirm(args) -> int:
             s = confirm_family(task, rows, args.out, seeds=args.seeds, n_challengers=args.challengers, jobs=args.jobs,
                                progress=not args.quiet)
             win, vs = s["candidates"][s["winner"]], s["versus_default"]
-            print(f"{task} {family}: winner {win['source']} {win['ars']}, mean {win['mean']:.2f}; "
-                  f"minus the default {vs['difference']:.2f}" + (f" (95% CI {vs['ci_low']:.2f} to {vs['ci_high']:.2f}, "
-                                                                  f"p {vs['p']:.2g}, n {vs['n']})" if vs["p"] is not None else ""))
+            head = f"{task} {family}: winner {win['source']} {win['ars']}, mean {win['mean']:.2f}"
+            if s["winner"] == 0:
+                print(f"{head}: the default stays")
+                continue
+            print(f"{head}; minus the default {vs['difference']:.2f}" + (
+                f" (95% CI {vs['ci_low']:.2f} to {vs['ci_high']:.2f}, p {vs['p']:.2g}, n {vs['n']})" if vs["p"] is not None else ""))
     return 0
 
 
