@@ -412,7 +412,7 @@ _HALFCHEETAH_PROVENANCE = {
     "snn": f"{_HC_PLAN}: trial 0 of NET-31, NET-46, NET-49 and NET-Rand, mean 1711 over their 12 tuning runs; "
            f"{_HC_CONFIRM}/snn.json: mean 1511 over 12 runs, the best of 5)",
     "mlp": f"{_HC_PLAN}: MLP-ARS trial 10, mean 1876; {_HC_CONFIRM}/mlp.json: mean 2359, the best of 4)",
-    "lstm": f"{_HC_PLAN}: LSTM-ARS trial 1; {_HC_CONFIRM}/lstm.json: mean 1265, the best of 4; "
+    "lstm": f"{_HC_PLAN}: LSTM-ARS trial 1, mean 1040; {_HC_CONFIRM}/lstm.json: mean 1265, the best of 4; "
             "trial 13, the plan's best, 417)"}
 _MOUNTAINCAR_PROVENANCE = {"default": "experiments/learner/results/tune.db, *-MountainCarContinuous-v0-300000-mc "
                                       "trial 0 (enqueued; the tuned winners scored lower on seeds 0-9, findings.md)"}
