@@ -19,7 +19,9 @@ those runs only:
   better half of the candidates by their mean so far go on (at least two), and the incumbent always
   does, so the last seed compares the leader with the setting it would replace;
 - the winner: the best mean over rows and seeds after the last seed; beside it its paired difference
-  to the incumbent over the same (row, seed) runs, with a 95% t interval and the t-test's p.
+  to the incumbent over the same (row, seed) runs, with a 95% t interval and the t-test's p. Its
+  setting becomes the family's default in :mod:`snn.tasks` (by hand, with the summary as provenance);
+  once it is, the stage returns that race as it is instead of racing again around the new default.
 
 Records: study job records under ``OUT/confirm/jobs`` (one :class:`~brain_topokit.study.grid.Grid` per
 candidate; the grid's fingerprint holds the setting), so the stage resumes on any machine and never
@@ -173,6 +175,11 @@ def confirm_family(task: str, rows, out, *, seeds=CONFIRM_SEEDS, n_challengers: 
     rows = list(rows)
     seeds = [int(s) for s in seeds]
     plan = TuningPlan(**_check(task, rows, seeds, out))
+    family = policy_family(rows[0])
+    path = Path(out) / "confirm" / task / f"{family}.json"
+    decided = _decided(path, rows, seeds, n_challengers, _fields(get_task(task).ars_for(family)))
+    if decided is not None:
+        return decided
     cands = candidates(out, task, rows, n_challengers)
     finals: dict[tuple[int, str, int], float] = {}
     alive = list(range(len(cands)))
@@ -192,16 +199,26 @@ def confirm_family(task: str, rows, out, *, seeds=CONFIRM_SEEDS, n_challengers: 
             alive = survivors(alive, {i: _mean(finals, i) for i in alive})
     means = {i: _mean(finals, i) for i in range(len(cands))}
     winner = min(alive, key=lambda i: (-means[i], i))
-    summary = {"task": task, "family": policy_family(rows[0]), "rows": rows, "seeds": seeds,
+    summary = {"task": task, "family": family, "rows": rows, "seeds": seeds,
                "n_challengers": n_challengers, "plan": {"steps": plan.steps, "eval_episodes": plan.eval_episodes},
                "candidates": [{"source": c.source, "ars": dict(c.ars), "seeds_raced": reached[i],
                                "row_means": {row: _mean(finals, i, row) for row in rows}, "mean": means[i]}
                               for i, c in enumerate(cands)],
                "winner": winner, "versus_default": _paired(finals, winner, 0)}
-    path = Path(out) / "confirm" / task / f"{summary['family']}.json"
     path.parent.mkdir(parents=True, exist_ok=True)
     write_text_atomic(path, json.dumps(summary, indent=1) + "\n")
     return summary
+
+
+def _decided(path: Path, rows, seeds, n_challengers: int, default) -> dict | None:
+    """The stored race at ``path`` if it was run with these rows, seeds and challengers and its winner is the
+    family's default now (kept, or adopted in ``snn.tasks``): that race is the default's provenance, so it is
+    returned as it is, not rerun with the new default as its incumbent."""
+    if not path.exists():
+        return None
+    stored = json.loads(path.read_text())
+    same = stored["rows"] == list(rows) and stored["seeds"] == list(seeds) and stored["n_challengers"] == n_challengers
+    return stored if same and stored["candidates"][stored["winner"]]["ars"] == dict(default) else None
 
 
 def _mean(finals: dict, candidate: int, row: str | None = None) -> float:

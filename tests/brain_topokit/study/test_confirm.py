@@ -14,6 +14,7 @@ from topokit.errors import ConstraintError
 
 from brain_topokit.study.confirm import candidates, confirm_family, confirm_markdown, survivors
 from brain_topokit.study.tuning import TuningPlan, write_summary
+from snn import tasks
 from snn.tasks import ARSConfig, get_task
 from tests.support.study_fakes import fake_result
 
@@ -84,7 +85,7 @@ def planted_runner(job, grid, cache_dir, *, workers=1, progress=False):
     return replace(result, eval_mean=np.full(len(result.eval_steps), planted(grid, job)))
 
 
-def test_the_race_finds_the_planted_best_keeps_the_incumbent_and_resumes(plans):
+def test_the_race_finds_the_planted_best_keeps_the_incumbent_and_resumes(plans, monkeypatch):
     calls.clear()
     rows, seeds = ["NET-46", "NET-Rand"], (1100, 1101, 1102)
     summary = confirm_family(TASK, rows, plans, seeds=seeds, n_challengers=4, progress=False, runner=planted_runner)
@@ -104,6 +105,11 @@ def test_the_race_finds_the_planted_best_keeps_the_incumbent_and_resumes(plans):
     calls.clear()
     again = confirm_family(TASK, rows, plans, seeds=seeds, n_challengers=4, progress=False, runner=planted_runner)
     assert calls == [] and again == summary                    # every run read back from its record
+    # the winner adopted as the family's default: the decided race is returned as it is, not raced again
+    task = tasks.TASKS[TASK]
+    monkeypatch.setitem(tasks.TASKS, TASK, replace(task, ars=ARSConfig(**summary["candidates"][2]["ars"])))
+    assert confirm_family(TASK, rows, plans, seeds=seeds, n_challengers=4, progress=False,
+                          runner=planted_runner) == summary and calls == []
     table = confirm_markdown(plans)
     assert "NET-Rand trial 1" in table and "| yes |" in table and "40.00" in table
 
