@@ -33,7 +33,7 @@ from __future__ import annotations
 
 import json
 import math
-from dataclasses import dataclass, fields
+from dataclasses import asdict, dataclass, fields
 from numbers import Integral
 from pathlib import Path
 
@@ -42,7 +42,7 @@ from topokit.validation import Interval, Seeds, validate_params
 
 from brain_topokit.study.grid import Grid, check_architecture, policy_family, rule
 from brain_topokit.study.tuning import TuningPlan, plan_trials, read_summaries
-from snn.tasks import ARSConfig, get_task
+from snn.tasks import TASKS, ARSConfig, get_task
 
 CONFIRM_SEEDS = (1100, 1101, 1102)
 N_CHALLENGERS = 4
@@ -122,7 +122,7 @@ def _check(task: str, rows, seeds, out) -> dict:
             raise ConstraintError(f"{row}'s tuning plan on {task} in {out} has {done} finished trials, not all of its "
                                   f"plan; finish it first: topokit study tune --tasks {task} --architectures {row} "
                                   f"--out {out}")
-        plans[row] = s["plan"]
+        plans[row] = asdict(TuningPlan(**s["plan"]))   # a summary from before a plan field existed has its default
     if len({json.dumps(p, sort_keys=True) for p in plans.values()}) > 1:
         raise ConstraintError(f"the rows were tuned by different plans ({plans}); confirm only rows of one plan")
     plan = next(iter(plans.values()))
@@ -242,7 +242,8 @@ def _paired(finals: dict, a: int, b: int) -> dict:
 
 def read_confirmations(out) -> dict[tuple[str, str], dict]:
     """Every confirmation summary under ``out``: ``{(task, family): summary}``."""
-    return {(p.parent.name, p.stem): json.loads(p.read_text()) for p in sorted(Path(out, "confirm").glob("*/*.json"))}
+    return {(p.parent.name, p.stem): json.loads(p.read_text()) for p in sorted(Path(out, "confirm").glob("*/*.json"))
+            if p.parent.name in TASKS}   # not OUT/confirm/cache
 
 
 def confirm_markdown(out) -> str:

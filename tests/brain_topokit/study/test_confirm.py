@@ -12,7 +12,7 @@ optuna = pytest.importorskip("optuna")
 
 from topokit.errors import ConstraintError
 
-from brain_topokit.study.confirm import candidates, confirm_family, confirm_markdown, survivors
+from brain_topokit.study.confirm import candidates, confirm_family, confirm_markdown, read_confirmations, survivors
 from brain_topokit.study.tuning import TuningPlan, write_summary
 from snn import tasks
 from snn.tasks import ARSConfig, get_task
@@ -37,6 +37,11 @@ def _plan(out, row, trials):
             intermediate_values={} if state == "COMPLETE" else {1: value}))
     (out / TASK).mkdir(exist_ok=True)
     write_summary(out / TASK / f"{row}.json", study, PLAN, TASK, row)
+    if row == "NET-Rand":   # a summary written before the plan had an objective: the same plan (the mean)
+        path = out / TASK / f"{row}.json"
+        data = json.loads(path.read_text())
+        del data["plan"]["objective"]
+        path.write_text(json.dumps(data))
 
 
 @pytest.fixture
@@ -110,6 +115,9 @@ def test_the_race_finds_the_planted_best_keeps_the_incumbent_and_resumes(plans, 
     monkeypatch.setitem(tasks.TASKS, TASK, replace(task, ars=ARSConfig(**summary["candidates"][2]["ars"])))
     assert confirm_family(TASK, rows, plans, seeds=seeds, n_challengers=4, progress=False,
                           runner=planted_runner) == summary and calls == []
+    (plans / "confirm" / "cache").mkdir()
+    (plans / "confirm" / "cache" / "0f206a69fe.json").write_text("{}")   # snn.score's cache beside the summaries
+    assert list(read_confirmations(plans)) == [(TASK, "snn")]
     table = confirm_markdown(plans)
     assert "NET-Rand trial 1" in table and "| yes |" in table and "40.00" in table
 
