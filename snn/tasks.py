@@ -405,6 +405,12 @@ _HALFCHEETAH_FAMILY = {"snn": _HALFCHEETAH, "mlp": ARSConfig(4, 2, 0.00538620654
 _HUMANOID = ARSConfig(4, 4, 0.02, 0.0075, reward_shift=5.0)  # ARS paper's alpha/nu/shift, N=230 -> 4 (unmeasured)
 _STANDUP = ARSConfig(4, 4, 0.02, 0.0075)                     # (unmeasured)
 _MOUNTAINCAR = ARSConfig(4, 2, 0.02, 0.3)                    # N=8 -> 4 (37 updates)
+# MountainCar: the learner study's setting for every family, until every ARS row's plan (docs/study/tuning,
+# as HalfCheetah's) and its confirmation stage (docs/study/tuning/confirm/MountainCarContinuous-v0): it kept
+# the setting for the snn family (its challengers, each a row's best, missed the flag on other rows' seeds) and
+# gave mlp and lstm their trial 13, exact values.
+_MOUNTAINCAR_FAMILY = {"snn": _MOUNTAINCAR, "mlp": ARSConfig(4, 2, 0.00636230899820213, 0.05076853732892194),
+                       "lstm": ARSConfig(4, 2, 0.0069357994224274805, 0.1316515562780069)}
 
 _HC_PLAN = "docs/study/tuning/HalfCheetah-v4.db (16 trials, seeds 1000-1002, mean)"
 _HC_CONFIRM = "confirmed on seeds 1100-1102 (docs/study/tuning/confirm/HalfCheetah-v4"
@@ -414,15 +420,24 @@ _HALFCHEETAH_PROVENANCE = {
     "mlp": f"{_HC_PLAN}: MLP-ARS trial 10, mean 1876; {_HC_CONFIRM}/mlp.json: mean 2359, the best of 4)",
     "lstm": f"{_HC_PLAN}: LSTM-ARS trial 1, mean 1040; {_HC_CONFIRM}/lstm.json: mean 1265, the best of 4; "
             "trial 13, the plan's best, 417)"}
-_MOUNTAINCAR_PROVENANCE = {"default": "experiments/learner/results/tune.db, *-MountainCarContinuous-v0-300000-mc "
-                                      "trial 0 (enqueued; the tuned winners scored lower on seeds 0-9, findings.md)"}
+_MC_LEARNER = ("experiments/learner/results/tune.db, *-MountainCarContinuous-v0-300000-mc trial 0 (enqueued; the "
+               "tuned winners scored lower on seeds 0-9, findings.md)")
+_MC_PLAN = "docs/study/tuning/MountainCarContinuous-v0.db (16 trials, seeds 1000-1002, mean)"
+_MC_CONFIRM = "confirmed on seeds 1100-1102 (docs/study/tuning/confirm/MountainCarContinuous-v0"
+_MOUNTAINCAR_PROVENANCE = {
+    "default": _MC_LEARNER,
+    "snn": f"{_MC_LEARNER}; {_MC_CONFIRM}/snn.json: mean 90.7 over 12 runs, the best of 5)",
+    "mlp": f"{_MC_PLAN}: MLP-ARS trial 13, mean 97.06; {_MC_CONFIRM}/mlp.json: mean 97.36, the best of 5; "
+           "the old default 93.56)",
+    "lstm": f"{_MC_PLAN}: LSTM-ARS trial 13, mean 98.30; {_MC_CONFIRM}/lstm.json: mean 98.36, the best of 5; "
+            "the old default 95.77)"}
 
 #: the study row that tunes each policy family's default (brain_topokit.study.tuning)
 _STUDY_ROW = {"snn": "NET-46", "mlp": "MLP-ARS", "lstm": "LSTM-ARS", "linear": "Linear-ARS"}
 
 TASKS = {t.name: t for t in (
     Task("MountainCarContinuous-v0", "MountainCarContinuous-v0", _MOUNTAINCAR, max_episode_steps=999,
-         provenance=_MOUNTAINCAR_PROVENANCE),
+         family_ars=_MOUNTAINCAR_FAMILY, provenance=_MOUNTAINCAR_PROVENANCE),
     Task("HalfCheetah-v5", "HalfCheetah-v5", _HALFCHEETAH, family_ars=_HALFCHEETAH_FAMILY,
          provenance=_HALFCHEETAH_PROVENANCE),
     Task("HalfCheetah-v4", "HalfCheetah-v4", _HALFCHEETAH, family_ars=_HALFCHEETAH_FAMILY,

@@ -55,7 +55,8 @@ def test_tune_row_records_every_trial_and_refuses_another_plan(tmp_path):
     study = tune_row("MountainCarContinuous-v0", "MLP-ARS", tmp_path, **kw)
     summary = json.loads((tmp_path / "MountainCarContinuous-v0" / "MLP-ARS.json").read_text())
     assert (tmp_path / "MountainCarContinuous-v0.db").stat().st_size > 0
-    assert summary["n_finished"] == 2 == len(study.trials) and summary["plan"]["seeds"] == [1000, 1001]
+    finished = [t for t in study.trials if t.state.name in ("COMPLETE", "PRUNED")]   # enqueued points may wait
+    assert summary["n_finished"] == 2 == len(finished) and summary["plan"]["seeds"] == [1000, 1001]
     first = summary["trials"][0]
     assert first["params"] == enqueued("MountainCarContinuous-v0", "MLP-ARS")[0]   # the shared first point
     assert first["state"] == "COMPLETE" and first["value"] == pytest.approx(sum(first["seed_values"].values()) / 2)
