@@ -365,10 +365,12 @@ def versionsmarkdown_table(grid: Grid) -> str:
 #: Where each row's hyperparameters come from (``snn.tasks``, ``snn.sb3``), task by task.
 TUNING_TEXT = (
     "Where the rows' settings come from, task by task (each row's setting and its source: the table below). "
-    "MountainCarContinuous: one ARS setting for every ARS row (N = 4, b = 2, α 0.02, ν 0.3). Two tuning plans "
-    "(next section: the worst of 5 tuning seeds for every ARS row, the mean over 3 for most); on the "
+    "MountainCarContinuous: the SNN rows share one ARS setting (N = 4, b = 2, α 0.02, ν 0.3). Two tuning plans "
+    "(next section: the mean over 3 tuning seeds for every ARS row, the worst of 5 for most); on the "
     "report's seeds their per-row winners helped one row and hurt others, failing on seeds the tuning seeds "
-    "never showed (docs/study/tuning*/report_runs), so the shared setting stays. HalfCheetah: every ARS row "
+    "never showed (docs/study/tuning*/report_runs). The confirmation stage of the first plan (below) kept the "
+    "shared setting for the SNN family (each row's best missed the flag on other rows) and gave MLP-ARS and "
+    "LSTM-ARS their trial 13. HalfCheetah: every ARS row "
     "was tuned by the same plan (16 trials, 300k steps, 3 tuning seeds, successive halving); a family's "
     "default is the setting with the best mean over all its rows' tuning seeds among those each row ran on "
     "every seed: for the four SNN rows the enqueued N = 4, b = 2, α 0.02, ν 0.03, for MLP-ARS and LSTM-ARS "
