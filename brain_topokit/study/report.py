@@ -442,9 +442,11 @@ def settings_markdown(grid: Grid) -> str:
 def _ars_text(grid: Grid) -> str:
     per_task = []
     for task in grid.tasks:
-        for family, label in (("snn", "SNNs"), ("mlp", "baselines")):
-            a = grid.ars_config(task, family)
-            per_task.append(f"{task} ({label}) {ars_label(a)}"
+        groups: dict = {}   # families sharing a setting share its entry
+        for family, label in (("snn", "SNNs"), ("mlp", "MLP"), ("lstm", "LSTM")):
+            groups.setdefault(grid.ars_config(task, family), []).append(label)
+        for a, labels in groups.items():
+            per_task.append(f"{task} ({', '.join(labels)}) {ars_label(a)}"
                             + (f", survival bonus {a.reward_shift:g} removed in training" if a.reward_shift else ""))
         for _, arch, _ in (t for t in grid.tuned if t[0] == task):
             a = grid.row_ars(task, arch)

@@ -319,3 +319,15 @@ def test_rows_beyond_the_paper_are_marked_in_table1():
     assert "NET-46-M4: atlas.presets, every connectome edge among the paper's regions, with 4 LIF neurons per motor region;" in text
     assert "NIR-exact" in text and "(beyond the paper)" not in text
     assert [a for a in grid.architectures if beyond_the_paper(a)] == ["NET-46-M4", "NET-46-LIF"]
+
+
+def test_the_header_names_each_familys_setting():
+    """Every ARS family's setting per task, families with one setting in one entry (HalfCheetah's LSTM
+    default differs from its MLP's; the Humanoid tasks share one for all)."""
+    from brain_topokit.study.report import _ars_text
+
+    text = _ars_text(paper_grid(seeds=1, tasks=["HalfCheetah", "Humanoid"], architectures=["NET-46"]))
+    assert "HalfCheetah-v4 (SNNs) N=4, b=2, α=0.02, ν=0.03" in text
+    assert "HalfCheetah-v4 (LSTM) N=2, b=2, α=0.02, ν=0.042" in text
+    assert "HalfCheetah-v4 (MLP) N=4, b=2, α=0.005386" in text
+    assert "Humanoid-v4 (SNNs, MLP, LSTM) N=4, b=4" in text
