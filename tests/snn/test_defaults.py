@@ -2,6 +2,7 @@
 least 30 updates within 300k steps; train() warns when a budget allows fewer than 10."""
 
 import warnings
+from dataclasses import asdict
 
 import pytest
 
@@ -89,3 +90,25 @@ def test_train_warns_only_when_it_uses_an_untuned_default():
     with warnings.catch_warnings():
         warnings.simplefilter("error", UntunedDefaultWarning)
         train(policy, task, protocol=short, progress=False, ars=ARSConfig(2, 1, 0.02, 0.03))
+
+
+def test_a_default_from_a_confirmation_stage_is_that_races_winner():
+    """A default whose provenance cites a race (docs/study/tuning/confirm/<task>/<family>.json) has the
+    race's winning setting, exactly: the hand-copied values in snn/tasks.py match the record."""
+    import json
+    import re
+
+    from tests.support.paths import ROOT
+
+    cited = 0
+    for task in TASKS.values():
+        for family in ("snn", "mlp", "lstm"):
+            found = re.search(r"(docs/study/tuning/confirm/[\w.-]+)/(\w+)\.json", task.provenance_of(family) or "")
+            if not found:
+                continue
+            assert found.group(2) == family, (task.name, family, found.group(0))
+            race = json.loads((ROOT / f"{found.group(1)}/{family}.json").read_text())
+            assert race["task"] == task.name.replace("-v5", "-v4")   # -v5 shares -v4's defaults
+            assert race["candidates"][race["winner"]]["ars"] == asdict(task.ars_for(family)), (task.name, family)
+            cited += 1
+    assert cited >= 6   # MountainCar's and HalfCheetah's three families
