@@ -15,6 +15,10 @@ reward sinks the trial). Two pruners stop weak trials early:
   only if that mean is in the best half of the trials that reached the same rung (rungs after 1, 2,
   4, ... seeds), so a trial costs 1 + 1/2 + 1/4 ... seeds on average instead of ``len(seeds)``.
 
+A trial that samples exactly the parameters of a finished trial takes that trial's result without
+training (training is deterministic in the parameters and seed); a resumed study's sampler is seeded
+by ``sampler_seed`` plus the number of trials stored, so a restart does not propose its first points again.
+
 A search-space entry maps a parameter name to a range:
 
 - ``(low, high)`` -- uniform float (ints if both are ints), ``(low, high, "log")`` -- log-uniform;
@@ -315,7 +319,8 @@ def tune(policy, task, *, n_trials: int, steps: int, seeds=(1000,), space: dict 
                **({"aggregate": aggregate} if aggregate != "mean" else {})}  # studies made before pruners had names stay resumable
     optuna.logging.set_verbosity(optuna.logging.WARNING)
     study = _open_study(storage, study_name or f"{label}-{task.name}", setting, dists, enqueue,
-                        sampler=optuna.samplers.TPESampler(seed=sampler_seed, n_startup_trials=startup_trials),
+                        sampler_for=lambda n: optuna.samplers.TPESampler(seed=sampler_seed + n,
+                                                                         n_startup_trials=startup_trials),
                         pruner=_pruner(pruner, steps))
     learner = _Learner(policy if sb3 else None, build, task, protocol, dists, base, policy_kwargs)
     objective = partial(_objective, learner=learner, seeds=seeds, steps=steps, metric=metric, pruner=pruner,
@@ -343,13 +348,15 @@ def _check_budget(task, protocol: Protocol, n_directions: int) -> None:
                               "give more steps, a smaller n_directions or a shorter max_episode_steps")
 
 
-def _open_study(storage, name: str, setting: dict, dists: dict, enqueue, *, sampler, pruner):
+def _open_study(storage, name: str, setting: dict, dists: dict, enqueue, *, sampler_for, pruner):
     """The optuna study ``name``: new (``setting`` stored, ``enqueue`` queued) or resumed, refused
-    when it was stored with another setting (every differing key named)."""
+    when it was stored with another setting (every differing key named). Its sampler is
+    ``sampler_for(number of trials stored)``: a resumed study's sampler is seeded by its history, not by
+    the seed that proposed its first trials (it would propose them again)."""
     import optuna
 
     study = optuna.create_study(storage=storage, study_name=name, direction="maximize", load_if_exists=True,
-                                sampler=sampler, pruner=pruner)
+                                pruner=pruner)
     stored = study.user_attrs.get("setting")
     if stored is None:
         study.set_user_attr("setting", setting)
@@ -363,6 +370,7 @@ def _open_study(storage, name: str, setting: dict, dists: dict, enqueue, *, samp
                          for k in sorted(set(setting) | set(stored)) if stored.get(k) != setting.get(k))
         raise ConstraintError(f"the stored study {name!r} was run with another setting ({diff}); "
                               "resume it with the same arguments or give another study_name (nothing was changed)")
+    study.sampler = sampler_for(len(study.trials))
     return study
 
 
@@ -401,6 +409,9 @@ def _objective(trial, *, learner: _Learner, seeds, steps: int, metric: str, prun
     import optuna
 
     fit = learner(trial)
+    same = _finished_twin(trial)
+    if same is not None:
+        return _replay(trial, same, seeds)
     values = []
     for k, seed in enumerate(seeds):
         def report(step, mean, std, k=k):
@@ -415,6 +426,30 @@ def _objective(trial, *, learner: _Learner, seeds, steps: int, metric: str, prun
             if trial.should_prune():
                 raise optuna.TrialPruned()
     return float(aggregate(values))
+
+
+def _finished_twin(trial):
+    """A finished trial of the study with exactly ``trial``'s parameters, or None. Training is deterministic
+    in (parameters, seed), so a twin's result is this trial's: samplers that restart from the same seed
+    (a resumed or a second process) can propose a point again."""
+    import optuna
+
+    finished = (optuna.trial.TrialState.COMPLETE, optuna.trial.TrialState.PRUNED)
+    return next((t for t in trial.study.get_trials(deepcopy=False, states=finished)
+                 if t.number != trial.number and t.params == trial.params), None)
+
+
+def _replay(trial, twin, seeds) -> float:
+    """``twin``'s outcome as ``trial``'s, without training: its per-seed values, its value, or its pruning."""
+    import optuna
+
+    trial.set_user_attr("twin_of", twin.number)
+    for seed in seeds:
+        if f"seed{seed}" in twin.user_attrs:
+            trial.set_user_attr(f"seed{seed}", twin.user_attrs[f"seed{seed}"])
+    if twin.state == optuna.trial.TrialState.PRUNED:
+        raise optuna.TrialPruned()
+    return float(twin.value)
 
 
 def _pruner(name: str, steps: int):

@@ -225,3 +225,32 @@ def test_a_trial_with_fewer_directions_than_the_base_keeps_b_within_n():
         assert (ars.n_directions, ars.top_directions, ars.noise, ars.step_size, ars.reward_shift) == \
             (n, b, 0.01, 0.02, 5.0)
         assert extra == {}
+
+
+def test_a_point_proposed_again_takes_its_twins_result_without_training(tmp_path, monkeypatch):
+    """A space of one point: every trial after the first is its twin (training is deterministic in the
+    parameters and seed), so it takes the first one's per-seed values and value and trains nothing."""
+    import snn.training
+
+    calls = []
+    real = snn.training.train
+    monkeypatch.setattr(snn.training, "train", lambda *a, **k: calls.append(k["seed"]) or real(*a, **k))
+    study = tune("linear", "MountainCarContinuous-v0", n_trials=3, steps=2000, seeds=(1000, 1001),
+                 space={"noise": [0.3]}, ars=ARSConfig(4, 2, 0.02, 0.3), protocol=SHORT, pruner="none",
+                 storage=f"sqlite:///{tmp_path / 's.db'}", progress=False)
+    first, *twins = study.trials
+    assert calls == [1000, 1001]
+    assert all(t.value == first.value and t.user_attrs["twin_of"] == 0 for t in twins)
+    assert all(t.user_attrs["seed1001"] == first.user_attrs["seed1001"] for t in twins)
+
+
+def test_a_resumed_study_samples_from_a_seed_of_its_history(tmp_path):
+    """Two resumptions of one study, one trial each: the second proposes a new point, not the first one's
+    again (a sampler restarted from the same seed over a similar history would)."""
+    storage = f"sqlite:///{tmp_path / 's.db'}"
+    kw = dict(steps=2000, seeds=(1000,), space={"step_size": (0.01, 0.1, "log")}, ars=ARSConfig(4, 2, 0.02, 0.3),
+              protocol=SHORT, storage=storage, study_name="mc", progress=False, startup_trials=10)
+    tune("linear", "MountainCarContinuous-v0", n_trials=1, **kw)
+    study = tune("linear", "MountainCarContinuous-v0", n_trials=2, **kw)
+    assert study.trials[0].params != study.trials[1].params
+    assert "twin_of" not in study.trials[1].user_attrs
