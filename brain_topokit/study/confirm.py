@@ -126,9 +126,6 @@ def _check(task: str, rows, seeds, out) -> dict:
     if len({json.dumps(p, sort_keys=True) for p in plans.values()}) > 1:
         raise ConstraintError(f"the rows were tuned by different plans ({plans}); confirm only rows of one plan")
     plan = next(iter(plans.values()))
-    if len(set(seeds)) < len(seeds):
-        raise ConstraintError(f"seeds {list(seeds)} repeat a seed (a rung each: a repeat would count its runs twice); "
-                              "give distinct seeds")
     low = [s for s in seeds if s < FIRST_TUNING_SEED]
     if low:
         raise ConstraintError(f"seeds {low} are below {FIRST_TUNING_SEED}, the study's report seeds; give seeds "

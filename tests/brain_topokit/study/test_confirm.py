@@ -140,7 +140,7 @@ def test_paired_interval_against_a_hand_computed_t_interval(plans):
 def test_refusals(plans):
     rows = ["NET-46", "NET-Rand"]
     for seeds, words in (((1001, 1100), "the plan's tuning seeds"), ((5, 1100), "report seeds"),
-                         ((1100, 1100), "repeat a seed")):
+                         ((1100, 1100), "distinct seeds")):
         with pytest.raises(ConstraintError, match=words):
             confirm_family(TASK, rows, plans, seeds=seeds, progress=False, runner=planted_runner)
     with pytest.raises(ConstraintError, match="several policy families"):
