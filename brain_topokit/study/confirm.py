@@ -33,7 +33,7 @@ from __future__ import annotations
 
 import json
 import math
-from dataclasses import asdict, dataclass, fields
+from dataclasses import asdict, dataclass
 from numbers import Integral
 from pathlib import Path
 
@@ -41,7 +41,7 @@ from topokit.errors import ConstraintError
 from topokit.validation import Interval, Seeds, validate_params
 
 from brain_topokit.study.grid import Grid, check_architecture, policy_family, rule
-from brain_topokit.study.tuning import TuningPlan, plan_trials, read_summaries
+from brain_topokit.study.tuning import TuningPlan, plan_trials, read_summaries, setting_text
 from snn.tasks import TASKS, ARSConfig, get_task
 
 CONFIRM_SEEDS = (1100, 1101, 1102)
@@ -63,7 +63,7 @@ class Candidate:
 
 
 def _fields(config: ARSConfig) -> tuple[tuple[str, float], ...]:
-    return tuple((f.name, getattr(config, f.name)) for f in fields(ARSConfig))
+    return tuple(asdict(config).items())
 
 
 def candidates(out, task: str, rows, n_challengers: int = N_CHALLENGERS) -> list[Candidate]:
@@ -260,8 +260,7 @@ def confirm_markdown(out) -> str:
             won = i == s["winner"]
             rows.append({"task": task, "family": family, "candidate": c["source"], "seeds_raced": c["seeds_raced"],
                          "runs": c["seeds_raced"] * len(s["rows"]), "mean": round(c["mean"], 2),
-                         "setting": ", ".join(f"{k}={v:.4g}" if isinstance(v, float) else f"{k}={v}"
-                                              for k, v in sorted(c["ars"].items())),
+                         "setting": setting_text(c["ars"]),
                          "winner": "yes" if won else "",
                          "winner_minus_default": (f"{vs['difference']:.2f}" + (
                              f" ({vs['ci_low']:.2f} to {vs['ci_high']:.2f}, p {vs['p']:.2g}, n {vs['n']})"

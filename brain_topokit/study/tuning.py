@@ -198,6 +198,11 @@ def read_summaries(out) -> dict[tuple[str, str], dict]:
     return {(p.parent.name, p.stem): json.loads(p.read_text()) for p in sorted(Path(out).glob("*/*.json"))}
 
 
+def setting_text(setting: dict) -> str:
+    """``"k=v, ..."`` of a setting's fields, sorted, floats to 4 significant digits (the reports' tables)."""
+    return ", ".join(f"{k}={v:.4g}" if isinstance(v, float) else f"{k}={v}" for k, v in sorted(setting.items()))
+
+
 def fairness_markdown(out) -> str:
     """The "Tuning fairness" section: per task and row, the plan, trials finished and pruned, seeds
     run, and the best setting with its mean over the tuning seeds (from the records in ``out``)."""
@@ -215,8 +220,7 @@ def fairness_markdown(out) -> str:
                      "seeds_run": s["seeds_run"], "steps_per_trial_seed": s["plan"]["steps"],
                      "tuning_seeds": " ".join(map(str, s["plan"]["seeds"])), "objective": s["plan"].get("objective", "mean"),
                      "best_trial": best.get("trial"), "best_mean": None if not best else round(best["value"], 2),
-                     "best_setting": ", ".join(f"{k}={v:.4g}" if isinstance(v, float) else f"{k}={v}"
-                                               for k, v in sorted(setting.items()))})
+                     "best_setting": setting_text(setting)})
     if not rows:
         return "No row has been tuned by the shared protocol yet (`topokit study tune`)."
     frame = pd.DataFrame(rows)
