@@ -24,8 +24,8 @@ those runs only:
   once it is, the stage returns that race as it is instead of racing again around the new default.
 
 Records: study job records under ``OUT/confirm/jobs`` (one :class:`~brain_topokit.study.grid.Grid` per
-candidate; the grid's fingerprint holds the setting), so the stage resumes on any machine and never
-retrains a run; the race is recomputed from the records. ``OUT/confirm/<task>/<family>.json`` is its
+candidate and seed; the grid's fingerprint holds the setting), so the stage resumes on any machine and never
+retrains a run; a rung's runs share one pool of ``jobs`` worker processes; the race is recomputed from the records. ``OUT/confirm/<task>/<family>.json`` is its
 summary (:func:`confirm_family`).
 """
 
@@ -156,9 +156,10 @@ def confirm_family(task: str, rows, out, *, seeds=CONFIRM_SEEDS, n_challengers: 
     n_challengers : int, default 4
         Trials raced against the incumbent.
     jobs : int, default 1
-        Jobs at a time (worker processes of :func:`brain_topokit.study.run.run_study`).
+        Jobs at a time: a rung's runs (every candidate alive on every row) share one pool of worker
+        processes (:func:`brain_topokit.study.run.run_studies`).
     runner : callable, optional
-        :func:`~brain_topokit.study.run.run_study`'s job runner (tests).
+        :func:`~brain_topokit.study.run.run_studies`'s job runner (tests).
 
     Returns
     -------
@@ -169,7 +170,7 @@ def confirm_family(task: str, rows, out, *, seeds=CONFIRM_SEEDS, n_challengers: 
     """
     from topokit.files import write_text_atomic
 
-    from brain_topokit.study.run import run_study
+    from brain_topokit.study.run import run_studies
 
     task = get_task(task).name
     rows = list(rows)
@@ -185,16 +186,17 @@ def confirm_family(task: str, rows, out, *, seeds=CONFIRM_SEEDS, n_challengers: 
     alive = list(range(len(cands)))
     reached = {}
     for rung, seed in enumerate(seeds):
-        for i in alive:
-            grid = Grid(tuple(rows), (task,), (seed,), plan.protocol(), ars=cands[i].ars)
-            run = run_study(grid, Path(out) / "confirm", jobs=jobs, progress=False, runner=runner)
-            if run.failed:
-                raise ConstraintError(f"{len(run.failed)} confirmation job(s) failed ({run.failed[0].job.label}: "
-                                      f"{run.failed[0].error}); run the stage again to retry them")
+        grids = [Grid(tuple(rows), (task,), (seed,), plan.protocol(), ars=cands[i].ars) for i in alive]
+        runs = run_studies(grids, Path(out) / "confirm", jobs=jobs, progress=progress, runner=runner)
+        failed = [r for run in runs for r in run.failed]
+        if failed:
+            raise ConstraintError(f"{len(failed)} confirmation job(s) failed ({failed[0].job.label}: "
+                                  f"{failed[0].error}); run the stage again to retry them")
+        for i, run in zip(alive, runs):
             finals.update({(i, r.job.architecture, seed): float(r.result.final_mean) for r in run.records})
             reached[i] = rung + 1
-            if progress:
-                print(f"{task} {cands[i].source}: seed {seed} done")
+        if progress:
+            print(f"{task} {family}: seed {seed} done for {', '.join(cands[i].source for i in alive)}")
         if rung < len(seeds) - 1:
             alive = survivors(alive, {i: _mean(finals, i) for i in alive})
     means = {i: _mean(finals, i) for i in range(len(cands))}

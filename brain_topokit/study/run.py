@@ -28,6 +28,8 @@ from dataclasses import asdict, dataclass
 from functools import cache
 from pathlib import Path
 
+from topokit.errors import ConstraintError
+
 from brain_topokit.study.grid import REFERENCE, Grid, Job, policy_family, resolve, snn_options
 from snn.jobs import run_jobs
 from snn.training import ALGORITHM_VERSION, TrainResult, config_hash
@@ -209,31 +211,46 @@ def run_study(grid: Grid, out, *, backend: str = "processes", jobs: int = 1, wor
     the default runner a done record is reused only if it was trained under the configuration the job
     has now (:func:`job_hashes`); a custom runner's records are checked for integrity only.
     """
+    return run_studies([grid], out, backend=backend, jobs=jobs, workers=workers, progress=progress,
+                       retry_failed=retry_failed, runner=runner)[0]
+
+
+def run_studies(grids, out, *, backend: str = "processes", jobs: int = 1, workers: int = 1, progress: bool = True,
+                retry_failed: bool = True, runner=None) -> tuple[StudyRun, ...]:
+    """:func:`run_study` of several grids at once: their pending jobs share one pool of ``jobs`` at a time
+    (e.g. every candidate of a confirmation rung, :mod:`brain_topokit.study.confirm`), each grid's records
+    in its own files (``record_path``: the grid's fingerprint). One :class:`StudyRun` per grid, in order."""
     from tqdm.auto import tqdm
 
     from topokit.files import move_aside
 
-    out = Path(out)
-    found, stale = current_records(grid, out, check_configuration=runner is None)
-    for job in stale:
-        move_aside(record_path(out, grid, job), STALE_REASON, suffix=".stale")
-    runner = runner or run_job
+    out, grids = Path(out), list(grids)
+    if len({grid.fingerprint() for grid in grids}) < len(grids):
+        raise ConstraintError("grids repeats a grid (the same fingerprint, so the same record files); give each once")
+    check, runner = runner is None, runner or run_job
     cache_dir = str(out / "cache")
-    records = {job: r for job, r in found.items() if r.status == "done" or not retry_failed}
-    pending = [job for job in grid.jobs() if job not in records]
+    records, pending = [], []
+    for g, grid in enumerate(grids):
+        found, stale = current_records(grid, out, check_configuration=check)
+        for job in stale:
+            move_aside(record_path(out, grid, job), STALE_REASON, suffix=".stale")
+        records.append({job: r for job, r in found.items() if r.status == "done" or not retry_failed})
+        pending += [(g, job) for job in grid.jobs() if job not in records[g]]
 
-    def finish(rec: JobRecord, bar) -> None:
-        records[rec.job] = rec
-        write_job_record(record_path(out, grid, rec.job), rec.to_dict(grid))
+    def finish(g: int, rec: JobRecord, bar) -> None:
+        records[g][rec.job] = rec
+        write_job_record(record_path(out, grids[g], rec.job), rec.to_dict(grids[g]))
         if rec.status == "failed":
             bar.write(f"FAILED {rec.job.label}: {rec.error}")
         bar.update()
 
-    with tqdm(total=len(grid.jobs()), initial=len(records), desc="study", unit="job", disable=not progress) as bar:
-        items = [(runner, job, grid, cache_dir, workers, progress and jobs == 1 and backend == "processes")
-                 for job in pending]
+    total = sum(len(grid.jobs()) for grid in grids)
+    with tqdm(total=total, initial=total - len(pending), desc="study", unit="job", disable=not progress) as bar:
+        items = [(runner, job, grids[g], cache_dir, workers, progress and jobs == 1 and backend == "processes")
+                 for g, job in pending]
         for index, rec, error in run_jobs(_execute, items, backend=backend, jobs=jobs, cpus_per_job=workers):
-            finish(rec if error is None else JobRecord(pending[index], "failed", 0.0,
-                                                       error=f"{error.message}; rerun the study to retry"), bar)
-    ordered = tuple(records[j] for j in grid.jobs() if j in records)
-    return StudyRun(out, ordered, len(pending))
+            g, job = pending[index]
+            finish(g, rec if error is None else JobRecord(job, "failed", 0.0,
+                                                          error=f"{error.message}; rerun the study to retry"), bar)
+    return tuple(StudyRun(out, tuple(records[g][j] for j in grid.jobs() if j in records[g]),
+                          sum(1 for h, _ in pending if h == g)) for g, grid in enumerate(grids))

@@ -118,7 +118,8 @@ def register(subparsers) -> None:
                    help=f"best trials raced against each family's default (default {N_CHALLENGERS})")
     c.add_argument("--gym-version", default="v4", choices=GYM_VERSIONS, help="gymnasium MuJoCo version (default v4)")
     c.add_argument("--out", type=Path, default=Path("results/study/tuning"), help="the plan's folder (`study tune --out`)")
-    c.add_argument("--jobs", type=int, default=1, help="jobs in parallel (default 1)")
+    c.add_argument("--jobs", type=int, default=1,
+                   help="jobs in parallel: a rung's runs, every candidate on every row, share them (default 1)")
     c.add_argument("--quiet", action="store_true", help="no progress")
     c.set_defaults(run=run_confirm)
 

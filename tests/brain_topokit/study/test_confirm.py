@@ -3,6 +3,7 @@
 retraining, and the refusals."""
 
 import json
+import shutil
 from dataclasses import asdict, replace
 
 import numpy as np
@@ -120,6 +121,20 @@ def test_the_race_finds_the_planted_best_keeps_the_incumbent_and_resumes(plans, 
     assert list(read_confirmations(plans)) == [(TASK, "snn")]
     table = confirm_markdown(plans)
     assert "NET-Rand trial 1" in table and "| yes |" in table and "40.00" in table
+
+
+def planted_only(job, grid, cache_dir, *, workers=1, progress=False):
+    """planted_runner without the call log (it runs in worker processes)."""
+    result = fake_result(job, grid)
+    return replace(result, eval_mean=np.full(len(result.eval_steps), planted(grid, job)))
+
+
+def test_a_rung_in_parallel_races_as_in_one_process(plans, tmp_path):
+    rows = ["NET-46", "NET-Rand"]
+    serial = confirm_family(TASK, rows, plans, n_challengers=4, progress=False, runner=planted_only)
+    shutil.rmtree(plans / "confirm")
+    parallel = confirm_family(TASK, rows, plans, n_challengers=4, jobs=2, progress=False, runner=planted_only)
+    assert parallel == serial and serial["candidates"][serial["winner"]]["ars"]["step_size"] == 0.06
 
 
 def test_paired_interval_against_a_hand_computed_t_interval(plans):

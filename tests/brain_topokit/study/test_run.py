@@ -1,4 +1,5 @@
-"""run_study: failures recorded without stopping the study, resumption without redoing jobs, kill -9."""
+"""run_study: failures recorded without stopping the study, resumption without redoing jobs, kill -9;
+run_studies: several grids in one pool."""
 
 from __future__ import annotations
 
@@ -11,8 +12,10 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from topokit.errors import ConstraintError
+
 from brain_topokit.study.grid import paper_grid
-from brain_topokit.study.run import record_path, run_study
+from brain_topokit.study.run import record_path, run_studies, run_study
 from tests.support import study_fakes
 from tests.support.paths import ROOT
 from tests.support.study_fakes import fake_final, fake_result, fake_runner
@@ -178,6 +181,28 @@ def test_parallel_jobs_match_serial(tmp_path):
     parallel = run_study(grid, tmp_path / "b", runner=fake_runner, progress=False, jobs=2)
     assert [r.job for r in parallel.records] == [r.job for r in serial.records]
     assert np.allclose([r.result.final_mean for r in parallel.records], [r.result.final_mean for r in serial.records])
+
+
+def test_several_grids_share_one_pool_each_with_its_own_records(tmp_path):
+    a = paper_grid(architectures=["NET-46"], **TINY)
+    b = a.with_protocol(steps=600)
+    calls = []
+    runs = run_studies([a, b], tmp_path / "x", runner=counting_runner(calls), progress=False)
+    assert len(calls) == 4 and [r.executed for r in runs] == [2, 2]
+    for grid, run in zip((a, b), runs):
+        assert tuple(r.job for r in run.records) == grid.jobs()
+        for job in grid.jobs():
+            stored = json.loads(record_path(tmp_path / "x", grid, job).read_text())["record"]
+            assert stored["protocol"]["steps"] == grid.protocol.steps
+    assert runs[1].records[0].result.train_steps == 600
+    again = []
+    assert [r.executed for r in run_studies([b, a], tmp_path / "x", runner=counting_runner(again), progress=False)] == [0, 0]
+    assert again == []
+    alone = run_study(b, tmp_path / "y", runner=fake_runner, progress=False)
+    pooled = run_studies([a, b], tmp_path / "z", runner=fake_runner, progress=False, jobs=2)[1]
+    assert [r.result.final_mean for r in pooled.records] == [r.result.final_mean for r in alone.records]
+    with pytest.raises(ConstraintError, match="repeats a grid"):
+        run_studies([a, b, a], tmp_path / "w", runner=fake_runner, progress=False)
 
 
 def test_real_tiny_grid_trains_and_resumes_from_the_score_cache(tmp_path):
