@@ -19,6 +19,12 @@ A trial that samples exactly the parameters of a finished trial takes that trial
 training (training is deterministic in the parameters and seed); a resumed study's sampler is seeded
 by ``sampler_seed`` plus the number of trials stored, so a restart does not propose its first points again.
 
+Several processes may tune one stored study at once: a process starts a trial only while the finished
+and running trials are fewer than ``n_trials`` (so none trains a trial beyond the plan), and a
+running trial records optuna's heartbeat every :data:`HEARTBEAT_S` seconds; one silent for
+:data:`STALE_AFTER_S` (its process was killed or its machine lost) is marked failed by the next
+process that opens the study, and its place is trained again.
+
 A search-space entry maps a parameter name to a range:
 
 - ``(low, high)`` -- uniform float (ints if both are ints), ``(low, high, "log")`` -- log-uniform;
@@ -40,6 +46,8 @@ from __future__ import annotations
 import inspect
 import math
 import sqlite3
+import warnings
+from contextlib import contextmanager
 from dataclasses import asdict, dataclass, replace
 from functools import partial
 from numbers import Integral
@@ -52,6 +60,8 @@ from topokit.validation import Boolean, InstanceOf, Interval, Options, Seeds, va
 from snn.tasks import ARSConfig, Protocol, get_task
 
 PRUNERS = ("median", "halving", "none")
+#: a running trial's heartbeat period, and the silence after which it is taken for dead (seconds)
+HEARTBEAT_S, STALE_AFTER_S = 60, 600
 #: a trial's value over its seeds
 AGGREGATES = {"mean": lambda values: sum(values) / len(values), "min": min}
 ARS_PARAMS = ("n_directions", "top_directions", "top_fraction", "step_size", "noise")
@@ -199,7 +209,8 @@ def tune(policy, task, *, n_trials: int, steps: int, seeds=(1000,), space: dict 
     task : Task or str
         The task.
     n_trials : int
-        Total number of finished (complete or pruned) trials the study should have (>= 1).
+        Total number of finished (complete or pruned) trials the study should have (>= 1); a process
+        starts no trial while the finished and running ones (of every process) reach it.
     steps : int
         Training steps per seed and trial (at least one ARS update).
     seeds : sequence of int, default (1000,)
@@ -318,20 +329,23 @@ def tune(policy, task, *, n_trials: int, steps: int, seeds=(1000,), space: dict 
                **({"pruner": pruner} if pruner != "median" else {}),
                **({"aggregate": aggregate} if aggregate != "mean" else {})}  # studies made before pruners had names stay resumable
     optuna.logging.set_verbosity(optuna.logging.WARNING)
-    study = _open_study(storage, study_name or f"{label}-{task.name}", setting, dists, enqueue,
+    study = _open_study(_storage(storage), study_name or f"{label}-{task.name}", setting, dists, enqueue,
                         sampler_for=lambda n: optuna.samplers.TPESampler(seed=sampler_seed + n,
                                                                          n_startup_trials=startup_trials),
                         pruner=_pruner(pruner, steps))
     learner = _Learner(policy if sb3 else None, build, task, protocol, dists, base, policy_kwargs)
     objective = partial(_objective, learner=learner, seeds=seeds, steps=steps, metric=metric, pruner=pruner,
                         aggregate=AGGREGATES[aggregate])
-    done = sum(t.state in (optuna.trial.TrialState.COMPLETE, optuna.trial.TrialState.PRUNED) for t in study.trials)
-    todo = max(0, n_trials - done)
+    with _stable_enough():
+        optuna.storages.fail_stale_trials(study)
+    states = optuna.trial.TrialState
+    finished, taken = (states.COMPLETE, states.PRUNED), (states.COMPLETE, states.PRUNED, states.RUNNING)
+    done = len(study.get_trials(deepcopy=False, states=finished))
+    todo = max(0, n_trials - len(study.get_trials(deepcopy=False, states=taken)))
     if todo:
-        # stop when the storage holds n_trials finished trials, also those of another process tuning
-        # the same study at the same time (each process alone would run its own todo)
-        finished = (optuna.trial.TrialState.COMPLETE, optuna.trial.TrialState.PRUNED)
-        callbacks = [optuna.study.MaxTrialsCallback(n_trials, states=finished)] + ([callback] if callback else [])
+        # stop when the storage holds n_trials finished or running trials, also those of another process
+        # tuning the same study at the same time (each process alone would run its own todo)
+        callbacks = [optuna.study.MaxTrialsCallback(n_trials, states=taken)] + ([callback] if callback else [])
         if progress:
             callbacks.append(_printer(done, n_trials))
         study.optimize(objective, n_trials=todo, callbacks=callbacks, gc_after_trial=False)
@@ -346,6 +360,27 @@ def _check_budget(task, protocol: Protocol, n_directions: int) -> None:
         raise ConstraintError(f"a trial budget of {protocol.steps} steps is smaller than one ARS update of {task.name} "
                               f"(2 N x episode length = 2 x {n_directions} x {length} = {per_update} steps); "
                               "give more steps, a smaller n_directions or a shorter max_episode_steps")
+
+
+def _storage(url: str | None):
+    """optuna's storage at ``url`` with the heartbeat of running trials (this module's docstring); None:
+    in memory."""
+    import optuna
+
+    if url is None:
+        return None
+    with _stable_enough():
+        return optuna.storages.RDBStorage(url, heartbeat_interval=HEARTBEAT_S, grace_period=STALE_AFTER_S)
+
+
+@contextmanager
+def _stable_enough():
+    """optuna's heartbeat, without its ExperimentalWarning (a feature since optuna 2.9, used as documented)."""
+    import optuna
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", optuna.exceptions.ExperimentalWarning)
+        yield
 
 
 def _open_study(storage, name: str, setting: dict, dists: dict, enqueue, *, sampler_for, pruner):

@@ -53,6 +53,40 @@ def test_a_study_tuned_by_two_processes_at_once_stops_at_n_trials(tmp_path):
     assert len(other) == 2 and len(ours) == 2 and len(study.trials) == 4   # not 4 of its own
 
 
+def _running_elsewhere(storage_url, name):
+    """A trial of study ``name`` started now by "another process": RUNNING, with a fresh heartbeat."""
+    storage = optuna.storages.RDBStorage(storage_url, heartbeat_interval=60)
+    trial = optuna.load_study(study_name=name, storage=storage).ask()
+    storage.record_heartbeat(trial._trial_id)
+    return trial.number
+
+
+def test_a_trial_running_in_another_process_holds_its_place_in_the_plan(tmp_path):
+    storage = f"sqlite:///{tmp_path / 'study.db'}"
+    kw = dict(steps=2000, seeds=(1000,), space=SPACE, storage=storage, study_name="mc",
+              ars=ARSConfig(4, 2, 0.02, 0.3), protocol=SHORT, progress=False)
+    tune("linear", "MountainCarContinuous-v0", n_trials=1, **kw)
+    running = _running_elsewhere(storage, "mc")
+    study = tune("linear", "MountainCarContinuous-v0", n_trials=2, **kw)   # 1 finished + 1 running: none to start
+    assert [t.state.name for t in study.trials] == ["COMPLETE", "RUNNING"] and study.trials[1].number == running
+
+
+def test_a_silent_running_trial_is_failed_and_its_place_trained_again(tmp_path, monkeypatch):
+    import time
+
+    import snn.tuning
+
+    storage = f"sqlite:///{tmp_path / 'study.db'}"
+    kw = dict(steps=2000, seeds=(1000,), space=SPACE, storage=storage, study_name="mc",
+              ars=ARSConfig(4, 2, 0.02, 0.3), protocol=SHORT, progress=False)
+    tune("linear", "MountainCarContinuous-v0", n_trials=1, **kw)
+    _running_elsewhere(storage, "mc")
+    monkeypatch.setattr(snn.tuning, "STALE_AFTER_S", 1)
+    time.sleep(2.5)                                        # its process died: no heartbeat for over 1 s
+    study = tune("linear", "MountainCarContinuous-v0", n_trials=2, **kw)
+    assert [t.state.name for t in study.trials] == ["COMPLETE", "FAIL", "COMPLETE"]
+
+
 def test_snn_graph_tunes_a_policy_parameter(tmp_path):
     from atlas.presets import net46
 

@@ -139,12 +139,14 @@ def run_tune(args) -> int:
     output_folder(args.out)
     for task in tasks:
         for name in args.architectures:
-            tune_row(task, name, args.out, n_trials=args.trials, steps=args.steps, seeds=args.seeds,
-                     objective=args.objective, progress=not args.quiet)
+            study = tune_row(task, name, args.out, n_trials=args.trials, steps=args.steps, seeds=args.seeds,
+                             objective=args.objective, progress=not args.quiet)
             summary = read_summaries(args.out)[task, name]   # the plan's trials (brain_topokit.study.tuning.write_summary)
             best = summary["best"] or {"value": float("nan"), "params": None}
+            running = sum(t.state.name == "RUNNING" for t in study.get_trials(deepcopy=False))
             print(f"{task} {name}: best {best['value']:.2f} {best['params']} ({summary['n_finished']} trials"
-                  + (f"; {len(summary['beyond_plan'])} beyond the plan, not counted)" if "beyond_plan" in summary else ")"))
+                  + (f"; {len(summary['beyond_plan'])} beyond the plan, not counted" if "beyond_plan" in summary else "")
+                  + (f"; {running} running in another process" if running else "") + ")")
     return 0
 
 
