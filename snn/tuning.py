@@ -336,7 +336,7 @@ def tune(policy, task, *, n_trials: int, steps: int, seeds=(1000,), space: dict 
     learner = _Learner(policy if sb3 else None, build, task, protocol, dists, base, policy_kwargs)
     objective = partial(_objective, learner=learner, seeds=seeds, steps=steps, metric=metric, pruner=pruner,
                         aggregate=AGGREGATES[aggregate])
-    with _stable_enough():
+    with _quiet_experimental():
         optuna.storages.fail_stale_trials(study)
     states = optuna.trial.TrialState
     finished, taken = (states.COMPLETE, states.PRUNED), (states.COMPLETE, states.PRUNED, states.RUNNING)
@@ -369,12 +369,12 @@ def _storage(url: str | None):
 
     if url is None:
         return None
-    with _stable_enough():
+    with _quiet_experimental():
         return optuna.storages.RDBStorage(url, heartbeat_interval=HEARTBEAT_S, grace_period=STALE_AFTER_S)
 
 
 @contextmanager
-def _stable_enough():
+def _quiet_experimental():
     """optuna's heartbeat, without its ExperimentalWarning (a feature since optuna 2.9, used as documented)."""
     import optuna
 
