@@ -123,12 +123,24 @@ class FamilyDesign:
                 "ars_snn": {t: asdict(replace(get_task(t).ars_for("snn"), **dict(self.ars))) for t in self.tasks}}
 
 
-def core_hours(jobs) -> float | None:
-    """Core-hours of ``jobs`` at one NET-46 job's measured wall time per task (:data:`SECONDS_PER_JOB`);
-    None when a task has no measurement."""
-    if any(j.task not in SECONDS_PER_JOB for j in jobs):
+def core_hours(jobs, seconds_per_job: dict | None = None) -> float | None:
+    """Core-hours of ``jobs`` at ``seconds_per_job[task]`` (e.g. :func:`measured_seconds_per_job`), else at
+    one NET-46 job's measured wall time (:data:`SECONDS_PER_JOB`); None when a task has neither."""
+    seconds = {**SECONDS_PER_JOB, **(seconds_per_job or {})}
+    if any(j.task not in seconds for j in jobs):
         return None
-    return sum(SECONDS_PER_JOB[j.task] for j in jobs) / 3600
+    return sum(seconds[j.task] for j in jobs) / 3600
+
+
+def measured_seconds_per_job(records, at_least: int = 5) -> dict[str, float]:
+    """``{task: median wall seconds}`` of the done ``records`` (:func:`read_records`) of every task with at
+    least ``at_least`` of them: what a design's next jobs will cost on this machine, roughly."""
+    import numpy as np
+
+    walls: dict[str, list[float]] = {}
+    for r in records:
+        walls.setdefault(r["job"]["task"], []).append(float(r["wall_s"]))
+    return {task: float(np.median(w)) for task, w in walls.items() if len(w) >= at_least}
 
 
 def _prepare(design: FamilyDesign, task: str) -> dict:

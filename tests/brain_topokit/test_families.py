@@ -48,12 +48,22 @@ def test_core_hours_by_hand():
         [Job("Humanoid-v4", "a", 0)] * 360
     assert families.core_hours(jobs) == pytest.approx((981 * 31.1 + 981 * 60.1 + 360 * 134.0) / 3600)
     assert families.core_hours([Job("Pendulum-v1", "a", 0)]) is None
+    # measured on this machine's records: the median per task with at least 5 of them, else NET-46's
+    records = [{"job": {"task": "MountainCarContinuous-v0"}, "wall_s": w} for w in (10, 20, 15, 16, 90)] + \
+        [{"job": {"task": "HalfCheetah-v4"}, "wall_s": 1.0}]
+    measured = families.measured_seconds_per_job(records)
+    assert measured == {"MountainCarContinuous-v0": 16.0}
+    assert families.core_hours(jobs, measured) == pytest.approx((981 * 16.0 + 981 * 60.1 + 360 * 134.0) / 3600)
+    assert families.core_hours([Job("Pendulum-v1", "a", 0)], {"Pendulum-v1": 36.0}) == pytest.approx(0.01)
 
 
 def test_a_tiny_run_end_to_end_resumes_and_reports_from_the_records(tmp_path, capsys, monkeypatch):
     out = tmp_path / "out"
     assert main([*TINY, "--out", str(out)]) == 0
-    assert "12 jobs trained now, 12 of 12 done" in capsys.readouterr().out
+    printed = capsys.readouterr().out
+    # none recorded yet: 12 jobs at NET-46's 31.1 s on MountainCar
+    assert "= 12 jobs, 0 with a record in --out; the other 12 take about 0.1 core-hours" in printed
+    assert "12 jobs trained now, 12 of 12 done" in printed
     paths = sorted((out / "jobs").glob("*/*/seed*.json"))
     assert len(paths) == 12 and all(p.stat().st_size < 4000 for p in paths)  # small, meant to be committed
     rewards = pd.read_csv(out / "rewards.csv")
@@ -83,7 +93,8 @@ def test_a_tiny_run_end_to_end_resumes_and_reports_from_the_records(tmp_path, ca
 
     monkeypatch.setattr(families, "run_job", no_training)
     assert main([*TINY, "--out", str(out)]) == 0
-    assert "0 jobs trained now, 12 of 12 done" in capsys.readouterr().out
+    printed = capsys.readouterr().out
+    assert "= 12 jobs, 12 with a record in --out\n" in printed and "0 jobs trained now, 12 of 12 done" in printed
 
     capsys.readouterr()
     assert main([*TINY, "--steps", "3000", "--out", str(out)]) == 2  # another setting into the same folder

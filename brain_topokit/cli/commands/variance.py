@@ -98,10 +98,14 @@ def run(args) -> int:
                                        args.final_episodes, tuple(sorted(ars_overrides(args).items())))
         structure.check_settings(args.out, {**design.settings(), "commands": [command] if command else []})
         structure.feature_table({n: g for n, (_, g) in design.topologies.items()}, args.out / "features.csv")
-        hours = families.core_hours(design.jobs())
-        print(f"{len(design.topologies)} topologies x {len(tasks)} tasks x {args.seeds} seeds = {len(design.jobs())} jobs"
-              + (f" (about {hours:.1f} core-hours at NET-46's wall time per job, before any finished record is reused)"
-                 if hours is not None else ""))
+        records = families.read_records(args.out)
+        recorded = {(r["job"]["task"], r["job"]["architecture"], r["job"]["seed"]) for r in records}
+        left = [j for j in design.jobs() if (j.task, j.architecture, j.seed) not in recorded]
+        hours = families.core_hours(left, families.measured_seconds_per_job(records))
+        print(f"{len(design.topologies)} topologies x {len(tasks)} tasks x {args.seeds} seeds = {len(design.jobs())} jobs, "
+              f"{len(design.jobs()) - len(left)} with a record in --out"
+              + (f"; the other {len(left)} take about {hours:.1f} core-hours (per task, the median wall time of the "
+                 "finished jobs in --out, else NET-46's)" if hours is not None and left else ""))
         done = families.run_design(design, args.out, jobs=args.jobs, workers=args.workers, backend=args.backend,
                                    cache_dir=args.cache, progress=not args.quiet)
         print(f"{done['trained']} jobs trained now, {done['done']} of {len(design.jobs())} done"
