@@ -26,10 +26,12 @@ rewards and state, and the best setting), rewritten after every trial.
 from __future__ import annotations
 
 import json
+import math
 from dataclasses import asdict, dataclass
-from numbers import Integral
+from numbers import Integral, Real
 from pathlib import Path
 
+from topokit.errors import ConstraintError
 from topokit.validation import Interval, Options, Seeds, validate_params
 
 from brain_topokit.study.grid import PAPER_ARCHITECTURES, check_architecture, resolve, rule
@@ -39,6 +41,9 @@ from snn.tuning import AGGREGATES
 
 TUNING_SEEDS = (1000, 1001, 1002)
 N_TRIALS = 16
+#: ARS's choices of N: at most 4 keeps >= 37 updates in 300k steps of 1000-step episodes; where episodes
+#: end early (MountainCar at the flag) a plan may offer more (``topokit study tune --directions``)
+DIRECTIONS = (2, 4)
 #: the ARS noise range per task (rewards of different scales need perturbations of different sizes:
 #: MountainCar's sparse reward is only reached by large ones, the Humanoids fall under large ones)
 _NOISE = {"MountainCarContinuous": (0.05, 1.0, "log"), "HalfCheetah": (0.01, 0.3, "log"),
@@ -54,17 +59,23 @@ class TuningPlan:
     seeds: tuple[int, ...] = TUNING_SEEDS
     eval_episodes: int = 5
     objective: str = "mean"       # the trial's value over its seeds: "mean" or "min" (snn.tune's aggregate)
+    directions: tuple[int, ...] = DIRECTIONS   # ARS's choices of N
+    noise: tuple[float, float] | None = None   # ARS's noise range (log-uniform); None: the task's (_NOISE)
 
     def protocol(self) -> Protocol:
         """One evaluation, at the end of training (successive halving needs no learning curve)."""
         return Protocol(steps=self.steps, eval_every=self.steps, eval_episodes=self.eval_episodes)
 
 
-def search_space(task: str, architecture: str) -> dict:
-    """The search space of ``architecture``'s optimiser family on ``task`` (the same for every row of the family)."""
+def search_space(task: str, architecture: str, plan: TuningPlan | None = None) -> dict:
+    """The search space of ``architecture``'s optimiser family on ``task`` under ``plan`` (default
+    :class:`TuningPlan`; the same for every row of the family): for ARS the step size, the noise (the
+    plan's range, else the task's), N among the plan's ``directions`` and the top fraction."""
+    plan = plan or TuningPlan()
     if rule(architecture) != "ARS":
         return _ppo_space(get_task(task).name)
-    return {"step_size": (0.005, 0.2, "log"), "noise": _NOISE[paper_task(get_task(task).name)], "n_directions": [2, 4],
+    noise = (*plan.noise, "log") if plan.noise is not None else _NOISE[paper_task(get_task(task).name)]
+    return {"step_size": (0.005, 0.2, "log"), "noise": tuple(noise), "n_directions": [int(n) for n in plan.directions],
             "top_fraction": [0.5, 1.0]}
 
 
@@ -86,13 +97,14 @@ def _ppo_space(task: str) -> dict:
     return space
 
 
-def enqueued(task: str, architecture: str) -> list[dict]:
+def enqueued(task: str, architecture: str, plan: TuningPlan | None = None) -> list[dict]:
     """The points every row of the family tries first: for ARS every family's current default on the
-    task (the same list for every ARS row), for PPO rl-baselines3-zoo's entry (within the space)."""
+    task that lies in the plan's space (the same list for every ARS row), for PPO rl-baselines3-zoo's
+    entry (within the space)."""
     from snn.sb3 import sb3_options
 
     task_ = get_task(task)
-    space = search_space(task, architecture)
+    space = search_space(task, architecture, plan)
     if rule(architecture) != "ARS":
         zoo = sb3_options(resolve(architecture), task_)
         return [{k: v for k, v in zoo.items() if k in space}] if zoo else []
@@ -101,9 +113,15 @@ def enqueued(task: str, architecture: str) -> list[dict]:
         a = task_.ars_for(family)
         point = {"step_size": a.step_size, "noise": a.noise, "n_directions": a.n_directions,
                  "top_fraction": a.top_directions / a.n_directions}
-        if point not in points:
+        if point not in points and _inside(point, space):
             points.append(point)
     return points
+
+
+def _inside(point: dict, space: dict) -> bool:
+    """Whether every value of ``point`` is one of its choices or within its ``(low, high[, "log"])`` range."""
+    return all(v in space[k] if isinstance(space[k], list) else space[k][0] <= v <= space[k][1]
+               for k, v in point.items())
 
 
 def _policy_kwargs(task: str, architecture: str) -> dict:
@@ -117,7 +135,7 @@ def _policy_kwargs(task: str, architecture: str) -> dict:
 @validate_params(n_trials=Interval(Integral, 1), steps=Interval(Integral, 1), seeds=Seeds(count_ok=False),
                  objective=Options(tuple(AGGREGATES), "tuning objective"))
 def tune_row(task: str, architecture: str, out, *, n_trials: int = N_TRIALS, steps: int = 300_000,
-             seeds=TUNING_SEEDS, objective: str = "mean", progress: bool = True):
+             seeds=TUNING_SEEDS, objective: str = "mean", directions=DIRECTIONS, noise=None, progress: bool = True):
     """Tune one row of Table 1 on one task by the shared protocol (this module's docstring).
 
     Parameters
@@ -128,10 +146,11 @@ def tune_row(task: str, architecture: str, out, *, n_trials: int = N_TRIALS, ste
         A study architecture (:func:`brain_topokit.study.grid.check_architecture`).
     out : path-like
         The tuning folder: ``OUT/<task>.db`` and ``OUT/<task>/<architecture>.json``.
-    n_trials, steps, seeds, objective
+    n_trials, steps, seeds, objective, directions, noise
         The plan (:class:`TuningPlan`; ``objective="min"``: the worst seed, for sparse-reward tasks
-        where the mean of a few seeds cannot see failures); compare rows only under the same plan. Resuming a study with
-        another plan is refused, naming the difference.
+        where the mean of a few seeds cannot see failures; ``directions``: ARS's choices of N, ``noise``:
+        its ``(low, high)`` range, default the task's); compare rows only under the same plan. Resuming a
+        study with another plan is refused, naming the difference.
 
     Returns
     -------
@@ -142,7 +161,8 @@ def tune_row(task: str, architecture: str, out, *, n_trials: int = N_TRIALS, ste
 
     task = get_task(task).name
     check_architecture(architecture)
-    plan = TuningPlan(n_trials=int(n_trials), steps=int(steps), seeds=tuple(int(s) for s in seeds), objective=objective)
+    plan = TuningPlan(n_trials=int(n_trials), steps=int(steps), seeds=tuple(int(s) for s in seeds), objective=objective,
+                      directions=_directions(directions), noise=_noise_range(noise))
     out = Path(out)
     (out / task).mkdir(parents=True, exist_ok=True)
     summary = out / task / f"{architecture}.json"
@@ -151,13 +171,33 @@ def tune_row(task: str, architecture: str, out, *, n_trials: int = N_TRIALS, ste
         write_summary(summary, study, plan, task, architecture)
 
     study = tune(resolve(architecture), task, n_trials=plan.n_trials, steps=plan.steps, seeds=plan.seeds,
-                 space=search_space(task, architecture), storage=f"sqlite:///{out / (task + '.db')}",
+                 space=search_space(task, architecture, plan), storage=f"sqlite:///{out / (task + '.db')}",
                  study_name=architecture, policy_kwargs=_policy_kwargs(task, architecture),
                  protocol=plan.protocol(), pruner="halving", aggregate=plan.objective,
-                 enqueue=enqueued(task, architecture),
+                 enqueue=enqueued(task, architecture, plan),
                  progress=progress, callback=record)
     write_summary(summary, study, plan, task, architecture)
     return study
+
+
+def _directions(directions) -> tuple[int, ...]:
+    values = tuple(directions)
+    if not values or any(not isinstance(n, Integral) or isinstance(n, bool) or n < 1 for n in values) \
+            or len(set(values)) < len(values):
+        raise ConstraintError(f"directions={list(values)}: give distinct integers >= 1, ARS's choices of N "
+                              f"(default {list(DIRECTIONS)})")
+    return tuple(sorted(int(n) for n in values))
+
+
+def _noise_range(noise) -> tuple[float, float] | None:
+    if noise is None:
+        return None
+    values = tuple(noise)
+    if len(values) != 2 or not all(isinstance(v, Real) and math.isfinite(v) for v in values) \
+            or not 0 < values[0] < values[1]:
+        raise ConstraintError(f"noise={list(values)}: give (low, high) with 0 < low < high, ARS's noise range "
+                              "(or None: the task's)")
+    return float(values[0]), float(values[1])
 
 
 def write_summary(path: Path, study, plan: TuningPlan, task: str, architecture: str) -> None:

@@ -48,7 +48,7 @@ HELP = "reproduce the paper's experiments (Table 1, Figures 5-7) as a resumable 
 def register(subparsers) -> None:
     from brain_topokit.study.confirm import CONFIRM_SEEDS, N_CHALLENGERS
     from brain_topokit.study.grid import DEFAULT_SELECT_TOP, GYM_VERSIONS, PAPER_ARCHITECTURES, PAPER_TASKS
-    from brain_topokit.study.tuning import N_TRIALS, TUNING_SEEDS
+    from brain_topokit.study.tuning import DIRECTIONS, N_TRIALS, TUNING_SEEDS
     from snn.jobs import JOB_BACKENDS
 
     p = subparsers.add_parser("study", help=HELP,
@@ -96,6 +96,11 @@ def register(subparsers) -> None:
     t.add_argument("--steps", type=int, default=300_000, help="training steps per trial and seed (default 300k)")
     t.add_argument("--seeds", type=int, nargs="+", default=list(TUNING_SEEDS),
                    help=f"tuning seeds of every trial (default {' '.join(map(str, TUNING_SEEDS))}; never report them)")
+    t.add_argument("--directions", type=int, nargs="+", default=list(DIRECTIONS), metavar="N",
+                   help=f"ARS's choices of N, the directions per update (default {' '.join(map(str, DIRECTIONS))}: "
+                   ">= 37 updates in 300k steps of 1000-step episodes; more where episodes end early)")
+    t.add_argument("--noise", type=float, nargs=2, metavar=("LOW", "HIGH"),
+                   help="ARS's noise range, log-uniform (default: the task's)")
     t.add_argument("--objective", default="mean", choices=("mean", "min"),
                    help="a trial's value over its seeds: mean (default) or min, the worst seed (sparse rewards)")
     t.add_argument("--gym-version", default="v4", choices=GYM_VERSIONS, help="gymnasium MuJoCo version (default v4)")
@@ -125,6 +130,8 @@ def register(subparsers) -> None:
 
 
 def run_tune(args) -> int:
+    from topokit.errors import ConstraintError
+
     from brain_topokit.cli.checks import at_least, output_folder
     from brain_topokit.study.grid import check_architecture, task_id
     from brain_topokit.study.tuning import read_summaries, tune_row
@@ -133,6 +140,12 @@ def run_tune(args) -> int:
         at_least(flag, getattr(args, flag[2:]), 1)
     for seed in args.seeds:
         at_least("--seeds", seed, 0)
+    for n in args.directions:
+        at_least("--directions", n, 1)
+    if len(set(args.directions)) < len(args.directions):
+        raise ConstraintError(f"--directions {' '.join(map(str, args.directions))} repeats a value; give distinct N")
+    if args.noise is not None and not 0 < args.noise[0] < args.noise[1]:
+        raise ConstraintError(f"--noise {args.noise[0]:g} {args.noise[1]:g}: give LOW HIGH with 0 < LOW < HIGH")
     tasks = [task_id(t, args.gym_version) for t in args.tasks]
     for name in args.architectures:
         check_architecture(name)
@@ -140,7 +153,8 @@ def run_tune(args) -> int:
     for task in tasks:
         for name in args.architectures:
             study = tune_row(task, name, args.out, n_trials=args.trials, steps=args.steps, seeds=args.seeds,
-                             objective=args.objective, progress=not args.quiet)
+                             objective=args.objective, directions=args.directions, noise=args.noise,
+                             progress=not args.quiet)
             summary = read_summaries(args.out)[task, name]   # the plan's trials (brain_topokit.study.tuning.write_summary)
             best = summary["best"] or {"value": float("nan"), "params": None}
             running = sum(t.state.name == "RUNNING" for t in study.get_trials(deepcopy=False))

@@ -49,7 +49,10 @@ def test_study_tune_bad_input_is_one_line(tmp_path, capsys):
     for argv, match in (([*base, "--tasks", "CartPole", "--trials", "1"], "CartPole"),
                         ([*base, "--tasks", "MountainCarContinuous", "--trials", "0"], "--trials"),
                         ([*base, "--tasks", "MountainCarContinuous", "--seeds", "-1"], "--seeds"),
-                        ([*base, "--tasks", "MountainCarContinuous", "--architectures", "NET-47"], "NET-47")):
+                        ([*base, "--tasks", "MountainCarContinuous", "--architectures", "NET-47"], "NET-47"),
+                        ([*base, "--tasks", "MountainCarContinuous", "--directions", "0", "4"], "--directions"),
+                        ([*base, "--tasks", "MountainCarContinuous", "--directions", "4", "4"], "--directions"),
+                        ([*base, "--tasks", "MountainCarContinuous", "--noise", "0.3", "0.1"], "--noise")):
         assert main(argv) == 2
         err = capsys.readouterr().err.strip()
         assert len(err.splitlines()) == 1 and "Traceback" not in err and match in err, err

@@ -10,7 +10,7 @@ pytest.importorskip("optuna")
 from topokit.errors import ConstraintError
 
 from brain_topokit.study.grid import PAPER_ARCHITECTURES, rule
-from brain_topokit.study.tuning import enqueued, search_space, tune_row
+from brain_topokit.study.tuning import TuningPlan, enqueued, search_space, tune_row
 from snn.tasks import get_task
 from snn.tuning import _distribution
 
@@ -41,6 +41,28 @@ def test_enqueued_points_lie_in_the_space(task, row):
         for name, value in point.items():
             dist = _distribution(name, space[name])
             assert dist._contains(dist.to_internal_repr(value)), (name, value, space[name])
+
+
+def test_a_plan_with_more_directions_and_another_noise_range():
+    task = "MountainCarContinuous-v0"
+    wide = TuningPlan(directions=(2, 4, 8, 16), noise=(0.01, 1.0))
+    space = search_space(task, "NET-46", wide)
+    assert space["n_directions"] == [2, 4, 8, 16] and space["noise"] == (0.01, 1.0, "log")
+    assert search_space(task, "NET-46") == {**space, "n_directions": [2, 4], "noise": (0.05, 1.0, "log")}
+    assert enqueued(task, "NET-46", wide) == enqueued(task, "NET-46")    # every family's default lies in both
+    # a default outside a plan's space is not enqueued (optuna would refuse it): MLP-ARS's nu 0.0508, LSTM's 0.132
+    narrow = enqueued(task, "NET-46", TuningPlan(noise=(0.2, 1.0)))
+    assert [p["noise"] for p in narrow] == [0.3]
+
+
+@pytest.mark.parametrize("kw, match", [({"directions": ()}, "directions"), ({"directions": (4, 4)}, "directions"),
+                                       ({"directions": (0, 4)}, "directions"), ({"directions": (2.5,)}, "directions"),
+                                       ({"noise": (0.3, 0.1)}, "noise"), ({"noise": (0.0, 0.1)}, "noise"),
+                                       ({"noise": (0.1,)}, "noise")])
+def test_a_bad_plan_space_is_refused_before_any_work(tmp_path, kw, match):
+    with pytest.raises(ConstraintError, match=match):
+        tune_row("MountainCarContinuous-v0", "NET-46", tmp_path, n_trials=1, steps=8000, progress=False, **kw)
+    assert not (tmp_path / "MountainCarContinuous-v0.db").exists()
 
 
 def test_zoo_entry_of_mountaincar_is_enqueued_for_ppo():
