@@ -314,9 +314,9 @@ def train(policy, task, *, seed: int = 0, protocol: Protocol = Protocol(), ars: 
     n_updates = updates_within(ars, protocol.steps, max_steps)
     if n_updates < WARN_UPDATES:
         warnings.warn(FewUpdatesWarning(
-            f"{protocol.steps} steps allow only {n_updates:.1f} ARS updates on {task.name} (each takes up to 2N x "
-            f"episode length = 2 x {ars.n_directions} x {max_steps} steps); it will barely learn: give more "
-            f"steps or a smaller n_directions"), stacklevel=2)
+            f"{protocol.steps} steps allow only {n_updates:.1f} ARS updates on {task.name} if its episodes run to "
+            f"their limit (each update takes up to 2N x episode length = 2 x {ars.n_directions} x {max_steps} steps); "
+            f"then it will barely learn: give more steps or a smaller n_directions"), stacklevel=2)
     opt = OPTIMIZERS[optimizer](ars, seed)
     config = run_config(policy, task, seed, protocol, ars, optimizer)
     chash = config_hash(config)
