@@ -110,9 +110,14 @@ def settings(tasks, *, seeds: int, protocol, ars_overrides: dict, nulls: int, se
             "algorithm_version": ALGORITHM_VERSION}
 
 
-def check_settings(out: Path, wanted: dict) -> None:
-    """Write ``OUT/settings.json``, or refuse to add jobs of other settings to a folder that has some."""
+def check_settings(out: Path, wanted: dict, *, followed_defaults: bool = False) -> None:
+    """Write ``OUT/settings.json``, or refuse to add jobs of other settings to a folder that has some.
+
+    ``followed_defaults``: ``wanted["ars_snn"]`` is every task's default (no ARS flag given), so a task whose
+    stored setting differs had its default changed (``snn.tasks``): that is recorded with a warning, not
+    refused, and the jobs trained with the old one are set aside as stale and trained again by the runner."""
     import json
+    import warnings
 
     from topokit.errors import ConstraintError
 
@@ -120,8 +125,13 @@ def check_settings(out: Path, wanted: dict) -> None:
     if path.is_file():
         have = json.loads(path.read_text())
         mixed = sorted(k for k in wanted if k not in ("ars_snn", "commands") and have.get(k) != wanted[k])
-        mixed += [f"ars_snn[{t}]" for t, a in wanted["ars_snn"].items() if t in have.get("ars_snn", {})
-                  and have["ars_snn"][t] != a]
+        changed = [t for t, a in wanted["ars_snn"].items() if t in have.get("ars_snn", {}) and have["ars_snn"][t] != a]
+        if followed_defaults:
+            for t in changed:
+                warnings.warn(f"{out}: the SNN default of {t} changed ({have['ars_snn'][t]} -> {wanted['ars_snn'][t]}); "
+                              "its jobs trained with the old one are set aside as *.stale and trained again", stacklevel=2)
+        else:
+            mixed += [f"ars_snn[{t}]" for t in changed]
         if mixed:
             raise ConstraintError(f"{out} holds results made with other settings ({', '.join(mixed)} differ); "
                                   "give another --out, or the same settings to continue it")

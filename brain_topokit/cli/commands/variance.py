@@ -96,7 +96,8 @@ def run(args) -> int:
         design = families.FamilyDesign(families.family_topologies(_brain(args)), tasks, tuple(range(args.seeds)),
                                        replace(protocol(args), max_episode_steps=args.max_episode_steps),
                                        args.final_episodes, tuple(sorted(ars_overrides(args).items())))
-        structure.check_settings(args.out, {**design.settings(), "commands": [command] if command else []})
+        structure.check_settings(args.out, {**design.settings(), "commands": [command] if command else []},
+                                 followed_defaults=not design.ars)
         structure.feature_table({n: g for n, (_, g) in design.topologies.items()}, args.out / "features.csv")
         records = families.read_records(args.out)
         recorded = {(r["job"]["task"], r["job"]["architecture"], r["job"]["seed"]) for r in records}
