@@ -1,9 +1,8 @@
 """Benchmark tasks and their ARS defaults.
 
-Defaults learn in their budget: every default chosen by hand gives at least 30 ARS updates within the
-paper's 300k steps (one update costs up to 2N x max_episode_steps, so N <= 5 for 1000-step episodes;
-``tests/snn/test_defaults.py``); one a confirmation race chose gives at least 10 (no FewUpdatesWarning),
-its learning measured by the race (MountainCar's lstm, N = 8: 20-22 updates, 98.7). The ARS paper's V2-t settings (Mania, Guy & Recht 2018, Table 9:
+Defaults learn in their budget: every default gives at least 30 ARS updates within the paper's 300k
+steps (one update costs up to 2N x max_episode_steps, so N <= 5 for 1000-step episodes;
+``tests/snn/test_defaults.py``). The ARS paper's V2-t settings (Mania, Guy & Recht 2018, Table 9:
 HalfCheetah N=32, b=4, alpha=0.02, nu=0.03; Humanoid N=230, b=230, alpha=0.02, nu=0.0075 with the
 survival bonus (5 per step) subtracted during training only) left about 5 and fewer than 1 update
 in 300k steps. HalfCheetah has per-family defaults (:meth:`Task.ars_for`, keyed by
@@ -119,8 +118,7 @@ class ARSOverrides(Constraint):
         return [3, {"no_such_field": 1}, {"n_directions": 0}, {"step_size": float("nan")}]
 
 
-#: every default ARS setting chosen by hand gives at least this many updates within DEFAULT_BUDGET steps
-#: (episodes at their limit); one a confirmation race chose at least WARN_UPDATES: its race measured it
+#: every default ARS setting gives at least this many updates within DEFAULT_BUDGET steps
 MIN_DEFAULT_UPDATES = 30
 #: train() warns (FewUpdatesWarning) when a budget allows fewer updates than this
 WARN_UPDATES = 10
@@ -410,12 +408,9 @@ _MOUNTAINCAR = ARSConfig(4, 2, 0.02, 0.3)                    # N=8 -> 4 (37 upda
 # MountainCar: the learner study's setting for every family, until every ARS row's plan (docs/study/tuning,
 # as HalfCheetah's) and its confirmation stage (docs/study/tuning/confirm/MountainCarContinuous-v0): it kept
 # the setting for the snn family (its challengers, each a row's best, missed the flag on other rows' seeds) and
-# gave mlp and lstm their trial 13. Then a second plan with N up to 16 and noise from 0.01 (episodes end at the
-# flag, so a large N still leaves many updates; docs/study/tuning-mc-wide) and its race on fresh seeds
-# 1103-1105 gave every family its winner, exact values: snn the setting lstm had then (NET-31's trial 1).
-_MOUNTAINCAR_FAMILY = {"snn": ARSConfig(4, 2, 0.0069357994224274805, 0.1316515562780069),
-                       "mlp": ARSConfig(4, 4, 0.010456216528663076, 0.01428773843807728),
-                       "lstm": ARSConfig(8, 4, 0.005292281887775908, 0.11176644472712692)}
+# gave mlp and lstm their trial 13, exact values.
+_MOUNTAINCAR_FAMILY = {"snn": _MOUNTAINCAR, "mlp": ARSConfig(4, 2, 0.00636230899820213, 0.05076853732892194),
+                       "lstm": ARSConfig(4, 2, 0.0069357994224274805, 0.1316515562780069)}
 
 _HC_PLAN = "docs/study/tuning/HalfCheetah-v4.db (16 trials, seeds 1000-1002, mean)"
 _HC_CONFIRM = "confirmed on seeds 1100-1102 (docs/study/tuning/confirm/HalfCheetah-v4"
@@ -427,17 +422,15 @@ _HALFCHEETAH_PROVENANCE = {
             "trial 13, the plan's best, 417)"}
 _MC_LEARNER = ("experiments/learner/results/tune.db, *-MountainCarContinuous-v0-300000-mc trial 0 (enqueued; the "
                "tuned winners scored lower on seeds 0-9, findings.md)")
-_MC_WIDE_PLAN = ("docs/study/tuning-mc-wide/MountainCarContinuous-v0.db (16 trials, seeds 1000-1002, mean, N in 2-16, "
-                 "noise 0.01-1)")
-_MC_WIDE_CONFIRM = "confirmed on seeds 1103-1105 (docs/study/tuning-mc-wide/confirm/MountainCarContinuous-v0"
+_MC_PLAN = "docs/study/tuning/MountainCarContinuous-v0.db (16 trials, seeds 1000-1002, mean)"
+_MC_CONFIRM = "confirmed on seeds 1100-1102 (docs/study/tuning/confirm/MountainCarContinuous-v0"
 _MOUNTAINCAR_PROVENANCE = {
     "default": _MC_LEARNER,
-    "snn": f"{_MC_WIDE_PLAN}: NET-31 trial 1 (enqueued: lstm's default then), mean 96.89; {_MC_WIDE_CONFIRM}/snn.json: "
-           "mean 93.97 over 12 runs, the best of 5; the old default 82.45)",
-    "mlp": f"{_MC_WIDE_PLAN}: MLP-ARS trial 6, mean 97.52; {_MC_WIDE_CONFIRM}/mlp.json: mean 97.77, the best of 5; "
-           "the old default 96.54)",
-    "lstm": f"{_MC_WIDE_PLAN}: LSTM-ARS trial 13, mean 98.66; {_MC_WIDE_CONFIRM}/lstm.json: mean 98.68, the best of 5; "
-            "the old default 98.34)"}
+    "snn": f"{_MC_LEARNER}; {_MC_CONFIRM}/snn.json: mean 90.7 over 12 runs, the best of 5)",
+    "mlp": f"{_MC_PLAN}: MLP-ARS trial 13, mean 97.06; {_MC_CONFIRM}/mlp.json: mean 97.36, the best of 5; "
+           "the old default 93.56)",
+    "lstm": f"{_MC_PLAN}: LSTM-ARS trial 13, mean 98.30; {_MC_CONFIRM}/lstm.json: mean 98.36, the best of 5; "
+            "the old default 95.77)"}
 
 #: the study row that tunes each policy family's default (brain_topokit.study.tuning)
 _STUDY_ROW = {"snn": "NET-46", "mlp": "MLP-ARS", "lstm": "LSTM-ARS", "linear": "Linear-ARS"}
