@@ -1,8 +1,9 @@
 """Benchmark tasks and their ARS defaults.
 
-Defaults learn in their budget: every default gives at least 30 ARS updates within the paper's 300k
-steps (one update costs up to 2N x max_episode_steps, so N <= 5 for 1000-step episodes;
-``tests/snn/test_defaults.py``). The ARS paper's V2-t settings (Mania, Guy & Recht 2018, Table 9:
+Defaults learn in their budget: every default chosen by hand gives at least 30 ARS updates within the
+paper's 300k steps (one update costs up to 2N x max_episode_steps, so N <= 5 for 1000-step episodes;
+``tests/snn/test_defaults.py``); one a confirmation race chose gives at least 10 (no FewUpdatesWarning),
+its learning measured by the race (MountainCar's mlp, N = 8: 51-59 updates on 10 seeds, 97.9). The ARS paper's V2-t settings (Mania, Guy & Recht 2018, Table 9:
 HalfCheetah N=32, b=4, alpha=0.02, nu=0.03; Humanoid N=230, b=230, alpha=0.02, nu=0.0075 with the
 survival bonus (5 per step) subtracted during training only) left about 5 and fewer than 1 update
 in 300k steps. HalfCheetah has per-family defaults (:meth:`Task.ars_for`, keyed by
@@ -118,7 +119,8 @@ class ARSOverrides(Constraint):
         return [3, {"no_such_field": 1}, {"n_directions": 0}, {"step_size": float("nan")}]
 
 
-#: every default ARS setting gives at least this many updates within DEFAULT_BUDGET steps
+#: every default ARS setting chosen by hand gives at least this many updates within DEFAULT_BUDGET steps
+#: (episodes at their limit); one a confirmation race chose at least WARN_UPDATES: its race measured it
 MIN_DEFAULT_UPDATES = 30
 #: train() warns (FewUpdatesWarning) when a budget allows fewer updates than this
 WARN_UPDATES = 10
@@ -408,8 +410,11 @@ _MOUNTAINCAR = ARSConfig(4, 2, 0.02, 0.3)                    # N=8 -> 4 (37 upda
 # MountainCar: the learner study's setting for every family, until every ARS row's plan (docs/study/tuning,
 # as HalfCheetah's) and its confirmation stage (docs/study/tuning/confirm/MountainCarContinuous-v0): it kept
 # the setting for the snn family (its challengers, each a row's best, missed the flag on other rows' seeds) and
-# gave mlp and lstm their trial 13, exact values.
-_MOUNTAINCAR_FAMILY = {"snn": _MOUNTAINCAR, "mlp": ARSConfig(4, 2, 0.00636230899820213, 0.05076853732892194),
+# gave mlp and lstm their trial 13. A second plan with N up to 16 and noise from 0.01 (episodes end at the flag,
+# so a large N still leaves many updates; docs/study/tuning-mc-wide) raced on 10 fresh seeds (its 3-seed race's
+# winners missed the flag on report seeds: tuning-mc-wide/report_runs) gave snn NET-46's trial 12 and mlp its
+# trial 14 and kept lstm's; exact values.
+_MOUNTAINCAR_FAMILY = {"snn": ARSConfig(4, 2, 0.01722904225059694, 0.15046201092193862), "mlp": ARSConfig(8, 8, 0.015197254244547397, 0.02116269030254322),
                        "lstm": ARSConfig(4, 2, 0.0069357994224274805, 0.1316515562780069)}
 
 _HC_PLAN = "docs/study/tuning/HalfCheetah-v4.db (16 trials, seeds 1000-1002, mean)"
@@ -424,13 +429,16 @@ _MC_LEARNER = ("experiments/learner/results/tune.db, *-MountainCarContinuous-v0-
                "tuned winners scored lower on seeds 0-9, findings.md)")
 _MC_PLAN = "docs/study/tuning/MountainCarContinuous-v0.db (16 trials, seeds 1000-1002, mean)"
 _MC_CONFIRM = "confirmed on seeds 1100-1102 (docs/study/tuning/confirm/MountainCarContinuous-v0"
+_MC_WIDE_PLAN = "docs/study/tuning-mc-wide/MountainCarContinuous-v0.db (16 trials, seeds 1000-1002, mean, N 2-16)"
+_MC_WIDE_RACE = "raced on seeds 1110-1119 (docs/study/tuning-mc-wide/confirm/MountainCarContinuous-v0"
 _MOUNTAINCAR_PROVENANCE = {
     "default": _MC_LEARNER,
-    "snn": f"{_MC_LEARNER}; {_MC_CONFIRM}/snn.json: mean 90.7 over 12 runs, the best of 5)",
-    "mlp": f"{_MC_PLAN}: MLP-ARS trial 13, mean 97.06; {_MC_CONFIRM}/mlp.json: mean 97.36, the best of 5; "
-           "the old default 93.56)",
+    "snn": f"{_MC_WIDE_PLAN}: NET-46 trial 12, mean 97.37; {_MC_WIDE_RACE}/snn.json: mean 90.80 over 40 runs, the "
+           "best of 5; the old default 86.36)",
+    "mlp": f"{_MC_WIDE_PLAN}: MLP-ARS trial 14, mean 97.70; {_MC_WIDE_RACE}/mlp.json: mean 97.87, the best of 5; "
+           "the old default 96.85)",
     "lstm": f"{_MC_PLAN}: LSTM-ARS trial 13, mean 98.30; {_MC_CONFIRM}/lstm.json: mean 98.36, the best of 5; "
-            "the old default 95.77)"}
+            f"the old default 95.77); kept when {_MC_WIDE_RACE}/lstm.json: mean 98.28, the best of 5)"}
 
 #: the study row that tunes each policy family's default (brain_topokit.study.tuning)
 _STUDY_ROW = {"snn": "NET-46", "mlp": "MLP-ARS", "lstm": "LSTM-ARS", "linear": "Linear-ARS"}

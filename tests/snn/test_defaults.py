@@ -8,19 +8,22 @@ import pytest
 
 from snn.errors import FewUpdatesWarning, UntunedDefaultWarning
 from snn.policies import LinearPolicy, make_baseline
-from snn.tasks import DEFAULT_BUDGET, MIN_DEFAULT_UPDATES, TASKS, ARSConfig, Protocol, get_task, updates_within
+from snn.tasks import DEFAULT_BUDGET, MIN_DEFAULT_UPDATES, TASKS, WARN_UPDATES, ARSConfig, Protocol, get_task, updates_within
 from snn.training import train
 
 
 @pytest.mark.parametrize("name", sorted(TASKS))
 def test_every_default_gives_at_least_30_updates_in_300k_steps(name):
+    """30 for a default chosen by hand; 10 (no FewUpdatesWarning) for one a confirmation race chose, which
+    measured its learning."""
     task = TASKS[name]
     configs = {"default": task.ars, **task.family_ars}
     for family, ars in configs.items():
         n = updates_within(ars, DEFAULT_BUDGET, task.max_episode_steps)
         # arithmetic: 2N episodes of at most max_episode_steps per update
         assert n == DEFAULT_BUDGET / (2 * ars.n_directions * task.max_episode_steps)
-        assert n >= MIN_DEFAULT_UPDATES, (name, family, ars, n)
+        raced = "/confirm/" in (task.provenance_of(family) or "")
+        assert n >= (WARN_UPDATES if raced else MIN_DEFAULT_UPDATES), (name, family, ars, n)
         assert 1 <= ars.top_directions <= ars.n_directions
 
 
