@@ -60,8 +60,9 @@ from topokit.validation import Boolean, InstanceOf, Interval, Options, Seeds, va
 from snn.tasks import ARSConfig, Protocol, get_task
 
 PRUNERS = ("median", "halving", "none")
-#: a running trial's heartbeat period, and the silence after which it is taken for dead (seconds)
-HEARTBEAT_S, STALE_AFTER_S = 60, 600
+#: a running trial's heartbeat period, and the silence after which it is taken for dead (seconds; long, since a
+#: process starved of CPU on a loaded machine beats late, and a trial taken for dead is lost)
+HEARTBEAT_S, STALE_AFTER_S = 60, 1800
 #: a trial's value over its seeds
 AGGREGATES = {"mean": lambda values: sum(values) / len(values), "min": min}
 ARS_PARAMS = ("n_directions", "top_directions", "top_fraction", "step_size", "noise")
