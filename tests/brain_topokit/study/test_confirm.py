@@ -46,7 +46,9 @@ def _plan(out, row, trials):
 
 
 @pytest.fixture
-def plans(tmp_path):
+def plans(tmp_path, monkeypatch):
+    # the hand-worked cases race against this incumbent, whatever snn.tasks ships: the task's one default
+    monkeypatch.setitem(tasks.TASKS, TASK, replace(tasks.TASKS[TASK], ars=ARSConfig(4, 2, 0.02, 0.3), family_ars={}))
     # NET-46's ranking: 0.05 (90), 0.04 (80), pruned 0.9; NET-Rand's: 0.06 (70), 0.05 (60, NET-46's best again)
     _plan(tmp_path, "NET-46", [("COMPLETE", 80.0, 0.04), ("COMPLETE", 90.0, 0.05), ("PRUNED", 99.0, 0.9),
                                ("COMPLETE", 10.0, 0.01)])

@@ -25,11 +25,15 @@ def test_every_row_of_a_family_gets_the_same_space_and_first_points(task):
         assert len({repr(search_space(task, a)) for a in rows}) == 1
     assert len({repr(enqueued(task, a)) for a in ARS_ROWS}) == 1
     points = enqueued(task, "NET-46")
-    # every ARS family's current default is tried first, by every ARS row
+    space = search_space(task, "NET-46")
+    # every ARS family's current default inside the default plan's space is tried first, by every ARS row
     for family in ("snn", "mlp", "lstm", "linear"):
         a = get_task(task).ars_for(family)
-        assert {"step_size": a.step_size, "noise": a.noise, "n_directions": a.n_directions,
-                "top_fraction": a.top_directions / a.n_directions} in points
+        inside = a.n_directions in space["n_directions"] and space["noise"][0] <= a.noise <= space["noise"][1] \
+            and space["step_size"][0] <= a.step_size <= space["step_size"][1]
+        point = {"step_size": a.step_size, "noise": a.noise, "n_directions": a.n_directions,
+                 "top_fraction": a.top_directions / a.n_directions}
+        assert (point in points) == inside, (task, family, point)
 
 
 @pytest.mark.parametrize("task", TASKS)
@@ -49,7 +53,9 @@ def test_a_plan_with_more_directions_and_another_noise_range():
     space = search_space(task, "NET-46", wide)
     assert space["n_directions"] == [2, 4, 8, 16] and space["noise"] == (0.01, 1.0, "log")
     assert search_space(task, "NET-46") == {**space, "n_directions": [2, 4], "noise": (0.05, 1.0, "log")}
-    assert enqueued(task, "NET-46", wide) == enqueued(task, "NET-46")    # every family's default lies in both
+    default, more = enqueued(task, "NET-46"), enqueued(task, "NET-46", wide)
+    assert all(p in more for p in default)
+    assert all(p["n_directions"] in (8, 16) for p in more if p not in default)   # only the wider N adds points
     # a default outside a plan's space is not enqueued (optuna would refuse it): MLP-ARS's nu 0.0508, LSTM's 0.132
     narrow = enqueued(task, "NET-46", TuningPlan(noise=(0.2, 1.0)))
     assert [p["noise"] for p in narrow] == [0.3]
