@@ -414,7 +414,8 @@ _MOUNTAINCAR = ARSConfig(4, 2, 0.02, 0.3)                    # N=8 -> 4 (37 upda
 # so a large N still leaves many updates; docs/study/tuning-mc-wide) raced on 10 fresh seeds (its 3-seed race's
 # winners missed the flag on report seeds: tuning-mc-wide/report_runs) gave snn NET-46's trial 12 and mlp its
 # trial 14 and kept lstm's; exact values.
-_MOUNTAINCAR_FAMILY = {"snn": ARSConfig(4, 2, 0.01722904225059694, 0.15046201092193862), "mlp": ARSConfig(8, 8, 0.015197254244547397, 0.02116269030254322),
+_MOUNTAINCAR_FAMILY = {"snn": ARSConfig(4, 2, 0.01722904225059694, 0.15046201092193862),
+                       "mlp": ARSConfig(8, 8, 0.015197254244547397, 0.02116269030254322),
                        "lstm": ARSConfig(4, 2, 0.0069357994224274805, 0.1316515562780069)}
 
 _HC_PLAN = "docs/study/tuning/HalfCheetah-v4.db (16 trials, seeds 1000-1002, mean)"

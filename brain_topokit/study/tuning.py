@@ -75,7 +75,7 @@ def search_space(task: str, architecture: str, plan: TuningPlan | None = None) -
     if rule(architecture) != "ARS":
         return _ppo_space(get_task(task).name)
     noise = (*plan.noise, "log") if plan.noise is not None else _NOISE[paper_task(get_task(task).name)]
-    return {"step_size": (0.005, 0.2, "log"), "noise": tuple(noise), "n_directions": [int(n) for n in plan.directions],
+    return {"step_size": (0.005, 0.2, "log"), "noise": noise, "n_directions": [int(n) for n in plan.directions],
             "top_fraction": [0.5, 1.0]}
 
 
