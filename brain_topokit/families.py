@@ -51,7 +51,7 @@ from topokit.errors import ConstraintError
 
 from brain_topokit.paired import null_name, paired_contrasts
 from brain_topokit.study.grid import Job
-from brain_topokit.study.run import read_job_record, record_path, write_job_record
+from brain_topokit.study.run import STALE_REASON, read_job_record, record_path, write_job_record
 from snn.tasks import Protocol
 from snn.training import ALGORITHM_VERSION, config_hash
 
@@ -133,13 +133,12 @@ def core_hours(jobs, seconds_per_job: dict | None = None) -> float | None:
 
 
 def measured_seconds_per_job(records, at_least: int = 5) -> dict[str, float]:
-    """``{task: median wall seconds}`` of the done ``records`` (:func:`read_records`) of every task with at
-    least ``at_least`` of them: what a design's next jobs will cost on this machine, roughly."""
-    import numpy as np
-
+    """``{task: median wall seconds}`` of the done ``records`` (``JobRecord``, e.g. :attr:`DesignState.done`)
+    of every task with at least ``at_least`` of them: what a design's next jobs will cost on this machine,
+    roughly."""
     walls: dict[str, list[float]] = {}
     for r in records:
-        walls.setdefault(r["job"]["task"], []).append(float(r["wall_s"]))
+        walls.setdefault(r.job.task, []).append(float(r.wall_s))
     return {task: float(np.median(w)) for task, w in walls.items() if len(w) >= at_least}
 
 
@@ -182,29 +181,68 @@ def run_job(item) -> dict:
                    config_hash=config_hash(result.config))
 
 
-def run_design(design: FamilyDesign, out, *, jobs: int = 1, workers: int = 1, backend: str = "processes",
-               cache_dir=None, progress: bool = True) -> dict:
-    """Train every job of ``design`` without a current record in ``out`` (see the module docstring);
-    returns ``{"done": n, "trained": n, "failed": [error, ...]}`` of this call."""
+@dataclass(frozen=True)
+class DesignState:
+    """Where a design stands in an output folder (:func:`design_state`): ``pending`` jobs (no current done
+    record), each ``(job, family, entry)``; ``stale`` record paths (done, but under another configuration
+    than the job has now: a default or the code changed; :func:`run_design` sets them aside and retrains
+    them); ``done``, every readable done record, stale ones included (for :func:`measured_seconds_per_job`)."""
+
+    total: int
+    pending: tuple
+    stale: tuple[Path, ...]
+    done: tuple
+
+    @property
+    def current(self) -> int:
+        """Jobs with a done record of the configuration they have now."""
+        return self.total - len(self.pending)
+
+
+def design_state(design: FamilyDesign, out) -> DesignState:
+    """Read every record of ``design`` in ``out`` once and sort its jobs (see :class:`DesignState`);
+    moves nothing but damaged records (``*.corrupt``)."""
+    out, pending, stale, done = Path(out), [], [], []
+    for task in design.tasks:
+        entries = _prepare(design, task)
+        for job in (j for j in design.jobs() if j.task == task):
+            entry, path = entries[job.architecture], record_path(out, design, job)
+            record = read_job_record(path)
+            if record is not None and record.status == "done":
+                done.append(record)
+                if config_hash(record.result.config) == config_hash(_job_config(entry, task, job.seed, design)):
+                    continue
+                stale.append(path)
+            pending.append((job, design.topologies[job.architecture][0], entry))
+    return DesignState(len(design.jobs()), tuple(pending), tuple(stale), tuple(done))
+
+
+def run_design(design: FamilyDesign, out, *, state: DesignState | None = None, jobs: int = 1, workers: int = 1,
+               backend: str = "processes", cache_dir=None, progress: bool = True) -> dict:
+    """Train every job of ``design`` without a current record in ``out`` (``state``, default
+    :func:`design_state`; stale records are set aside as ``*.stale``, with one warning); returns
+    ``{"done": n, "trained": n, "failed": [error, ...]}`` of this call."""
     from tqdm.auto import tqdm
+
+    from topokit.files import move_aside
 
     from snn.jobs import run_jobs
 
     out = Path(out)
+    state = state or design_state(design, out)
+    if state.stale:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            for path in state.stale:
+                move_aside(path, STALE_REASON, suffix=".stale")
+        warnings.warn(f"{len(state.stale)} records in {out / 'jobs'} were trained under another configuration than "
+                      "their jobs have now (a default or the code changed): set aside as *.stale, those jobs train "
+                      "again", stacklevel=2)
     cache_dir = str(cache_dir or out / "cache")
-    pending = []
-    for task in design.tasks:
-        entries = _prepare(design, task)
-        for job in (j for j in design.jobs() if j.task == task):
-            entry = entries[job.architecture]
-            expected = config_hash(_job_config(entry, task, job.seed, design))
-            record = read_job_record(record_path(out, design, job), expected)
-            if record is None or record.status != "done":
-                pending.append((job, design.topologies[job.architecture][0], entry, design.protocol,
-                                design.final_episodes, cache_dir, workers))
+    pending = [(job, family, entry, design.protocol, design.final_episodes, cache_dir, workers)
+               for job, family, entry in state.pending]
     failed = []
-    total = len(design.jobs())
-    with tqdm(total=total, initial=total - len(pending), desc="variance", unit="job", disable=not progress) as bar:
+    with tqdm(total=state.total, initial=state.current, desc="variance", unit="job", disable=not progress) as bar:
         for index, data, error in run_jobs(run_job, pending, backend=backend, jobs=jobs, cpus_per_job=workers):
             job, family = pending[index][:2]
             if error is not None:
@@ -215,7 +253,7 @@ def run_design(design: FamilyDesign, out, *, jobs: int = 1, workers: int = 1, ba
                 failed.append(f"{job.label}: {data['error']}")
                 bar.write(f"FAILED {failed[-1]}")
             bar.update()
-    return {"done": total - len(failed), "trained": len(pending) - len(failed), "failed": failed}
+    return {"done": state.total - len(failed), "trained": len(pending) - len(failed), "failed": failed}
 
 
 def _job_config(entry, task: str, seed: int, design: FamilyDesign) -> dict:

@@ -17,6 +17,7 @@ from atlas import presets
 from brain_topokit import families
 from brain_topokit.cli.main import main
 from brain_topokit.study.grid import Job
+from brain_topokit.study.run import JobRecord
 
 # 2 brain topologies x 3 families x 2 seeds = 12 jobs of 2,000 steps, episodes of 25 steps; the final
 # evaluation has as many episodes as each training evaluation, so its mean must be the training's last one
@@ -49,8 +50,8 @@ def test_core_hours_by_hand():
     assert families.core_hours(jobs) == pytest.approx((981 * 31.1 + 981 * 60.1 + 360 * 134.0) / 3600)
     assert families.core_hours([Job("Pendulum-v1", "a", 0)]) is None
     # measured on this machine's records: the median per task with at least 5 of them, else NET-46's
-    records = [{"job": {"task": "MountainCarContinuous-v0"}, "wall_s": w} for w in (10, 20, 15, 16, 90)] + \
-        [{"job": {"task": "HalfCheetah-v4"}, "wall_s": 1.0}]
+    records = [JobRecord(Job("MountainCarContinuous-v0", "a", 0), "done", w) for w in (10, 20, 15, 16, 90)] + \
+        [JobRecord(Job("HalfCheetah-v4", "a", 0), "done", 1.0)]
     measured = families.measured_seconds_per_job(records)
     assert measured == {"MountainCarContinuous-v0": 16.0}
     assert families.core_hours(jobs, measured) == pytest.approx((981 * 16.0 + 981 * 60.1 + 360 * 134.0) / 3600)
@@ -62,7 +63,7 @@ def test_a_tiny_run_end_to_end_resumes_and_reports_from_the_records(tmp_path, ca
     assert main([*TINY, "--out", str(out)]) == 0
     printed = capsys.readouterr().out
     # none recorded yet: 12 jobs at NET-46's 31.1 s on MountainCar
-    assert "= 12 jobs, 0 with a record in --out; the other 12 take about 0.1 core-hours" in printed
+    assert "= 12 jobs, 0 with a current record in --out; the other 12 take about 0.1 core-hours" in printed
     assert "12 jobs trained now, 12 of 12 done" in printed
     paths = sorted((out / "jobs").glob("*/*/seed*.json"))
     assert len(paths) == 12 and all(p.stat().st_size < 4000 for p in paths)  # small, meant to be committed
@@ -94,7 +95,7 @@ def test_a_tiny_run_end_to_end_resumes_and_reports_from_the_records(tmp_path, ca
     monkeypatch.setattr(families, "run_job", no_training)
     assert main([*TINY, "--out", str(out)]) == 0
     printed = capsys.readouterr().out
-    assert "= 12 jobs, 12 with a record in --out\n" in printed and "0 jobs trained now, 12 of 12 done" in printed
+    assert "= 12 jobs, 12 with a current record in --out\n" in printed and "0 jobs trained now, 12 of 12 done" in printed
 
     capsys.readouterr()
     assert main([*TINY, "--steps", "3000", "--out", str(out)]) == 2  # another setting into the same folder
@@ -151,3 +152,36 @@ def test_the_feature_table_computes_each_topology_once(tmp_path, monkeypatch):
     both = structure.feature_table({"a": net31, "b": net46}, tmp_path / "f.csv")
     assert calls == [net31.name, net46.name] and list(first.topology) == ["a"] and list(both.topology) == ["a", "b"]
     assert list(pd.read_csv(tmp_path / "f.csv").topology) == ["a", "b"]
+
+
+def test_a_changed_default_sets_the_old_records_aside_with_one_warning(tmp_path, monkeypatch):
+    """After a task's SNN default changed, the state counts the old records as stale (not current), the run
+    moves them aside as ``*.stale`` with one warning and trains exactly those jobs again."""
+    from dataclasses import replace
+
+    from snn import tasks
+    from snn.tasks import Protocol
+
+    design = families.FamilyDesign(families.family_topologies({"NET-31": presets.net31()}), ("MountainCarContinuous-v0",),
+                                   (0, 1), Protocol(steps=1200, eval_every=600, eval_episodes=1, max_episode_steps=25),
+                                   final_episodes=1, ars=(("n_directions", 2), ("top_directions", 1)))
+    assert families.run_design(design, tmp_path, progress=False)["trained"] == 6
+    state = families.design_state(design, tmp_path)
+    assert (state.total, state.current, state.stale, len(state.done)) == (6, 6, (), 6)
+
+    task = tasks.TASKS["MountainCarContinuous-v0"]
+    snn_default = task.ars_for("snn")
+    monkeypatch.setitem(tasks.TASKS, task.name, replace(task, family_ars={
+        **task.family_ars, "snn": replace(snn_default, step_size=snn_default.step_size / 2)}))
+    state = families.design_state(design, tmp_path)
+    assert (state.current, len(state.stale), len(state.done)) == (0, 6, 6)
+    assert sorted(p.parent.name for p in state.stale) == sorted(["NET-31", "NET-31_degree", "NET-31_uniform"] * 2)
+    with pytest.warns(UserWarning) as caught:
+        assert families.run_design(design, tmp_path, state=state, progress=False)["trained"] == 6
+    assert [str(w.message) for w in caught if "*.stale" in str(w.message)] == [
+        f"6 records in {tmp_path / 'jobs'} were trained under another configuration than their jobs have now (a default "
+        "or the code changed): set aside as *.stale, those jobs train again"]
+    assert len(list(tmp_path.rglob("*.stale"))) == 6
+    assert families.design_state(design, tmp_path).current == 6
+    steps = {read_checked_json(p)["result"]["config"]["ars"]["step_size"] for p in (tmp_path / "jobs").rglob("seed*.json")}
+    assert steps == {snn_default.step_size / 2}

@@ -99,16 +99,17 @@ def run(args) -> int:
         structure.check_settings(args.out, {**design.settings(), "commands": [command] if command else []},
                                  followed_defaults=not design.ars)
         structure.feature_table({n: g for n, (_, g) in design.topologies.items()}, args.out / "features.csv")
-        records = families.read_records(args.out)
-        recorded = {(r["job"]["task"], r["job"]["architecture"], r["job"]["seed"]) for r in records}
-        left = [j for j in design.jobs() if (j.task, j.architecture, j.seed) not in recorded]
-        hours = families.core_hours(left, families.measured_seconds_per_job(records))
-        print(f"{len(design.topologies)} topologies x {len(tasks)} tasks x {args.seeds} seeds = {len(design.jobs())} jobs, "
-              f"{len(design.jobs()) - len(left)} with a record in --out"
+        state = families.design_state(design, args.out)
+        left = [job for job, _, _ in state.pending]
+        hours = families.core_hours(left, families.measured_seconds_per_job(state.done))
+        print(f"{len(design.topologies)} topologies x {len(tasks)} tasks x {args.seeds} seeds = {state.total} jobs, "
+              f"{state.current} with a current record in --out"
+              + (f" ({len(state.stale)} more trained under an older configuration: set aside and trained again)"
+                 if state.stale else "")
               + (f"; the other {len(left)} take about {hours:.1f} core-hours (per task, the median wall time of the "
                  "finished jobs in --out, else NET-46's)" if hours is not None and left else ""))
-        done = families.run_design(design, args.out, jobs=args.jobs, workers=args.workers, backend=args.backend,
-                                   cache_dir=args.cache, progress=not args.quiet)
+        done = families.run_design(design, args.out, state=state, jobs=args.jobs, workers=args.workers,
+                                   backend=args.backend, cache_dir=args.cache, progress=not args.quiet)
         print(f"{done['trained']} jobs trained now, {done['done']} of {len(design.jobs())} done"
               + (f"; {len(done['failed'])} failed (rerun to retry): {done['failed'][0]}" if done["failed"] else ""))
     print(f"report: {families.write_report(args.out, draws=args.draws)}")
