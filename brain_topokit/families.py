@@ -51,7 +51,7 @@ from topokit.errors import ConstraintError
 
 from brain_topokit.paired import null_name, paired_contrasts
 from brain_topokit.study.grid import Job
-from brain_topokit.study.run import STALE_REASON, read_job_record, record_path, write_job_record
+from brain_topokit.study.run import read_job_record, record_path, set_aside_stale, write_job_record
 from snn.tasks import Protocol
 from snn.training import ALGORITHM_VERSION, config_hash
 
@@ -224,20 +224,11 @@ def run_design(design: FamilyDesign, out, *, state: DesignState | None = None, j
     ``{"done": n, "trained": n, "failed": [error, ...]}`` of this call."""
     from tqdm.auto import tqdm
 
-    from topokit.files import move_aside
-
     from snn.jobs import run_jobs
 
     out = Path(out)
     state = state or design_state(design, out)
-    if state.stale:
-        with warnings.catch_warnings():
-            warnings.simplefilter("ignore")
-            for path in state.stale:
-                move_aside(path, STALE_REASON, suffix=".stale")
-        warnings.warn(f"{len(state.stale)} records in {out / 'jobs'} were trained under another configuration than "
-                      "their jobs have now (a default or the code changed): set aside as *.stale, those jobs train "
-                      "again", stacklevel=2)
+    set_aside_stale(state.stale, out / "jobs")
     cache_dir = str(cache_dir or out / "cache")
     pending = [(job, family, entry, design.protocol, design.final_episodes, cache_dir, workers)
                for job, family, entry in state.pending]

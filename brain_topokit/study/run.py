@@ -24,6 +24,7 @@ from __future__ import annotations
 
 import time
 import traceback
+import warnings
 from dataclasses import asdict, dataclass
 from functools import cache
 from pathlib import Path
@@ -40,6 +41,22 @@ from snn.training import ALGORITHM_VERSION, TrainResult, config_hash
 RECORD_MAX_PARAMS = 100_000
 #: why a done record of another configuration than its job's is set aside (as ``*.stale``)
 STALE_REASON = "was trained with another configuration than this job's now (a default or the code changed)"
+
+
+def set_aside_stale(paths, folder) -> None:
+    """Move each record of ``paths`` (done under another configuration than its job has now) aside as
+    ``*.stale``, kept for inspection, with one warning for all of them (``folder``: where they were)."""
+    from topokit.files import move_aside
+
+    paths = list(paths)
+    if not paths:
+        return
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        for path in paths:
+            move_aside(path, STALE_REASON, suffix=".stale")
+    warnings.warn(f"{len(paths)} records in {folder} were trained under another configuration than their jobs have "
+                  "now (a default or the code changed): set aside as *.stale, those jobs train again", stacklevel=3)
 
 
 @dataclass(frozen=True)
@@ -222,7 +239,6 @@ def run_studies(grids, out, *, backend: str = "processes", jobs: int = 1, worker
     in its own files (``record_path``: the grid's fingerprint). One :class:`StudyRun` per grid, in order."""
     from tqdm.auto import tqdm
 
-    from topokit.files import move_aside
 
     out, grids = Path(out), list(grids)
     if len({grid.fingerprint() for grid in grids}) < len(grids):
@@ -232,8 +248,7 @@ def run_studies(grids, out, *, backend: str = "processes", jobs: int = 1, worker
     records, pending = [], []
     for g, grid in enumerate(grids):
         found, stale = current_records(grid, out, check_configuration=check)
-        for job in stale:
-            move_aside(record_path(out, grid, job), STALE_REASON, suffix=".stale")
+        set_aside_stale((record_path(out, grid, job) for job in stale), out / "jobs")
         records.append({job: r for job, r in found.items() if r.status == "done" or not retry_failed})
         pending += [(g, job) for job in grid.jobs() if job not in records[g]]
 

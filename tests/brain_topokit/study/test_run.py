@@ -282,7 +282,6 @@ def test_a_record_of_another_configuration_is_set_aside_and_rerun(tmp_path, monk
     hash) is moved aside as ``*.stale`` and its job trains again; one of the same configuration is kept."""
     from dataclasses import replace
 
-    from brain_topokit.study.run import STALE_REASON
     from snn import tasks
 
     grid = paper_grid(architectures=["Linear-ARS"], **{**TINY, "steps": 800, "eval_every": 400})
@@ -291,8 +290,11 @@ def test_a_record_of_another_configuration_is_set_aside_and_rerun(tmp_path, monk
     assert run_study(grid, tmp_path, progress=False).executed == 0          # same configuration: kept
     task = tasks.TASKS["MountainCarContinuous-v0"]
     monkeypatch.setitem(tasks.TASKS, task.name, replace(task, ars=replace(task.ars, step_size=task.ars.step_size / 2)))
-    with pytest.warns(UserWarning, match=STALE_REASON[:40]):
+    with pytest.warns(UserWarning) as caught:
         again = run_study(grid, tmp_path, progress=False)
+    assert [str(w.message) for w in caught if "stale" in str(w.message)] == [  # one warning for both records
+        f"2 records in {tmp_path / 'jobs'} were trained under another configuration than their jobs have now (a "
+        "default or the code changed): set aside as *.stale, those jobs train again"]
     assert again.executed == 2
     assert len(list(tmp_path.rglob("*.stale"))) == 2
     assert {r.result.config["ars"]["step_size"] for r in again.records} == {task.ars.step_size / 2}
