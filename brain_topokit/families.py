@@ -119,7 +119,7 @@ class FamilyDesign:
         from snn.tasks import get_task
 
         return {"protocol": asdict(self.protocol), "final_episodes": self.final_episodes, "null_seed": NULL_SEED,
-                "algorithm_version": ALGORITHM_VERSION,
+                "algorithm_version": ALGORITHM_VERSION, "ars_overrides": dict(sorted(self.ars)),
                 "ars_snn": {t: asdict(replace(get_task(t).ars_for("snn"), **dict(self.ars))) for t in self.tasks}}
 
 

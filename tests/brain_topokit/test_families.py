@@ -92,6 +92,7 @@ def test_a_tiny_run_end_to_end_resumes_and_reports_from_the_records(tmp_path, ca
     def no_training(item):
         raise AssertionError(f"{item[0]} was trained again")
 
+    trains = families.run_job
     monkeypatch.setattr(families, "run_job", no_training)
     assert main([*TINY, "--out", str(out)]) == 0
     printed = capsys.readouterr().out
@@ -106,6 +107,28 @@ def test_a_tiny_run_end_to_end_resumes_and_reports_from_the_records(tmp_path, ca
     assert main(["variance", "--out", str(out), "--report-only", "--draws", "30"]) == 0  # the records alone
     assert pd.read_csv(out / "rewards.csv").equals(rewards)
     assert json.loads((out / "variance.json").read_text()) == variance
+
+    # the default TINY's flags leave (step size, noise) changed: the folder continues under the same flags,
+    # with a warning; its records are stale, set aside and trained again
+    from dataclasses import replace
+
+    from snn import tasks
+
+    task = tasks.TASKS["MountainCarContinuous-v0"]
+    snn_default = task.ars_for("snn")
+    monkeypatch.setitem(tasks.TASKS, task.name, replace(task, family_ars={
+        **task.family_ars, "snn": replace(snn_default, noise=snn_default.noise / 2)}))
+    monkeypatch.setattr(families, "run_job", trains)
+    with pytest.warns(UserWarning, match=r"default of MountainCarContinuous-v0 changed"), \
+            pytest.warns(UserWarning, match=r"12 records in .* set aside as \*\.stale"):
+        assert main([*TINY, "--out", str(out)]) == 0
+    printed = capsys.readouterr().out
+    assert "= 12 jobs, 0 with a current record in --out (12 more trained under an older configuration: set aside " \
+        "and trained again)" in printed and "12 jobs trained now, 12 of 12 done" in printed
+    assert json.loads((out / "settings.json").read_text())["ars_snn"][task.name]["noise"] == snn_default.noise / 2
+    capsys.readouterr()
+    assert main([*TINY, "--top-directions", "2", "--out", str(out)]) == 2  # another ARS flag: refused
+    assert "ars_overrides differ" in capsys.readouterr().err
 
 
 @pytest.mark.parametrize("argv, message", [

@@ -106,10 +106,10 @@ def test_an_output_folder_never_mixes_settings(tmp_path):
         structure.check_settings(tmp_path, other)
     with pytest.raises(ConstraintError, match=r"\(seeds differ\)"):
         structure.check_settings(tmp_path, {**first, "seeds": 3})
-    # a task's default changed (no ARS flag given): recorded with a warning, the runner retrains its stale jobs
+    # a task's default changed (the same ARS flags): recorded with a warning, the runner retrains its stale jobs
     moved = {**first, "ars_snn": {"MountainCarContinuous-v0": {**first["ars_snn"]["MountainCarContinuous-v0"], "noise": 0.13}}}
     with pytest.warns(UserWarning, match=r"default of MountainCarContinuous-v0 changed .* set aside as \*\.stale"):
-        structure.check_settings(tmp_path, moved, followed_defaults=True)
+        structure.check_settings(tmp_path, moved, retrains_stale=True)
     assert json.loads((tmp_path / "settings.json").read_text())["ars_snn"] == moved["ars_snn"]
     with pytest.raises(ConstraintError, match=r"\(seeds differ\)"):   # other differences are still refused
-        structure.check_settings(tmp_path, {**moved, "seeds": 3}, followed_defaults=True)
+        structure.check_settings(tmp_path, {**moved, "seeds": 3}, retrains_stale=True)

@@ -97,7 +97,7 @@ def run(args) -> int:
                                        replace(protocol(args), max_episode_steps=args.max_episode_steps),
                                        args.final_episodes, tuple(sorted(ars_overrides(args).items())))
         structure.check_settings(args.out, {**design.settings(), "commands": [command] if command else []},
-                                 followed_defaults=not design.ars)
+                                 retrains_stale=True)
         structure.feature_table({n: g for n, (_, g) in design.topologies.items()}, args.out / "features.csv")
         state = families.design_state(design, args.out)
         left = [job for job, _, _ in state.pending]
