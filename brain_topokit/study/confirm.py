@@ -25,8 +25,9 @@ those runs only:
 
 Records: study job records under ``OUT/confirm/jobs`` (one :class:`~brain_topokit.study.grid.Grid` per
 candidate and seed; the grid's fingerprint holds the setting), so the stage resumes on any machine and never
-retrains a run; a rung's runs share one pool of ``jobs`` worker processes; the race is recomputed from the records. ``OUT/confirm/<task>/<family>.json`` is its
-summary (:func:`confirm_family`).
+retrains a run; a rung's runs share one pool of ``jobs`` worker processes; the race is recomputed from the
+records. ``OUT/confirm/<task>/<family>.json`` is its summary (:func:`confirm_family`); a race of other seeds,
+rows or challengers than a stored summary's is refused, since it would overwrite it.
 """
 
 from __future__ import annotations
@@ -181,6 +182,7 @@ def confirm_family(task: str, rows, out, *, seeds=CONFIRM_SEEDS, n_challengers: 
     decided = _decided(path, rows, seeds, n_challengers, _fields(get_task(task).ars_for(family)))
     if decided is not None:
         return decided
+    _refuse_overwriting(path, rows, seeds, n_challengers)
     cands = candidates(out, task, rows, n_challengers)
     finals: dict[tuple[int, str, int], float] = {}
     alive = list(range(len(cands)))
@@ -221,6 +223,20 @@ def _decided(path: Path, rows, seeds, n_challengers: int, default) -> dict | Non
     stored = json.loads(path.read_text())
     same = stored["rows"] == list(rows) and stored["seeds"] == list(seeds) and stored["n_challengers"] == n_challengers
     return stored if same and stored["candidates"][stored["winner"]]["ars"] == dict(default) else None
+
+
+def _refuse_overwriting(path: Path, rows, seeds, n_challengers: int) -> None:
+    """Refuse a race whose summary would replace, at ``path``, that of a race of other rows, seeds or
+    challengers (a default's provenance, perhaps): nothing a race decided is lost."""
+    if not path.exists():
+        return
+    stored = json.loads(path.read_text())
+    for what, there, here in (("seeds", stored["seeds"], list(seeds)), ("rows", stored["rows"], list(rows)),
+                              ("challengers", stored["n_challengers"], n_challengers)):
+        if there != here:
+            raise ConstraintError(f"{path} holds a race of other {what} ({there} there, {here} here), which this race "
+                                  "would overwrite: move that summary aside first (it may be a default's provenance), "
+                                  f"or race with its {what}")
 
 
 def _mean(finals: dict, candidate: int, row: str | None = None) -> float:

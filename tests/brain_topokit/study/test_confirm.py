@@ -113,6 +113,11 @@ def test_the_race_finds_the_planted_best_keeps_the_incumbent_and_resumes(plans, 
     calls.clear()
     again = confirm_family(TASK, rows, plans, seeds=seeds, n_challengers=4, progress=False, runner=planted_runner)
     assert calls == [] and again == summary                    # every run read back from its record
+    with pytest.raises(ConstraintError, match=r"holds a race of other seeds \(\[1100, 1101, 1102\] there"):
+        confirm_family(TASK, rows, plans, seeds=(1100, 1101, 1103), n_challengers=4, progress=False, runner=planted_runner)
+    with pytest.raises(ConstraintError, match=r"other challengers \(4 there, 3 here\)"):
+        confirm_family(TASK, rows, plans, seeds=seeds, n_challengers=3, progress=False, runner=planted_runner)
+    assert json.loads((plans / "confirm" / TASK / "snn.json").read_text()) == stored and calls == []  # kept as it was
     # the winner adopted as the family's default: the decided race is returned as it is, not raced again
     task = tasks.TASKS[TASK]
     monkeypatch.setitem(tasks.TASKS, TASK, replace(task, ars=ARSConfig(**summary["candidates"][2]["ars"])))
