@@ -15,9 +15,12 @@ reward sinks the trial). Two pruners stop weak trials early:
   only if that mean is in the best half of the trials that reached the same rung (rungs after 1, 2,
   4, ... seeds), so a trial costs 1 + 1/2 + 1/4 ... seeds on average instead of ``len(seeds)``.
 
-A trial that samples exactly the parameters of a finished trial takes that trial's result without
-training (training is deterministic in the parameters and seed); a resumed study's sampler is seeded
-by ``sampler_seed`` plus the number of trials stored, so a restart does not propose its first points again.
+Each trial samples with a TPE sampler seeded by ``sampler_seed`` plus its trial number, unique in its
+study (:class:`snn.trial_sampler.TrialSeededSampler`): a resumed study does not propose its first points again, and two
+processes tuning one study never share a seed (seeding a process's sampler by the number of trials stored
+did: two processes opening the study at the same count proposed the same points). A trial that samples
+exactly the parameters of a finished trial (in a discrete space) takes that trial's result without
+training (training is deterministic in the parameters and seed).
 
 Several processes may tune one stored study at once: a process starts a trial only while the finished
 and running trials are fewer than ``n_trials`` (so none trains a trial beyond the plan), and a
@@ -296,6 +299,7 @@ def tune(policy, task, *, n_trials: int, steps: int, seeds=(1000,), space: dict 
     import optuna
 
     from snn.sb3 import SB3_BASELINES, sb3_options, sb3_parameters
+    from snn.trial_sampler import TrialSeededSampler
 
     task = get_task(task)
     sb3 = isinstance(policy, str) and policy in SB3_BASELINES
@@ -331,8 +335,8 @@ def tune(policy, task, *, n_trials: int, steps: int, seeds=(1000,), space: dict 
                **({"aggregate": aggregate} if aggregate != "mean" else {})}  # studies made before pruners had names stay resumable
     optuna.logging.set_verbosity(optuna.logging.WARNING)
     study = _open_study(_storage(storage), study_name or f"{label}-{task.name}", setting, dists, enqueue,
-                        sampler_for=lambda n: optuna.samplers.TPESampler(seed=sampler_seed + n,
-                                                                         n_startup_trials=startup_trials),
+                        sampler=TrialSeededSampler(partial(optuna.samplers.TPESampler, n_startup_trials=startup_trials),
+                                                   seed=sampler_seed),
                         pruner=_pruner(pruner, steps))
     learner = _Learner(policy if sb3 else None, build, task, protocol, dists, base, policy_kwargs)
     objective = partial(_objective, learner=learner, seeds=seeds, steps=steps, metric=metric, pruner=pruner,
@@ -384,15 +388,13 @@ def _quiet_experimental():
         yield
 
 
-def _open_study(storage, name: str, setting: dict, dists: dict, enqueue, *, sampler_for, pruner):
-    """The optuna study ``name``: new (``setting`` stored, ``enqueue`` queued) or resumed, refused
-    when it was stored with another setting (every differing key named). Its sampler is
-    ``sampler_for(number of trials stored)``: a resumed study's sampler is seeded by its history, not by
-    the seed that proposed its first trials (it would propose them again)."""
+def _open_study(storage, name: str, setting: dict, dists: dict, enqueue, *, sampler, pruner):
+    """The optuna study ``name`` with ``sampler`` and ``pruner``: new (``setting`` stored, ``enqueue``
+    queued) or resumed, refused when it was stored with another setting (every differing key named)."""
     import optuna
 
     study = optuna.create_study(storage=storage, study_name=name, direction="maximize", load_if_exists=True,
-                                pruner=pruner)
+                                sampler=sampler, pruner=pruner)
     stored = study.user_attrs.get("setting")
     if stored is None:
         study.set_user_attr("setting", setting)
@@ -406,7 +408,6 @@ def _open_study(storage, name: str, setting: dict, dists: dict, enqueue, *, samp
                          for k in sorted(set(setting) | set(stored)) if stored.get(k) != setting.get(k))
         raise ConstraintError(f"the stored study {name!r} was run with another setting ({diff}); "
                               "resume it with the same arguments or give another study_name (nothing was changed)")
-    study.sampler = sampler_for(len(study.trials))
     return study
 
 
