@@ -244,8 +244,8 @@ def setting_text(setting: dict) -> str:
 
 
 def fairness_markdown(out) -> str:
-    """The "Tuning fairness" section: per task and row, the plan, trials finished and pruned, seeds
-    run, and the best setting with its mean over the tuning seeds (from the records in ``out``)."""
+    """The "Tuning fairness" section: per task and row, the plan, trials finished (and their distinct
+    settings) and pruned, seeds run, and the best setting with its mean over the tuning seeds (from the records in ``out``)."""
     import pandas as pd
 
     from brain_topokit.markdown import markdown_table
@@ -255,7 +255,8 @@ def fairness_markdown(out) -> str:
         best = s["best"] or {}
         setting = best.get("ars") or best.get("options") or {}
         rows.append({"task": task, "row": architecture, "family": "ARS" if rule(architecture) == "ARS" else "PPO",
-                     "trials": s["n_finished"], "of": s["plan"]["n_trials"], "pruned": s["n_pruned"],
+                     "trials": s["n_finished"], "of": s["plan"]["n_trials"],
+                     "distinct": len({json.dumps(t["params"], sort_keys=True) for t in s["trials"]}), "pruned": s["n_pruned"],
                      "pruned_fraction": round(s["n_pruned"] / max(s["n_finished"], 1), 2),
                      "seeds_run": s["seeds_run"], "steps_per_trial_seed": s["plan"]["steps"],
                      "tuning_seeds": " ".join(map(str, s["plan"]["seeds"])), "objective": s["plan"].get("objective", "mean"),
@@ -275,7 +276,10 @@ def fairness_markdown(out) -> str:
             "or `min`: the worst seed) of the final rewards of the seeds a trial ran (5 noise-free episodes after "
             "training); successive halving over seeds prunes a "
             "trial whose value is not in the better half at its rung. A row with fewer trials than `of` is still "
-            "being tuned: compare rows only at the same count.\n\n" + markdown_table(frame)
+            "being tuned: compare rows only at the same count. `distinct`: the trials' distinct settings; a trial that "
+            "repeats a finished one's setting takes its result and trains nothing (before `snn.trial_sampler` seeded "
+            "each trial by its number, two processes that opened a study at the same trial count proposed the same "
+            "points).\n\n" + markdown_table(frame)
             + (f"\n\nRows of Table 1 this plan has not started (they train their family defaults, see Settings per row): {missing}."
                if missing else "")
             + (f"\n\nFinished beyond a plan (two processes tuned the row at once; not counted, not in the best trial): {beyond}."

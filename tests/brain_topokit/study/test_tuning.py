@@ -129,4 +129,4 @@ def test_trials_beyond_the_plan_take_no_part_in_the_summary(tmp_path):
     (tmp_path / "T").mkdir()
     (tmp_path / "row.json").rename(tmp_path / "T" / "NET-46.json")
     text = fairness_markdown(tmp_path)
-    assert "| T | NET-46 | ARS | 3 | 3 |" in text and "T NET-46: trials 3, 4." in text
+    assert "| T | NET-46 | ARS | 3 | 3 | 1 |" in text and "T NET-46: trials 3, 4." in text  # 3 trials of one setting
