@@ -115,13 +115,12 @@ def record_path(out, grid: Grid, job: Job) -> Path:
     return Path(out) / "jobs" / job.task / safe / f"seed{job.seed}-{grid.fingerprint()}.json"
 
 
-def read_job_record(path: Path, expected_hash: str | None = None) -> JobRecord | None:
+def read_job_record(path: Path) -> JobRecord | None:
     """The record at ``path``, or None if there is none, it cannot be read, fails its checksum or its
     stored configuration hash does not match its result's configuration (then it is moved aside as
-    ``*.corrupt``), or it is out of date: made by another algorithm version
-    (:data:`snn.training.ALGORITHM_VERSION`) or, when ``expected_hash`` is given, for another configuration
-    than the one the job has now (moved aside as ``*.stale``). Every None case warns (but a missing
-    file) and the job is run again."""
+    ``*.corrupt``), or it was made by another algorithm version (:data:`snn.training.ALGORITHM_VERSION`;
+    moved aside as ``*.stale``). Every None case warns (but a missing file) and the job is run again. A
+    record of another configuration than its job has now is returned: :func:`current_records` tells it apart."""
     from topokit.files import move_aside, read_checked_json
 
     try:
@@ -138,9 +137,6 @@ def read_job_record(path: Path, expected_hash: str | None = None) -> JobRecord |
     if data.get("algorithm_version") != ALGORITHM_VERSION:
         move_aside(path, f"was made by algorithm version {data.get('algorithm_version')}, this is {ALGORITHM_VERSION}",
                    suffix=".stale")
-        return None
-    if expected_hash is not None and record.status == "done" and data["config_hash"] != expected_hash:
-        move_aside(path, STALE_REASON, suffix=".stale")
         return None
     return record
 
@@ -238,7 +234,6 @@ def run_studies(grids, out, *, backend: str = "processes", jobs: int = 1, worker
     (e.g. every candidate of a confirmation rung, :mod:`brain_topokit.study.confirm`), each grid's records
     in its own files (``record_path``: the grid's fingerprint). One :class:`StudyRun` per grid, in order."""
     from tqdm.auto import tqdm
-
 
     out, grids = Path(out), list(grids)
     if len({grid.fingerprint() for grid in grids}) < len(grids):
