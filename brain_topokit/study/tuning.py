@@ -251,7 +251,8 @@ def fairness_markdown(out) -> str:
     from brain_topokit.markdown import markdown_table
 
     rows = []
-    for (task, architecture), s in read_summaries(out).items():
+    summaries = read_summaries(out)
+    for (task, architecture), s in summaries.items():
         best = s["best"] or {}
         setting = best.get("ars") or best.get("options") or {}
         rows.append({"task": task, "row": architecture, "family": "ARS" if rule(architecture) == "ARS" else "PPO",
@@ -269,7 +270,7 @@ def fairness_markdown(out) -> str:
                for task in sorted(set(frame.task))}
     missing = "; ".join(f"{task}: {', '.join(rows)}" for task, rows in untuned.items() if rows)
     beyond = "; ".join(f"{task} {a}: trials {', '.join(map(str, s['beyond_plan']))}"
-                       for (task, a), s in read_summaries(out).items() if s.get("beyond_plan"))
+                       for (task, a), s in summaries.items() if s.get("beyond_plan"))
     return ("Every row of a task is tuned by one protocol (`topokit study tune`, `brain_topokit.study.tuning`): "
             "the same search space per optimiser family, the same first points, the same number of trials, the "
             "budget per trial and seed below, on tuning seeds no table reports; value = the plan's objective (the mean, "
