@@ -115,7 +115,7 @@ class FamilyDesign:
         return tuple(Job(t, name, s) for s in self.seeds for t in self.tasks for name in self.topologies)
 
     def settings(self) -> dict:
-        """What ``OUT/settings.json`` guards (:func:`brain_topokit.structure.check_settings`): one folder, one setting."""
+        """What ``OUT/settings.json`` guards (:func:`brain_topokit.folder_settings.check_same_flags`): one folder, one setting."""
         from snn.tasks import get_task
 
         return {"protocol": asdict(self.protocol), "final_episodes": self.final_episodes, "null_seed": NULL_SEED,

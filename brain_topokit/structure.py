@@ -110,37 +110,6 @@ def settings(tasks, *, seeds: int, protocol, ars_overrides: dict, nulls: int, se
             "algorithm_version": ALGORITHM_VERSION}
 
 
-def check_settings(out: Path, wanted: dict, *, retrains_stale: bool = False) -> None:
-    """Write ``OUT/settings.json``, or refuse to add jobs of other settings to a folder that has some.
-
-    ``retrains_stale``: the folder's runner sets aside every record trained under another configuration
-    than its job has now and trains it again (``topokit variance``), and ``wanted`` compares the ARS flags
-    given (its ``ars_overrides``) apart from the setting they resolve to (``ars_snn``). Then a task whose
-    resolved setting changed under the same flags had its default changed (``snn.tasks``): that is recorded
-    with a warning, not refused."""
-    import json
-    import warnings
-
-    from topokit.errors import ConstraintError
-
-    path = out / "settings.json"
-    if path.is_file():
-        have = json.loads(path.read_text())
-        mixed = sorted(k for k in wanted if k not in ("ars_snn", "commands") and have.get(k) != wanted[k])
-        changed = [t for t, a in wanted["ars_snn"].items() if t in have.get("ars_snn", {}) and have["ars_snn"][t] != a]
-        if not retrains_stale:
-            mixed += [f"ars_snn[{t}]" for t in changed]
-        if mixed:
-            raise ConstraintError(f"{out} holds results made with other settings ({', '.join(mixed)} differ); "
-                                  "give another --out, or the same settings to continue it")
-        for t in changed:
-            warnings.warn(f"{out}: the SNN default of {t} changed ({have['ars_snn'][t]} -> {wanted['ars_snn'][t]}); "
-                          "its jobs trained with the old one are set aside as *.stale and trained again", stacklevel=2)
-        commands = have.get("commands", []) + [c for c in wanted.get("commands", []) if c not in have.get("commands", [])]
-        wanted = {**have, **wanted, "ars_snn": {**have.get("ars_snn", {}), **wanted["ars_snn"]}, "commands": commands}
-    path.write_text(json.dumps(wanted, indent=2))
-
-
 def read_rewards(path: Path):
     import pandas as pd
 

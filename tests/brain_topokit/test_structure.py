@@ -86,30 +86,3 @@ def test_run_resumes_from_the_rewards_table(tmp_path, monkeypatch):
     again = structure.run(topologies, ["MountainCarContinuous-v0"], tmp_path / "out", **kwargs)
     pd.testing.assert_frame_equal(again, first, check_dtype=False)
     assert (tmp_path / "out" / "features.csv").is_file()
-
-
-def test_an_output_folder_never_mixes_settings(tmp_path):
-    from topokit.errors import ConstraintError
-
-    from snn.tasks import Protocol
-
-    first = structure.settings(["MountainCarContinuous-v0"], seeds=2, protocol=Protocol(steps=1000), ars_overrides={},
-                               nulls=1, select_top=None)
-    structure.check_settings(tmp_path, {**first, "commands": ["a"]})
-    structure.check_settings(tmp_path, {**first, "commands": ["b"]})  # the same settings continue the folder
-    import json
-
-    assert json.loads((tmp_path / "settings.json").read_text())["commands"] == ["a", "b"]
-    other = structure.settings(["MountainCarContinuous-v0"], seeds=2, protocol=Protocol(steps=1000),
-                               ars_overrides={"n_directions": 8}, nulls=1, select_top=None)
-    with pytest.raises(ConstraintError, match=r"other settings \(ars_snn\[MountainCarContinuous-v0\] differ\)"):
-        structure.check_settings(tmp_path, other)
-    with pytest.raises(ConstraintError, match=r"\(seeds differ\)"):
-        structure.check_settings(tmp_path, {**first, "seeds": 3})
-    # a task's default changed (the same ARS flags): recorded with a warning, the runner retrains its stale jobs
-    moved = {**first, "ars_snn": {"MountainCarContinuous-v0": {**first["ars_snn"]["MountainCarContinuous-v0"], "noise": 0.13}}}
-    with pytest.warns(UserWarning, match=r"default of MountainCarContinuous-v0 changed .* set aside as \*\.stale"):
-        structure.check_settings(tmp_path, moved, retrains_stale=True)
-    assert json.loads((tmp_path / "settings.json").read_text())["ars_snn"] == moved["ars_snn"]
-    with pytest.raises(ConstraintError, match=r"\(seeds differ\)"):   # other differences are still refused
-        structure.check_settings(tmp_path, {**moved, "seeds": 3}, retrains_stale=True)

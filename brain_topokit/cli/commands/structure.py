@@ -35,7 +35,7 @@ def register(subparsers) -> None:
 
 
 def run(args) -> int:
-    from brain_topokit import structure
+    from brain_topokit import folder_settings, structure
     from brain_topokit.cli.checks import at_least, output_folder
     from brain_topokit.cli.training import ars_config, ars_overrides, check_training_arguments, protocol
 
@@ -48,7 +48,7 @@ def run(args) -> int:
     output_folder(args.out)
     command = "topokit " + " ".join(sys.argv[1:]) if sys.argv[1:2] == ["structure"] else ""
     if not args.report_only:
-        structure.check_settings(args.out, {**structure.settings(
+        folder_settings.check_same_settings(args.out, {**structure.settings(
             args.tasks, seeds=args.seeds, protocol=protocol(args), ars_overrides=ars_overrides(args),
             nulls=args.nulls, select_top=args.select_top), "commands": [command] if command else []})
         topologies = structure.shipped_topologies(args.select_top, args.nulls)

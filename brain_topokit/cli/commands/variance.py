@@ -78,7 +78,7 @@ def _brain(args) -> dict:
 def run(args) -> int:
     from dataclasses import replace
 
-    from brain_topokit import families, structure
+    from brain_topokit import families, folder_settings, structure
     from brain_topokit.cli.checks import at_least, output_folder
     from brain_topokit.cli.training import ars_overrides, check_training_arguments, protocol
     from snn.tasks import get_task
@@ -96,8 +96,7 @@ def run(args) -> int:
         design = families.FamilyDesign(families.family_topologies(_brain(args)), tasks, tuple(range(args.seeds)),
                                        replace(protocol(args), max_episode_steps=args.max_episode_steps),
                                        args.final_episodes, tuple(sorted(ars_overrides(args).items())))
-        structure.check_settings(args.out, {**design.settings(), "commands": [command] if command else []},
-                                 retrains_stale=True)
+        folder_settings.check_same_flags(args.out, {**design.settings(), "commands": [command] if command else []})
         structure.feature_table({n: g for n, (_, g) in design.topologies.items()}, args.out / "features.csv")
         state = families.design_state(design, args.out)
         left = [job for job, _, _ in state.pending]
