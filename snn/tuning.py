@@ -26,7 +26,10 @@ Several processes may tune one stored study at once: a process starts a trial on
 and running trials are fewer than ``n_trials`` (so none trains a trial beyond the plan), and a
 running trial records optuna's heartbeat every :data:`HEARTBEAT_S` seconds; one silent for
 :data:`STALE_AFTER_S` (its process was killed or its machine lost) is marked failed by the next
-process that opens the study, and its place is trained again.
+process that opens the study. Such a trial, and one stopped by Ctrl-C or SIGTERM (marked failed at
+once), is run again with its parameters (at most :data:`RETRIES` times; optuna's
+``RetryHeartbeatStaleTrialCallback``): the retry takes the values of the seeds it had finished and
+trains from its first unfinished seed, so an interrupted long trial loses one seed's work, not all of it.
 
 A search-space entry maps a parameter name to a range:
 
@@ -66,6 +69,8 @@ PRUNERS = ("median", "halving", "none")
 #: a running trial's heartbeat period, and the silence after which it is taken for dead (seconds; long, since a
 #: process starved of CPU on a loaded machine beats late, and a trial taken for dead is lost)
 HEARTBEAT_S, STALE_AFTER_S = 60, 1800
+#: how many times an interrupted trial is run again with its parameters
+RETRIES = 3
 #: a trial's value over its seeds
 AGGREGATES = {"mean": lambda values: sum(values) / len(values), "min": min}
 ARS_PARAMS = ("n_directions", "top_directions", "top_fraction", "step_size", "noise")
@@ -342,7 +347,8 @@ def tune(policy, task, *, n_trials: int, steps: int, seeds=(1000,), space: dict 
     objective = partial(_objective, learner=learner, seeds=seeds, steps=steps, metric=metric, pruner=pruner,
                         aggregate=AGGREGATES[aggregate])
     with _quiet_experimental():
-        optuna.storages.fail_stale_trials(study)
+        optuna.storages.fail_stale_trials(study)   # each is queued again (_storage's callback)
+        _retry_interrupted(study)
     states = optuna.trial.TrialState
     finished, taken = (states.COMPLETE, states.PRUNED), (states.COMPLETE, states.PRUNED, states.RUNNING)
     done = len(study.get_trials(deepcopy=False, states=finished))
@@ -375,7 +381,29 @@ def _storage(url: str | None):
     if url is None:
         return None
     with _quiet_experimental():
-        return optuna.storages.RDBStorage(url, heartbeat_interval=HEARTBEAT_S, grace_period=STALE_AFTER_S)
+        return optuna.storages.RDBStorage(url, heartbeat_interval=HEARTBEAT_S, grace_period=STALE_AFTER_S,
+                                          heartbeat_stale_trial_callback=_retry())
+
+
+def _retry():
+    """optuna's callback that queues a failed trial again (WAITING), with its parameters and user attributes
+    (its finished seeds' values), up to :data:`RETRIES` times along one trial's chain of retries."""
+    import optuna
+
+    return optuna.storages.RetryHeartbeatStaleTrialCallback(max_retry=RETRIES)
+
+
+def _retry_interrupted(study) -> None:
+    """Queue again every trial that Ctrl-C or SIGTERM stopped (user attribute ``interrupted``; optuna marks
+    it failed) and that has no retry yet."""
+    import optuna
+
+    trials = study.get_trials(deepcopy=False)
+    retried = {n for t in trials for n in t.system_attrs.get("retry_history", ())}
+    for trial in trials:
+        if trial.state == optuna.trial.TrialState.FAIL and trial.user_attrs.get("interrupted") \
+                and trial.number not in retried:
+            _retry()(study, trial)
 
 
 @contextmanager
@@ -449,15 +477,26 @@ def _objective(trial, *, learner: _Learner, seeds, steps: int, metric: str, prun
     same = _finished_twin(trial)
     if same is not None:
         return _replay(trial, same, seeds)
+    # a retry of an interrupted trial holds the values of the seeds that trial finished (its user attributes)
+    finished = {seed: trial.user_attrs[f"seed{seed}"] for seed in seeds if f"seed{seed}" in trial.user_attrs}
+    if trial.user_attrs.get("interrupted"):
+        trial.set_user_attr("interrupted", False)   # inherited from the trial this one retries
     values = []
     for k, seed in enumerate(seeds):
         def report(step, mean, std, k=k):
             trial.report(mean, k * steps + int(step))
             if step > 0 and trial.should_prune():
                 raise optuna.TrialPruned()
-        res = fit(seed, report if pruner == "median" else None)
-        values.append(res.final_mean if metric == "final" else res.auc)
-        trial.set_user_attr(f"seed{seed}", values[-1])
+        if seed in finished:
+            values.append(finished[seed])
+        else:
+            try:
+                res = fit(seed, report if pruner == "median" else None)
+            except KeyboardInterrupt:
+                trial.set_user_attr("interrupted", True)   # queued again by the next tune() of the study
+                raise
+            values.append(res.final_mean if metric == "final" else res.auc)
+            trial.set_user_attr(f"seed{seed}", values[-1])
         if pruner == "halving" and k + 1 < len(seeds):
             trial.report(aggregate(values), k + 1)
             if trial.should_prune():

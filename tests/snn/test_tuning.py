@@ -85,6 +85,40 @@ def test_a_silent_running_trial_is_failed_and_its_place_trained_again(tmp_path, 
     time.sleep(2.5)                                        # its process died: no heartbeat for over 1 s
     study = tune("linear", "MountainCarContinuous-v0", n_trials=2, **kw)
     assert [t.state.name for t in study.trials] == ["COMPLETE", "FAIL", "COMPLETE"]
+    assert study.trials[2].system_attrs["retry_history"] == [1]   # the silent trial, run again
+
+
+def test_an_interrupted_trial_is_run_again_from_its_first_unfinished_seed(tmp_path, monkeypatch):
+    """Ctrl-C during a trial's second seed: the trial fails (its first seed's value kept); the next tune()
+    runs it again with its parameters, trains only the second seed and gets the uninterrupted value."""
+    import snn.training
+
+    kw = dict(n_trials=1, steps=2000, seeds=(1000, 1001), space=SPACE, ars=ARSConfig(4, 2, 0.02, 0.3),
+              protocol=SHORT, pruner="none", study_name="mc", progress=False)
+    calls = []
+    real = snn.training.train
+
+    def interrupted_once(*args, **kwargs):
+        calls.append(kwargs["seed"])
+        if calls == [1000, 1001]:
+            raise KeyboardInterrupt
+        return real(*args, **kwargs)
+
+    monkeypatch.setattr(snn.training, "train", interrupted_once)
+    storage = f"sqlite:///{tmp_path / 'study.db'}"
+    with pytest.raises(KeyboardInterrupt):
+        tune("linear", "MountainCarContinuous-v0", storage=storage, **kw)
+    failed = optuna.load_study(study_name="mc", storage=storage).trials[0]
+    assert failed.state.name == "FAIL" and failed.user_attrs["interrupted"] and "seed1001" not in failed.user_attrs
+    study = tune("linear", "MountainCarContinuous-v0", storage=storage, **kw)
+    assert calls == [1000, 1001, 1001]                      # seed 1000 not trained again
+    retry = study.trials[1]
+    assert retry.state.name == "COMPLETE" and retry.params == failed.params
+    assert retry.system_attrs["retry_history"] == [0] and not retry.user_attrs["interrupted"]
+    alone = tune("linear", "MountainCarContinuous-v0", storage=f"sqlite:///{tmp_path / 'alone.db'}", **kw)
+    assert retry.value == alone.trials[0].value              # training is deterministic in (parameters, seed)
+    again = tune("linear", "MountainCarContinuous-v0", storage=storage, **{**kw, "n_trials": 2})
+    assert len(again.trials) == 3 and "retry_history" not in again.trials[2].system_attrs   # retried once only
 
 
 def test_snn_graph_tunes_a_policy_parameter(tmp_path):
