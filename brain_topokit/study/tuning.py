@@ -221,7 +221,8 @@ def write_summary(path: Path, study, plan: TuningPlan, task: str, architecture: 
             "trials": [{"number": t.number, "state": t.state.name, "value": t.value, "params": t.params,
                         "seed_values": {str(s): t.user_attrs[f"seed{s}"] for s in plan.seeds if f"seed{s}" in t.user_attrs},
                         "wall_s": (t.datetime_complete - t.datetime_start).total_seconds()
-                        if t.datetime_complete and t.datetime_start else None}
+                        if t.datetime_complete and t.datetime_start else None,   # a retry's own time
+                        **({"retry_of": t.system_attrs["retry_history"]} if "retry_history" in t.system_attrs else {})}
                        for t in finished],
             **({"beyond_plan": [t.number for t in beyond]} if beyond else {})}
     write_text_atomic(path, json.dumps(data, indent=1) + "\n")

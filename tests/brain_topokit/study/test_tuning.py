@@ -130,3 +130,23 @@ def test_trials_beyond_the_plan_take_no_part_in_the_summary(tmp_path):
     (tmp_path / "row.json").rename(tmp_path / "T" / "NET-46.json")
     text = fairness_markdown(tmp_path)
     assert "| T | NET-46 | ARS | 3 | 3 | 1 |" in text and "T NET-46: trials 3, 4." in text  # 3 trials of one setting
+
+
+def test_a_retried_trial_is_counted_once_and_names_the_trial_it_retries(tmp_path):
+    import optuna
+
+    from brain_topokit.study.tuning import TuningPlan, write_summary
+
+    study = optuna.create_study(direction="maximize")
+    dist = {"noise": optuna.distributions.FloatDistribution(0.01, 0.3)}
+    study.add_trial(optuna.trial.create_trial(params={"noise": 0.1}, distributions=dist, value=1.0,
+                                              state=optuna.trial.TrialState.PRUNED, user_attrs={"seed1000": 1.0}))
+    study.add_trial(optuna.trial.create_trial(params={"noise": 0.2}, distributions=dist, state=optuna.trial.TrialState.FAIL,
+                                              user_attrs={"seed1000": 4.0, "interrupted": True}))
+    study.add_trial(optuna.trial.create_trial(params={"noise": 0.2}, distributions=dist, value=5.0,
+                                              user_attrs={"seed1000": 4.0, "seed1001": 6.0},
+                                              system_attrs={"retry_history": [1]}))
+    write_summary(tmp_path / "row.json", study, TuningPlan(n_trials=2, steps=1000, seeds=(1000, 1001)), "T", "NET-46")
+    summary = json.loads((tmp_path / "row.json").read_text())
+    assert summary["n_finished"] == 2 and summary["seeds_run"] == 3 and summary["best"]["trial"] == 2
+    assert [(t["number"], t.get("retry_of")) for t in summary["trials"]] == [(0, None), (2, [1])]
