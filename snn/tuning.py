@@ -28,7 +28,7 @@ running trial records optuna's heartbeat every :data:`HEARTBEAT_S` seconds; one 
 :data:`STALE_AFTER_S` (its process was killed or its machine lost) is marked failed by the next
 process that opens the study. Such a trial, and one stopped by Ctrl-C or SIGTERM (marked failed at
 once), is run again with its parameters (at most :data:`RETRIES` times; optuna's
-``RetryHeartbeatStaleTrialCallback``): the retry takes the values of the seeds it had finished and
+``RetryHeartbeatStaleTrialCallback``; after the points queued before it): the retry takes the values of the seeds it had finished and
 trains from its first unfinished seed, so an interrupted long trial loses one seed's work, not all of it.
 
 A search-space entry maps a parameter name to a range:
