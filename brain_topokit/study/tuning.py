@@ -239,6 +239,21 @@ def read_summaries(out) -> dict[tuple[str, str], dict]:
     return {(p.parent.name, p.stem): json.loads(p.read_text()) for p in sorted(Path(out).glob("*/*.json"))}
 
 
+def trial_seconds(summaries: dict, task: str, architecture: str) -> tuple[float, str] | None:
+    """(median wall seconds of a finished trial, whose): of the row's own trials in ``summaries``
+    (:func:`read_summaries`), else of every row of the task, else None (no trial has finished)."""
+    import statistics
+
+    def walls(rows):
+        return [t["wall_s"] for key in rows for t in summaries[key]["trials"] if t.get("wall_s") is not None]
+
+    own = walls([(task, architecture)] if (task, architecture) in summaries else [])
+    if own:
+        return statistics.median(own), f"{architecture}'s"
+    siblings = walls([key for key in summaries if key[0] == task])
+    return (statistics.median(siblings), f"{task}'s rows'") if siblings else None
+
+
 def setting_text(setting: dict) -> str:
     """``"k=v, ..."`` of a setting's fields, sorted, floats to 4 significant digits (the reports' tables)."""
     return ", ".join(f"{k}={v:.4g}" if isinstance(v, float) else f"{k}={v}" for k, v in sorted(setting.items()))

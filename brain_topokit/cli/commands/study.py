@@ -152,6 +152,7 @@ def run_tune(args) -> int:
     output_folder(args.out)
     for task in tasks:
         for name in args.architectures:
+            print(_plan_line(read_summaries(args.out), task, name, args.trials), flush=True)
             study = tune_row(task, name, args.out, n_trials=args.trials, steps=args.steps, seeds=args.seeds,
                              objective=args.objective, directions=args.directions, noise=args.noise,
                              progress=not args.quiet)
@@ -162,6 +163,22 @@ def run_tune(args) -> int:
                   + (f"; {len(summary['beyond_plan'])} beyond the plan, not counted" if "beyond_plan" in summary else "")
                   + (f"; {running} running in another process" if running else "") + ")")
     return 0
+
+
+def _plan_line(summaries: dict, task: str, name: str, n_trials: int) -> str:
+    """Where a row's plan stands before this process works on it, and what the rest costs."""
+    from brain_topokit.study.tuning import trial_seconds
+
+    done = summaries.get((task, name), {}).get("n_finished", 0)
+    left = max(0, n_trials - done)
+    line = f"{task} {name}: {done} of {n_trials} trials finished"
+    per_trial = trial_seconds(summaries, task, name) if left else None
+    if per_trial is not None:
+        seconds, whose = per_trial
+        line += (f"; the other {left} (any running in another process among them) take about "
+                 f"{left * seconds / 3600:.1f} core-hours at the median wall time of {whose} finished trials "
+                 f"({seconds / 60:.0f} min)")
+    return line
 
 
 def run_confirm(args) -> int:

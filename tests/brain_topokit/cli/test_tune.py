@@ -77,3 +77,15 @@ def test_study_confirm_bad_input_is_one_line(tmp_path, capsys):
         err = capsys.readouterr().err.strip()
         assert len(err.splitlines()) == 1 and "Traceback" not in err and match in err, err
     assert not (plan / "confirm").exists()   # refused before any work
+
+
+def test_study_tune_says_where_a_row_stands_and_prices_the_rest(tmp_path, capsys):
+    argv = ["study", "tune", "--tasks", "MountainCarContinuous", "--architectures", "MLP-ARS", "--steps", "4000",
+            "--seeds", "1000", "--out", str(tmp_path), "--quiet"]
+    assert main([*argv, "--trials", "1"]) == 0
+    assert capsys.readouterr().out.splitlines()[0] == "MountainCarContinuous-v0 MLP-ARS: 0 of 1 trials finished"
+    assert main([*argv, "--trials", "3"]) == 0
+    first = capsys.readouterr().out.splitlines()[0]
+    wall = json.loads((tmp_path / "MountainCarContinuous-v0" / "MLP-ARS.json").read_text())["trials"][0]["wall_s"]
+    assert first.startswith("MountainCarContinuous-v0 MLP-ARS: 1 of 3 trials finished; the other 2 (any running in "
+                            f"another process among them) take about {2 * wall / 3600:.1f} core-hours")

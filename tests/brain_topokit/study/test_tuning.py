@@ -150,3 +150,16 @@ def test_a_retried_trial_is_counted_once_and_names_the_trial_it_retries(tmp_path
     summary = json.loads((tmp_path / "row.json").read_text())
     assert summary["n_finished"] == 2 and summary["seeds_run"] == 3 and summary["best"]["trial"] == 2
     assert [(t["number"], t.get("retry_of")) for t in summary["trials"]] == [(0, None), (2, [1])]
+
+
+def test_a_trial_is_priced_at_its_rows_median_else_its_tasks(tmp_path):
+    from brain_topokit.study.tuning import read_summaries, trial_seconds
+
+    for row, walls in (("NET-46", [60.0, 600.0, 120.0]), ("NET-Rand", [30.0, None])):
+        (tmp_path / "T").mkdir(exist_ok=True)
+        (tmp_path / "T" / f"{row}.json").write_text(json.dumps({"trials": [{"wall_s": w} for w in walls]}))
+    summaries = read_summaries(tmp_path)
+    assert trial_seconds(summaries, "T", "NET-46") == (120.0, "NET-46's")
+    assert trial_seconds(summaries, "T", "NET-Rand") == (30.0, "NET-Rand's")
+    assert trial_seconds(summaries, "T", "NET-49") == (90.0, "T's rows'")   # median of 60, 600, 120, 30
+    assert trial_seconds(summaries, "U", "NET-46") is None
