@@ -27,9 +27,9 @@ and running trials are fewer than ``n_trials`` (so none trains a trial beyond th
 running trial records optuna's heartbeat every :data:`HEARTBEAT_S` seconds; one silent for
 :data:`STALE_AFTER_S` (its process was killed or its machine lost) is marked failed by the next
 process that opens the study. Such a trial, and one stopped by Ctrl-C or SIGTERM (marked failed at
-once), is run again with its parameters (at most :data:`RETRIES` times; optuna's
-``RetryHeartbeatStaleTrialCallback``; after the points queued before it): the retry takes the values of the seeds it had finished and
-trains from its first unfinished seed, so an interrupted long trial loses one seed's work, not all of it.
+once), is run again with its parameters, after the points queued before it (at most :data:`RETRIES`
+times; optuna's ``RetryHeartbeatStaleTrialCallback``): the retry takes the values of the seeds it had
+finished and trains from its first unfinished seed, so an interrupted long trial loses one seed's work.
 
 A search-space entry maps a parameter name to a range:
 
@@ -67,7 +67,7 @@ from snn.tasks import ARSConfig, Protocol, get_task
 
 PRUNERS = ("median", "halving", "none")
 #: a running trial's heartbeat period, and the silence after which it is taken for dead (seconds; long, since a
-#: process starved of CPU on a loaded machine beats late, and a trial taken for dead is lost)
+#: process starved of CPU on a loaded machine beats late, and a trial taken for dead loses its running seed)
 HEARTBEAT_S, STALE_AFTER_S = 60, 1800
 #: how many times an interrupted trial is run again with its parameters
 RETRIES = 3
