@@ -21,19 +21,21 @@ from topokit.errors import ConstraintError
 UNCOMPARED = ("ars_snn", "commands")   # compared per task (ars_snn) or collected (commands)
 
 
-def check_same_settings(out, wanted: dict) -> None:
-    """Write ``OUT/settings.json``, or refuse (:class:`ConstraintError`) to add jobs to a folder whose
-    settings differ from ``wanted`` in anything but its ``commands``, a task's ``ars_snn`` included."""
+def check_same_settings(out, wanted: dict, *, record: bool = True) -> None:
+    """Write ``OUT/settings.json`` (``record=False``: check only), or refuse (:class:`ConstraintError`) to
+    add jobs to a folder whose settings differ from ``wanted`` in anything but its ``commands``, a task's
+    ``ars_snn`` included."""
     have = _read(out)
     if have is not None:
         _refuse_differences(out, _differences(have, wanted) + [f"ars_snn[{t}]" for t in _changed_tasks(have, wanted)])
-    _write(out, have, wanted)
+    if record:
+        _write(out, have, wanted)
 
 
-def check_same_flags(out, wanted: dict) -> None:
-    """Write ``OUT/settings.json``, or refuse to add jobs to a folder made with other settings, ARS flags
-    (``ars_overrides``) included; a task's changed ``ars_snn`` under the same flags warns that its jobs
-    are trained again (the runner sets their records aside as ``*.stale``)."""
+def check_same_flags(out, wanted: dict, *, record: bool = True) -> None:
+    """Write ``OUT/settings.json`` (``record=False``: check only), or refuse to add jobs to a folder made
+    with other settings, ARS flags (``ars_overrides``) included; a task's changed ``ars_snn`` under the
+    same flags warns that its jobs are trained again (the runner sets their records aside as ``*.stale``)."""
     have = _read(out)
     if have is not None:
         _refuse_differences(out, _differences(have, wanted))
@@ -41,7 +43,8 @@ def check_same_flags(out, wanted: dict) -> None:
             warnings.warn(f"{out}: the SNN default of {task} changed ({have['ars_snn'][task]} -> "
                           f"{wanted['ars_snn'][task]}); its jobs trained with the old one are set aside as "
                           "*.stale and trained again", stacklevel=2)
-    _write(out, have, wanted)
+    if record:
+        _write(out, have, wanted)
 
 
 def _read(out) -> dict | None:

@@ -194,6 +194,33 @@ def current_records(grid: Grid, out, *, check_configuration: bool = True) -> tup
     return {job: r for job, r in found.items() if job not in stale}, stale
 
 
+def pending_line(grid: Grid, out) -> str:
+    """What running ``grid`` in ``out`` would do, in one line: its jobs, those with a current record, the
+    stale ones, and what the rest cost in core-hours (one job runs on one core), each at the median wall
+    time of its cell's done records in ``out`` (current or stale; a cell with none is not estimated)."""
+    import statistics
+
+    counted, stale = current_records(grid, out)
+    done = {job for job, record in counted.items() if record.status == "done"}
+    walls: dict[tuple[str, str], list[float]] = {}
+    for record in [r for r in counted.values() if r.status == "done"] + [
+            read_job_record(record_path(out, grid, job)) for job in stale]:
+        walls.setdefault((record.job.task, record.job.architecture), []).append(record.wall_s)
+    per_cell = {cell: statistics.median(w) for cell, w in walls.items()}
+    left = [job for job in grid.jobs() if job not in done]
+    known = [job for job in left if (job.task, job.architecture) in per_cell]
+    line = (f"{len(grid.jobs())} job{'s' * (len(grid.jobs()) != 1)}, {len(done)} with a current record in --out"
+            + (f" ({len(stale)} more trained under an older configuration: set aside and trained again)"
+               if stale else ""))
+    if known:
+        hours = sum(per_cell[job.task, job.architecture] for job in known) / 3600
+        line += (f"; {len(known)} of the other {len(left)} take about {hours:.1f} core-hours (per cell, the median "
+                 "wall time of its records in --out)")
+    if len(known) < len(left):
+        line += f"; {len(left) - len(known)} in cells with no record in --out (not estimated)"
+    return line
+
+
 def run_job(job: Job, grid: Grid, cache_dir, *, workers: int = 1, progress: bool = False) -> TrainResult:
     """Train one job with :func:`snn.score` (cached by its configuration hash, resumable)."""
     from snn.scoring import score

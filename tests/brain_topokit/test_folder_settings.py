@@ -72,3 +72,17 @@ def test_a_task_new_to_a_folder_is_not_a_change(tmp_path, first):
             warnings.simplefilter("error")
             check(folder, cheetah)
         assert set(stored(folder)["ars_snn"]) == {MC, "HalfCheetah-v4"}
+
+
+@pytest.mark.parametrize("check", [check_same_settings, check_same_flags])
+def test_a_check_without_record_refuses_alike_and_writes_nothing(tmp_path, first, check):
+    check(tmp_path, {**first, "commands": ["a"]})
+    before = (tmp_path / "settings.json").read_text()
+    with pytest.raises(ConstraintError, match=r"\(seeds differ\)"):
+        check(tmp_path, {**first, "seeds": 3}, record=False)
+    check(tmp_path, {**first, "commands": ["b"]}, record=False)
+    assert (tmp_path / "settings.json").read_text() == before
+    fresh = tmp_path / "fresh"
+    fresh.mkdir()
+    check(fresh, first, record=False)
+    assert list(fresh.iterdir()) == []

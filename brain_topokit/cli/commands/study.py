@@ -82,6 +82,8 @@ def register(subparsers) -> None:
     q.add_argument("--workers", type=int, default=1, help="rollout worker processes per job (default 1)")
     q.add_argument("--report-dir", type=Path, default=None, help="where report.md and its figures go (default OUT/report)")
     q.add_argument("--report-only", action="store_true", help="do not train: rewrite the report from finished jobs")
+    q.add_argument("--dry-run", action="store_true",
+                   help="train nothing, write nothing: say how many jobs are done and what the rest cost in core-hours")
     q.add_argument("--no-retry", action="store_true", help="leave failed jobs failed instead of retrying them")
     q.add_argument("--nulls", type=int, default=1000, help="null graphs per motif profile in the report (default 1000)")
     q.add_argument("--quiet", action="store_true", help="no progress bars")
@@ -237,7 +239,7 @@ def run(args) -> int:
     if args.report_dir is not None:
         output_folder(args.report_dir, flag="--report-dir")
     from brain_topokit.study.report import write_report
-    from brain_topokit.study.run import run_study
+    from brain_topokit.study.run import pending_line, run_study
 
     tuned = None
     if args.tuned is not None:
@@ -253,6 +255,10 @@ def run(args) -> int:
                       max_episode_steps=args.max_episode_steps, gym_version=args.gym_version,
                       select_top=args.select_top, netrand_seed=args.netrand_seed,
                       ars=ars_overrides(args), tuned=tuned)
+    if args.dry_run or not args.report_only:
+        print(pending_line(grid, args.out), flush=True)
+    if args.dry_run:
+        return 0
     status = 0
     if not args.report_only:
         done = run_study(grid, args.out, backend=args.backend, jobs=args.jobs, workers=args.workers,

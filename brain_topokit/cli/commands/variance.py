@@ -48,6 +48,8 @@ def register(subparsers) -> None:
     p.add_argument("--max-episode-steps", type=int, default=1000, help="episode length cap (default 1000)")
     p.add_argument("--draws", type=int, default=300, help="bootstrap draws of the variance intervals (default 300)")
     p.add_argument("--report-only", action="store_true", help="train nothing: rewrite the report from DIR/jobs")
+    p.add_argument("--dry-run", action="store_true",
+                   help="train nothing, write nothing: say how many jobs are done and what the rest cost in core-hours")
     add_protocol_arguments(p, steps=300_000, eval_every=50_000, eval_episodes=2)
     add_ars_arguments(p)
     add_execution_arguments(p, cache_default="DIR/cache")
@@ -91,13 +93,15 @@ def run(args) -> int:
     at_least("--draws", args.draws, 20)
     tasks = tuple(dict.fromkeys(get_task(t).name for t in args.tasks))
     output_folder(args.out)
-    if not args.report_only:
+    if args.dry_run or not args.report_only:
         command = "topokit " + " ".join(sys.argv[1:]) if sys.argv[1:2] == ["variance"] else ""
         design = families.FamilyDesign(families.family_topologies(_brain(args)), tasks, tuple(range(args.seeds)),
                                        replace(protocol(args), max_episode_steps=args.max_episode_steps),
                                        args.final_episodes, tuple(sorted(ars_overrides(args).items())))
-        folder_settings.check_same_flags(args.out, {**design.settings(), "commands": [command] if command else []})
-        structure.feature_table({n: g for n, (_, g) in design.topologies.items()}, args.out / "features.csv")
+        folder_settings.check_same_flags(args.out, {**design.settings(), "commands": [command] if command else []},
+                                         record=not args.dry_run)
+        if not args.dry_run:
+            structure.feature_table({n: g for n, (_, g) in design.topologies.items()}, args.out / "features.csv")
         state = families.design_state(design, args.out)
         left = [job for job, _, _ in state.pending]
         hours = families.core_hours(left, families.measured_seconds_per_job(state.done))
@@ -107,6 +111,8 @@ def run(args) -> int:
                  if state.stale else "")
               + (f"; the other {len(left)} take about {hours:.1f} core-hours (per task, the median wall time of the "
                  "finished jobs in --out, else NET-46's)" if hours is not None and left else ""))
+        if args.dry_run:
+            return 0
         done = families.run_design(design, args.out, state=state, jobs=args.jobs, workers=args.workers,
                                    backend=args.backend, cache_dir=args.cache, progress=not args.quiet)
         print(f"{done['trained']} jobs trained now, {done['done']} of {len(design.jobs())} done"

@@ -298,3 +298,18 @@ def test_a_record_of_another_configuration_is_set_aside_and_rerun(tmp_path, monk
     assert again.executed == 2
     assert len(list(tmp_path.rglob("*.stale"))) == 2
     assert {r.result.config["ars"]["step_size"] for r in again.records} == {task.ars.step_size / 2}
+
+
+def test_the_pending_line_prices_each_cell_at_its_records_median_wall_time(tmp_path):
+    from brain_topokit.study.run import pending_line, read_job_record, write_job_record
+
+    two = paper_grid(architectures=["NET-46", "MLP-ARS"], **{**TINY, "seeds": 1})
+    run_study(two, tmp_path, runner=fake_runner, progress=False)
+    for job, wall in zip(two.jobs(), (3600.0, 1800.0)):   # NET-46 seed 0: 1 h, MLP-ARS seed 0: 0.5 h
+        path = record_path(tmp_path, two, job)
+        record = read_job_record(path)
+        write_job_record(path, {**record.to_dict(two), "wall_s": wall})
+    grid = paper_grid(architectures=["NET-46", "MLP-ARS", "NET-Rand"], **{**TINY, "seeds": 3})
+    assert pending_line(grid, tmp_path) == (
+        "9 jobs, 2 with a current record in --out; 4 of the other 7 take about 3.0 core-hours (per cell, the median "
+        "wall time of its records in --out); 3 in cells with no record in --out (not estimated)")
