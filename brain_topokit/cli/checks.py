@@ -10,11 +10,14 @@ from pathlib import Path
 from topokit.errors import ConstraintError
 
 
-def output_folder(path, flag: str = "--out") -> Path:
-    """``path`` as a folder that exists and is writable (created if missing)."""
+def output_folder(path, flag: str = "--out", *, create: bool = True) -> Path:
+    """``path`` as a folder that exists and is writable (created if missing; ``create=False``, a dry run:
+    only refused if it is a file)."""
     path = Path(path)
     if path.exists() and not path.is_dir():
         raise ConstraintError(f"{flag} {path} is a file; give a folder (new or existing)")
+    if not create:
+        return path
     try:
         path.mkdir(parents=True, exist_ok=True)
     except OSError as exc:

@@ -164,8 +164,9 @@ def tune_row(task: str, architecture: str, out, *, n_trials: int = N_TRIALS, ste
     plan = TuningPlan(n_trials=int(n_trials), steps=int(steps), seeds=tuple(int(s) for s in seeds), objective=objective,
                       directions=_directions(directions), noise=_noise_range(noise))
     out = Path(out)
-    (out / task).mkdir(parents=True, exist_ok=True)
     summary = out / task / f"{architecture}.json"
+    check_not_shrunk(read_summaries(out).get((task, architecture)), plan.n_trials, task, architecture)
+    (out / task).mkdir(parents=True, exist_ok=True)
 
     def record(study, _trial):
         write_summary(summary, study, plan, task, architecture)
@@ -178,6 +179,16 @@ def tune_row(task: str, architecture: str, out, *, n_trials: int = N_TRIALS, ste
                  progress=progress, callback=record)
     write_summary(summary, study, plan, task, architecture)
     return study
+
+
+def check_not_shrunk(summary: dict | None, n_trials: int, task: str, architecture: str) -> None:
+    """Refuse a plan of fewer trials than the row's stored one: its summary would judge the row on its first
+    ``n_trials`` only, unlike its siblings (a plan may grow: more trials for every row)."""
+    planned = (summary or {}).get("plan", {}).get("n_trials", 0)
+    if n_trials < planned:
+        raise ConstraintError(f"{task} {architecture}: its plan has {planned} trials ({summary['n_finished']} "
+                              f"finished); a plan of {n_trials} would judge it on its first {n_trials} only: give "
+                              f"n_trials (--trials) >= {planned}, or another folder (--out)")
 
 
 def _directions(directions) -> tuple[int, ...]:

@@ -111,6 +111,8 @@ def register(subparsers) -> None:
                    "`study paper --out results/study` reports it, as it does every results/study/tuning-* folder of another "
                    "plan; the committed records are docs/study/tuning and docs/study/tuning-*)")
     t.add_argument("--quiet", action="store_true", help="no progress")
+    t.add_argument("--dry-run", action="store_true",
+                   help="train nothing, write nothing: say each row's finished trials and what the rest cost in core-hours")
     t.set_defaults(run=run_tune)
     c = which.add_parser("confirm", help="race a finished plan's best trials against each family's default on fresh seeds",
                          description=CONFIRM_DOC, formatter_class=argparse.RawDescriptionHelpFormatter)
@@ -136,7 +138,7 @@ def run_tune(args) -> int:
 
     from brain_topokit.cli.checks import at_least, output_folder
     from brain_topokit.study.grid import check_architecture, task_id
-    from brain_topokit.study.tuning import read_summaries, tune_row
+    from brain_topokit.study.tuning import check_not_shrunk, read_summaries, tune_row
 
     for flag in ("--trials", "--steps"):
         at_least(flag, getattr(args, flag[2:]), 1)
@@ -151,10 +153,16 @@ def run_tune(args) -> int:
     tasks = [task_id(t, args.gym_version) for t in args.tasks]
     for name in args.architectures:
         check_architecture(name)
-    output_folder(args.out)
+    output_folder(args.out, create=not args.dry_run)
+    stored = read_summaries(args.out)
+    for task in tasks:   # every row before any work: a refused row must not stop a run halfway
+        for name in args.architectures:
+            check_not_shrunk(stored.get((task, name)), args.trials, task, name)
     for task in tasks:
         for name in args.architectures:
             print(_plan_line(read_summaries(args.out), task, name, args.trials), flush=True)
+            if args.dry_run:
+                continue
             study = tune_row(task, name, args.out, n_trials=args.trials, steps=args.steps, seeds=args.seeds,
                              objective=args.objective, directions=args.directions, noise=args.noise,
                              progress=not args.quiet)
@@ -235,9 +243,9 @@ def run(args) -> int:
                       ("--workers", 1)):
         at_least(flag, getattr(args, flag[2:].replace("-", "_")), low)
     check_ars_arguments(args)
-    output_folder(args.out)
+    output_folder(args.out, create=not args.dry_run)
     if args.report_dir is not None:
-        output_folder(args.report_dir, flag="--report-dir")
+        output_folder(args.report_dir, flag="--report-dir", create=not args.dry_run)
     from brain_topokit.study.report import write_report
     from brain_topokit.study.run import pending_line, run_study
 

@@ -92,7 +92,7 @@ def run(args) -> int:
             at_least(flag, getattr(args, flag[2:].replace("-", "_")), 1)
     at_least("--draws", args.draws, 20)
     tasks = tuple(dict.fromkeys(get_task(t).name for t in args.tasks))
-    output_folder(args.out)
+    output_folder(args.out, create=not args.dry_run)
     if args.dry_run or not args.report_only:
         command = "topokit " + " ".join(sys.argv[1:]) if sys.argv[1:2] == ["variance"] else ""
         design = families.FamilyDesign(families.family_topologies(_brain(args)), tasks, tuple(range(args.seeds)),

@@ -17,7 +17,33 @@ TINY = ["--seeds", "2", "--steps", "400", "--eval-every", "200", "--eval-episode
 ])
 def test_a_dry_run_says_what_is_left_and_writes_nothing(tmp_path, capsys, argv, line):
     out = tmp_path / "out"
-    out.mkdir()
     assert main([*argv, "--out", str(out), "--dry-run", "--quiet"]) == 0
     assert capsys.readouterr().out.startswith(line)
-    assert list(out.iterdir()) == []
+    assert list(tmp_path.iterdir()) == []   # not even --out
+
+
+def test_a_dry_run_of_a_tuning_plan_says_where_each_row_stands(tmp_path, capsys):
+    argv = ["study", "tune", "--tasks", "MountainCarContinuous", "--architectures", "MLP-ARS", "--steps", "4000",
+            "--seeds", "1000", "--out", str(tmp_path / "plan"), "--quiet"]
+    assert main([*argv, "--trials", "2", "--dry-run"]) == 0
+    assert capsys.readouterr().out == "MountainCarContinuous-v0 MLP-ARS: 0 of 2 trials finished\n"
+    assert not (tmp_path / "plan").exists()
+    assert main([*argv, "--trials", "1"]) == 0
+    capsys.readouterr()
+    assert main([*argv, "--trials", "3", "--dry-run"]) == 0
+    assert capsys.readouterr().out.startswith("MountainCarContinuous-v0 MLP-ARS: 1 of 3 trials finished; the other 2 ")
+    assert main([*argv, "--trials", "0", "--dry-run"]) == 2   # bad input is refused before the dry run too
+
+
+def test_a_plan_of_fewer_trials_than_a_rows_stored_one_is_refused_before_any_row_trains(tmp_path, capsys):
+    argv = ["study", "tune", "--tasks", "MountainCarContinuous", "--steps", "4000", "--seeds", "1000",
+            "--out", str(tmp_path), "--quiet"]
+    assert main([*argv, "--architectures", "MLP-ARS", "--trials", "2"]) == 0
+    summary = (tmp_path / "MountainCarContinuous-v0" / "MLP-ARS.json").read_text()
+    capsys.readouterr()
+    assert main([*argv, "--architectures", "LSTM-ARS", "MLP-ARS", "--trials", "1"]) == 2
+    err = capsys.readouterr().err.strip()
+    assert err == ("topokit study: error: MountainCarContinuous-v0 MLP-ARS: its plan has 2 trials (2 finished); a plan "
+                   "of 1 would judge it on its first 1 only: give n_trials (--trials) >= 2, or another folder (--out)")
+    assert not (tmp_path / "MountainCarContinuous-v0" / "LSTM-ARS.json").exists()    # no row trained
+    assert (tmp_path / "MountainCarContinuous-v0" / "MLP-ARS.json").read_text() == summary

@@ -163,3 +163,16 @@ def test_a_trial_is_priced_at_its_rows_median_else_its_tasks(tmp_path):
     assert trial_seconds(summaries, "T", "NET-Rand") == (30.0, "NET-Rand's")
     assert trial_seconds(summaries, "T", "NET-49") == (90.0, "T's rows'")   # median of 60, 600, 120, 30
     assert trial_seconds(summaries, "U", "NET-46") is None
+
+
+def test_tune_row_refuses_to_shrink_a_rows_plan(tmp_path):
+    from topokit.errors import ConstraintError
+
+    from brain_topokit.study.tuning import tune_row
+
+    (tmp_path / "MountainCarContinuous-v0").mkdir()
+    (tmp_path / "MountainCarContinuous-v0" / "NET-46.json").write_text(json.dumps({"plan": {"n_trials": 16},
+                                                                                   "n_finished": 9}))
+    with pytest.raises(ConstraintError, match=r"its plan has 16 trials \(9 finished\); a plan of 8 would judge"):
+        tune_row("MountainCarContinuous-v0", "NET-46", tmp_path, n_trials=8, steps=4000, progress=False)
+    assert not (tmp_path / "MountainCarContinuous-v0.db").exists()
