@@ -214,6 +214,39 @@ def confirm_family(task: str, rows, out, *, seeds=CONFIRM_SEEDS, n_challengers: 
     return summary
 
 
+def race_line(task: str, rows, out, *, seeds=CONFIRM_SEEDS, n_challengers: int = N_CHALLENGERS) -> str:
+    """What :func:`confirm_family` would do, in one line, before it runs: the race's candidates, the most
+    jobs its halving can run (rung sizes at their largest: the better half, at least two, plus the
+    incumbent), those with a record in ``OUT/confirm``, and the core-hours of the rest at the plan's
+    wall time per seed (its trials' total over their seeds run)."""
+    from brain_topokit.study.run import current_records
+
+    task = get_task(task).name
+    rows, seeds = list(rows), [int(s) for s in seeds]
+    plan = TuningPlan(**_check(task, rows, seeds, out))
+    family = policy_family(rows[0])
+    head = f"{task} {family}"
+    stored = _decided(Path(out) / "confirm" / task / f"{family}.json", rows, seeds, n_challengers,
+                      _fields(get_task(task).ars_for(family)))
+    if stored is not None:
+        return f"{head}: decided, the default is its winner ({stored['candidates'][stored['winner']]['source']})"
+    cands = candidates(out, task, rows, n_challengers)
+    sizes = [len(cands)]
+    for _ in seeds[1:]:
+        sizes.append(min(sizes[-1], max(2, math.ceil(sizes[-1] / 2)) + 1))
+    done = sum(len(current_records(Grid(tuple(rows), (task,), (seed,), plan.protocol(), ars=c.ars),
+                                   Path(out) / "confirm")[0]) for c in cands for seed in seeds)
+    most = len(rows) * sum(sizes)
+    summaries = read_summaries(out)
+    trials = [t for row in rows for t in summaries[task, row]["trials"] if t.get("wall_s") is not None]
+    per_seed = sum(t["wall_s"] for t in trials) / max(1, sum(len(t["seed_values"]) for t in trials))
+    left = max(0, most - done)
+    return (f"{head}: {len(cands)} candidates x {len(rows)} rows, seeds {' '.join(map(str, seeds))} by halving "
+            f"({' + '.join(map(str, sizes))} candidates a seed at most): at most {most} jobs, {done} with a record; "
+            f"the other {left} take at most about {left * per_seed / 3600:.1f} core-hours at the plan's "
+            f"{per_seed / 60:.0f} min a seed")
+
+
 def _decided(path: Path, rows, seeds, n_challengers: int, default) -> dict | None:
     """The stored race at ``path`` if it was run with these rows, seeds and challengers and its winner is the
     family's default now (kept, or adopted in ``snn.tasks``): that race is the default's provenance, so it is

@@ -130,6 +130,8 @@ def register(subparsers) -> None:
     c.add_argument("--jobs", type=int, default=1,
                    help="jobs in parallel: a rung's runs, every candidate on every row, share them (default 1)")
     c.add_argument("--quiet", action="store_true", help="no progress")
+    c.add_argument("--dry-run", action="store_true",
+                   help="race nothing, write nothing: say each family's candidates, jobs and core-hours at most")
     c.set_defaults(run=run_confirm)
 
 
@@ -195,7 +197,7 @@ def run_confirm(args) -> int:
     from topokit.errors import ConstraintError
 
     from brain_topokit.cli.checks import at_least
-    from brain_topokit.study.confirm import FIRST_TUNING_SEED, confirm_family
+    from brain_topokit.study.confirm import FIRST_TUNING_SEED, confirm_family, race_line
     from brain_topokit.study.grid import check_architecture, policy_family, rule, task_id
     from brain_topokit.study.tuning import read_summaries
 
@@ -221,6 +223,9 @@ def run_confirm(args) -> int:
                                   f"{' '.join(map(str, used))}, which chose the candidates; give others (default "
                                   "1100 1101 1102)")
         for family, rows in families.items():
+            if args.dry_run:
+                print(race_line(task, rows, args.out, seeds=args.seeds, n_challengers=args.challengers))
+                continue
             s = confirm_family(task, rows, args.out, seeds=args.seeds, n_challengers=args.challengers, jobs=args.jobs,
                                progress=not args.quiet)
             win, vs = s["candidates"][s["winner"]], s["versus_default"]

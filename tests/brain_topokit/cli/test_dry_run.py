@@ -47,3 +47,12 @@ def test_a_plan_of_fewer_trials_than_a_rows_stored_one_is_refused_before_any_row
                    "of 1 would judge it on its first 1 only: give n_trials (--trials) >= 2, or another folder (--out)")
     assert not (tmp_path / "MountainCarContinuous-v0" / "LSTM-ARS.json").exists()    # no row trained
     assert (tmp_path / "MountainCarContinuous-v0" / "MLP-ARS.json").read_text() == summary
+
+
+def test_a_dry_run_of_a_race_refuses_an_unfinished_plan_in_one_line(tmp_path, capsys):
+    (tmp_path / "plan").mkdir()
+    assert main(["study", "confirm", "--tasks", "MountainCarContinuous", "--architectures", "MLP-ARS",
+                 "--out", str(tmp_path / "plan"), "--dry-run"]) == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and "has 0 finished trials" in err and "topokit study tune" in err
+    assert list((tmp_path / "plan").iterdir()) == []

@@ -171,3 +171,22 @@ def test_refusals(plans):
         confirm_family(TASK, ["MLP-PPO"], plans, progress=False, runner=planted_runner)
     with pytest.raises(ConstraintError, match="topokit study tune --tasks MountainCarContinuous-v0 --architectures NET-31"):
         confirm_family(TASK, ["NET-31"], plans, progress=False, runner=planted_runner)
+
+
+def test_the_race_line_counts_the_jobs_halving_can_run_and_prices_them_at_the_plans_seed_time(plans, monkeypatch):
+    from brain_topokit.study.confirm import race_line
+
+    for row, trials in (("NET-46", [(600.0, 2), (300.0, 1)]), ("NET-Rand", [(900.0, 3)])):   # 1800 s over 6 seeds
+        path = plans / TASK / f"{row}.json"
+        data = json.loads(path.read_text())
+        data["trials"] = [{"wall_s": wall, "seed_values": dict.fromkeys(map(str, range(n)), 0.0)} for wall, n in trials]
+        path.write_text(json.dumps(data))
+    rows = ["NET-46", "NET-Rand"]
+    head = f"{TASK} snn: 5 candidates x 2 rows, seeds 1100 1101 1102 by halving (5 + 4 + 3 candidates a seed at most): "
+    assert race_line(TASK, rows, plans) == head + ("at most 24 jobs, 0 with a record; the other 24 take at most about "
+                                                   "2.0 core-hours at the plan's 5 min a seed")
+    summary = confirm_family(TASK, rows, plans, n_challengers=4, progress=False, runner=planted_runner)
+    assert race_line(TASK, rows, plans).startswith(head + "at most 24 jobs, 24 with a record; the other 0 take")
+    task = tasks.TASKS[TASK]
+    monkeypatch.setitem(tasks.TASKS, TASK, replace(task, ars=ARSConfig(**summary["candidates"][summary["winner"]]["ars"])))
+    assert race_line(TASK, rows, plans) == f"{TASK} snn: decided, the default is its winner (NET-Rand trial 1)"
