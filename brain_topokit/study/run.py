@@ -194,13 +194,14 @@ def current_records(grid: Grid, out, *, check_configuration: bool = True) -> tup
     return {job: r for job, r in found.items() if job not in stale}, stale
 
 
-def pending_line(grid: Grid, out) -> str:
+def pending_line(grid: Grid, out, records=None) -> str:
     """What running ``grid`` in ``out`` would do, in one line: its jobs, those with a current record, the
     stale ones, and what the rest cost in core-hours (one job runs on one core), each at the median wall
-    time of its cell's done records in ``out`` (current or stale; a cell with none is not estimated)."""
+    time of its cell's done records in ``out`` (current or stale; a cell with none is not estimated).
+    ``records``: :func:`current_records` of ``grid`` in ``out`` if already read (it is computed otherwise)."""
     import statistics
 
-    counted, stale = current_records(grid, out)
+    counted, stale = records if records is not None else current_records(grid, out)
     done = {job for job, record in counted.items() if record.status == "done"}
     walls: dict[tuple[str, str], list[float]] = {}
     for record in [r for r in counted.values() if r.status == "done"] + [
@@ -243,23 +244,25 @@ def _execute(args) -> JobRecord:
 
 
 def run_study(grid: Grid, out, *, backend: str = "processes", jobs: int = 1, workers: int = 1, progress: bool = True,
-              retry_failed: bool = True, runner=None) -> StudyRun:
+              retry_failed: bool = True, runner=None, records=None) -> StudyRun:
     """Run every job of ``grid`` not yet done in ``out`` (see the module docstring) and return all records.
 
     ``runner(job, grid, cache_dir, workers=, progress=) -> TrainResult`` trains one job (default
     :func:`run_job`); it must be a module-level function when ``jobs > 1`` or ``backend="ray"``. With
     the default runner a done record is reused only if it was trained under the configuration the job
-    has now (:func:`job_hashes`); a custom runner's records are checked for integrity only.
+    has now (:func:`job_hashes`); a custom runner's records are checked for integrity only. ``records``:
+    :func:`current_records` of ``grid`` in ``out`` if already read (e.g. for :func:`pending_line`).
     """
     return run_studies([grid], out, backend=backend, jobs=jobs, workers=workers, progress=progress,
-                       retry_failed=retry_failed, runner=runner)[0]
+                       retry_failed=retry_failed, runner=runner, records=None if records is None else [records])[0]
 
 
 def run_studies(grids, out, *, backend: str = "processes", jobs: int = 1, workers: int = 1, progress: bool = True,
-                retry_failed: bool = True, runner=None) -> tuple[StudyRun, ...]:
+                retry_failed: bool = True, runner=None, records=None) -> tuple[StudyRun, ...]:
     """:func:`run_study` of several grids at once: their pending jobs share one pool of ``jobs`` at a time
     (e.g. every candidate of a confirmation rung, :mod:`brain_topokit.study.confirm`), each grid's records
-    in its own files (``record_path``: the grid's fingerprint). One :class:`StudyRun` per grid, in order."""
+    in its own files (``record_path``: the grid's fingerprint). One :class:`StudyRun` per grid, in order.
+    ``records``: per grid, its :func:`current_records` in ``out`` if already read."""
     from tqdm.auto import tqdm
 
     out, grids = Path(out), list(grids)
@@ -267,9 +270,11 @@ def run_studies(grids, out, *, backend: str = "processes", jobs: int = 1, worker
         raise ConstraintError("grids repeats a grid (the same fingerprint, so the same record files); give each once")
     check, runner = runner is None, runner or run_job
     cache_dir = str(out / "cache")
-    records, pending = [], []
+    known, records, pending = records, [], []
+    if known is not None and len(known) != len(grids):
+        raise ConstraintError(f"records gives {len(known)} grids' records for {len(grids)} grids; give one per grid")
     for g, grid in enumerate(grids):
-        found, stale = current_records(grid, out, check_configuration=check)
+        found, stale = known[g] if known is not None else current_records(grid, out, check_configuration=check)
         set_aside_stale((record_path(out, grid, job) for job in stale), out / "jobs")
         records.append({job: r for job, r in found.items() if r.status == "done" or not retry_failed})
         pending += [(g, job) for job in grid.jobs() if job not in records[g]]

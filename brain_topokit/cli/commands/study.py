@@ -252,7 +252,7 @@ def run(args) -> int:
     if args.report_dir is not None:
         output_folder(args.report_dir, flag="--report-dir", create=not args.dry_run)
     from brain_topokit.study.report import write_report
-    from brain_topokit.study.run import pending_line, run_study
+    from brain_topokit.study.run import current_records, pending_line, run_study
 
     tuned = None
     if args.tuned is not None:
@@ -269,13 +269,14 @@ def run(args) -> int:
                       select_top=args.select_top, netrand_seed=args.netrand_seed,
                       ars=ars_overrides(args), tuned=tuned)
     if args.dry_run or not args.report_only:
-        print(pending_line(grid, args.out), flush=True)
+        records = current_records(grid, args.out)   # read once: for the plan line and for the run
+        print(pending_line(grid, args.out, records), flush=True)
     if args.dry_run:
         return 0
     status = 0
     if not args.report_only:
         done = run_study(grid, args.out, backend=args.backend, jobs=args.jobs, workers=args.workers,
-                         progress=not args.quiet, retry_failed=not args.no_retry)
+                         progress=not args.quiet, retry_failed=not args.no_retry, records=records)
         print(f"{len(done.records) - len(done.failed)} of {len(grid.jobs())} jobs done ({done.executed} run now, "
               f"{len(done.failed)} failed)")
         status = 1 if done.failed else 0

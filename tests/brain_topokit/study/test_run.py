@@ -14,8 +14,9 @@ import pytest
 
 from topokit.errors import ConstraintError
 
+from brain_topokit.study import run as run_module
 from brain_topokit.study.grid import paper_grid
-from brain_topokit.study.run import record_path, run_studies, run_study
+from brain_topokit.study.run import current_records, pending_line, record_path, run_studies, run_study
 from tests.support import study_fakes
 from tests.support.paths import ROOT
 from tests.support.study_fakes import fake_final, fake_result, fake_runner
@@ -99,8 +100,6 @@ def test_committed_records_are_read_back_and_another_algorithm_versions_are_reru
     import shutil
 
     from topokit.files import read_checked_json, write_checked_json
-
-    from brain_topokit.study import run as run_module
 
     grid = paper_grid(architectures=["MLP-ARS"], **TINY)
     run_study(grid, tmp_path / "a", runner=fake_runner, progress=False)
@@ -203,6 +202,26 @@ def test_several_grids_share_one_pool_each_with_its_own_records(tmp_path):
     assert [r.result.final_mean for r in pooled.records] == [r.result.final_mean for r in alone.records]
     with pytest.raises(ConstraintError, match="repeats a grid"):
         run_studies([a, b, a], tmp_path / "w", runner=fake_runner, progress=False)
+
+
+def test_records_read_once_serve_the_plan_line_and_the_run(tmp_path, monkeypatch):
+    """`study paper` reads the records once (hashing every job's configuration is seconds on the full
+    grid): given them, pending_line and run_study do not read again, and run what they say."""
+    grid = paper_grid(architectures=["NET-46", "MLP-ARS"], **TINY)
+    run_study(grid, tmp_path, runner=counting_runner([], lambda job: job.architecture == "MLP-ARS"), progress=False)
+    records = current_records(grid, tmp_path, check_configuration=False)
+
+    def no_second_read(*args, **kwargs):
+        raise AssertionError("the records were read again")
+
+    monkeypatch.setattr(run_module, "current_records", no_second_read)
+    assert pending_line(grid, tmp_path, records).startswith("4 jobs, 2 with a current record in --out")
+    calls = []
+    run = run_study(grid, tmp_path, runner=counting_runner(calls), progress=False, records=records)
+    assert sorted(j.seed for j in calls) == [0, 1] and {j.architecture for j in calls} == {"MLP-ARS"}
+    assert run.executed == 2 and not run.failed
+    with pytest.raises(ConstraintError, match="records gives 1 grids' records for 2 grids"):
+        run_studies([grid, grid.with_protocol(steps=600)], tmp_path, runner=fake_runner, records=[records])
 
 
 def test_real_tiny_grid_trains_and_resumes_from_the_score_cache(tmp_path):
