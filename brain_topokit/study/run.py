@@ -210,15 +210,24 @@ def pending_line(grid: Grid, out, records=None) -> str:
     per_cell = {cell: statistics.median(w) for cell, w in walls.items()}
     left = [job for job in grid.jobs() if job not in done]
     known = [job for job in left if (job.task, job.architecture) in per_cell]
-    line = (f"{len(grid.jobs())} job{'s' * (len(grid.jobs()) != 1)}, {len(done)} with a current record in --out"
-            + (f" ({len(stale)} more trained under an older configuration: set aside and trained again)"
-               if stale else ""))
-    if known:
-        hours = sum(per_cell[job.task, job.architecture] for job in known) / 3600
-        line += (f"; {len(known)} of the other {len(left)} take about {hours:.1f} core-hours (per cell, the median "
-                 "wall time of its records in --out)")
-    if len(known) < len(left):
-        line += f"; {len(left) - len(known)} in cells with no record in --out (not estimated)"
+    hours = sum(per_cell[job.task, job.architecture] for job in known) / 3600 if known else None
+    return f"{len(grid.jobs())} job{'s' * (len(grid.jobs()) != 1)}, " + records_line(
+        len(done), len(stale), len(left), hours, "per cell, the median wall time of its records in --out",
+        unestimated=len(left) - len(known))
+
+
+def records_line(current: int, stale: int, left: int, hours: float | None, basis: str, *, unestimated: int = 0) -> str:
+    """The part of a run's start line after its job count (``topokit study paper``, ``topokit variance``):
+    the ``current`` records, the ``stale`` ones set aside, and the core-hours of the ``left - unestimated``
+    of the ``left`` jobs that can be estimated, on ``basis`` (None or nothing left: no estimate)."""
+    line = (f"{current} with a current record in --out"
+            + (f" ({stale} more trained under an older configuration: set aside and trained again)" if stale else ""))
+    estimated = left - unestimated
+    if hours is not None and estimated:
+        which = f"the other {left}" if not unestimated else f"{estimated} of the other {left}"
+        line += f"; {which} take about {hours:.1f} core-hours ({basis})"
+    if unestimated:
+        line += f"; {unestimated} in cells with no record in --out (not estimated)"
     return line
 
 

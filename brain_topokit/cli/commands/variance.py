@@ -83,6 +83,7 @@ def run(args) -> int:
     from brain_topokit import families, folder_settings, structure
     from brain_topokit.cli.checks import at_least, output_folder
     from brain_topokit.cli.training import ars_overrides, check_training_arguments, protocol
+    from brain_topokit.study.run import records_line
     from snn.tasks import get_task
 
     check_training_arguments(args)
@@ -106,11 +107,8 @@ def run(args) -> int:
         left = [job for job, _, _ in state.pending]
         hours = families.core_hours(left, families.measured_seconds_per_job(state.done))
         print(f"{len(design.topologies)} topologies x {len(tasks)} tasks x {args.seeds} seeds = {state.total} jobs, "
-              f"{state.current} with a current record in --out"
-              + (f" ({len(state.stale)} more trained under an older configuration: set aside and trained again)"
-                 if state.stale else "")
-              + (f"; the other {len(left)} take about {hours:.1f} core-hours (per task, the median wall time of the "
-                 "finished jobs in --out, else NET-46's)" if hours is not None and left else ""))
+              + records_line(state.current, len(state.stale), len(left), hours,
+                             "per task, the median wall time of the finished jobs in --out, else NET-46's"))
         if args.dry_run:
             return 0
         done = families.run_design(design, args.out, state=state, jobs=args.jobs, workers=args.workers,

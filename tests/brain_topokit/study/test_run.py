@@ -16,7 +16,7 @@ from topokit.errors import ConstraintError
 
 from brain_topokit.study import run as run_module
 from brain_topokit.study.grid import paper_grid
-from brain_topokit.study.run import current_records, pending_line, record_path, run_studies, run_study
+from brain_topokit.study.run import current_records, pending_line, record_path, records_line, run_studies, run_study
 from tests.support import study_fakes
 from tests.support.paths import ROOT
 from tests.support.study_fakes import fake_final, fake_result, fake_runner
@@ -222,6 +222,20 @@ def test_records_read_once_serve_the_plan_line_and_the_run(tmp_path, monkeypatch
     assert run.executed == 2 and not run.failed
     with pytest.raises(ConstraintError, match="records gives 1 grids' records for 2 grids"):
         run_studies([grid, grid.with_protocol(steps=600)], tmp_path, runner=fake_runner, records=[records])
+
+
+@pytest.mark.parametrize("args, kwargs, expected", [
+    ((3, 0, 5, 1.3, "basis"), {}, "3 with a current record in --out; the other 5 take about 1.3 core-hours (basis)"),
+    ((3, 2, 5, 1.0, "b"), {"unestimated": 1},
+     "3 with a current record in --out (2 more trained under an older configuration: set aside and trained again); "
+     "4 of the other 5 take about 1.0 core-hours (b); 1 in cells with no record in --out (not estimated)"),
+    ((0, 0, 4, None, "b"), {"unestimated": 4}, "0 with a current record in --out; 4 in cells with no record in --out "
+     "(not estimated)"),
+    ((6, 0, 0, None, "b"), {}, "6 with a current record in --out"),
+    ((1, 0, 2, None, "b"), {}, "1 with a current record in --out"),   # no estimate to give
+])
+def test_the_start_line_of_study_paper_and_variance(args, kwargs, expected):
+    assert records_line(*args, **kwargs) == expected
 
 
 def test_real_tiny_grid_trains_and_resumes_from_the_score_cache(tmp_path):
