@@ -9,7 +9,8 @@ survival bonus (5 per step) subtracted during training only) left about 5 and fe
 in 300k steps. HalfCheetah has per-family defaults (:meth:`Task.ars_for`, keyed by
 ``Policy.config()["kind"]``) from the shared tuning plan of Table 1's rows (``topokit study tune``,
 the rule in the comment above ``_HALFCHEETAH``);
-Humanoid keeps the paper's alpha/nu/shift with N=b=4 (not measured). HumanoidStandup and
+Humanoid's snn family has its default from the same plan and race (above ``_HUMANOID_FAMILY``); its
+other families keep the ARS paper's alpha/nu/shift with N=b=4 (not measured) until their plans end. HumanoidStandup and
 MountainCarContinuous are not in the ARS paper: HumanoidStandup uses Humanoid's step/noise with
 N=b=4 (no shift, it has no termination), MountainCarContinuous a small N=4, b=2 and a large
 noise nu=0.3 (its reward is sparse: small perturbations never reach the flag and ARS then only
@@ -260,7 +261,7 @@ class Task:
         Examples
         --------
         >>> from snn import get_task
-        >>> get_task("Humanoid-v4").provenance_of("snn") is None
+        >>> get_task("HumanoidStandup-v4").provenance_of("snn") is None
         True
         """
         return self.provenance.get(family if family in self.family_ars else "default")
@@ -405,6 +406,11 @@ _HALFCHEETAH = ARSConfig(4, 2, 0.02, 0.03)
 _HALFCHEETAH_FAMILY = {"snn": _HALFCHEETAH, "mlp": ARSConfig(4, 2, 0.005386206540096608, 0.012993886335421081),
                        "lstm": ARSConfig(2, 2, 0.02, 0.042)}
 _HUMANOID = ARSConfig(4, 4, 0.02, 0.0075, reward_shift=5.0)  # ARS paper's alpha/nu/shift, N=230 -> 4 (unmeasured)
+# Humanoid (the same plan as HalfCheetah's, docs/study/tuning/Humanoid-v4.db): the snn family's race
+# (docs/study/tuning/confirm/Humanoid-v4/snn.json: the default and each row's best, on every row, seeds
+# 1100-1102) chose NET-31's trial 13 (mean 492 over 12 runs; the default 388; NET-49's trial 14, 484, was
+# the most even across rows). -v5 shares -v4's defaults (not tuned on -v5).
+_HUMANOID_FAMILY = {"snn": ARSConfig(2, 2, 0.0068987147409938785, 0.07233368804150758, reward_shift=5.0)}
 _STANDUP = ARSConfig(4, 4, 0.02, 0.0075)                     # (unmeasured)
 _MOUNTAINCAR = ARSConfig(4, 2, 0.02, 0.3)                    # N=8 -> 4 (37 updates)
 # MountainCar: the learner study's setting for every family, until every ARS row's plan (docs/study/tuning,
@@ -426,6 +432,10 @@ _HALFCHEETAH_PROVENANCE = {
     "mlp": f"{_HC_PLAN}: MLP-ARS trial 10, mean 1876; {_HC_CONFIRM}/mlp.json: mean 2359, the best of 4)",
     "lstm": f"{_HC_PLAN}: LSTM-ARS trial 1, mean 1040; {_HC_CONFIRM}/lstm.json: mean 1265, the best of 4; "
             "trial 13, the plan's best, 417)"}
+_HUMANOID_PROVENANCE = {
+    "snn": "docs/study/tuning/Humanoid-v4.db (16 trials, seeds 1000-1002, mean): NET-31 trial 13, mean 571; raced on "
+           "seeds 1100-1102 (docs/study/tuning/confirm/Humanoid-v4/snn.json: mean 492 over 12 runs, the best of 5; "
+           "the default 388, paired difference +104, 95% CI 50 to 158)"}
 _MC_LEARNER = ("experiments/learner/results/tune.db, *-MountainCarContinuous-v0-300000-mc trial 0 (enqueued; the "
                "tuned winners scored lower on seeds 0-9, findings.md)")
 _MC_PLAN = "docs/study/tuning/MountainCarContinuous-v0.db (16 trials, seeds 1000-1002, mean)"
@@ -451,8 +461,8 @@ TASKS = {t.name: t for t in (
          provenance=_HALFCHEETAH_PROVENANCE),
     Task("HalfCheetah-v4", "HalfCheetah-v4", _HALFCHEETAH, family_ars=_HALFCHEETAH_FAMILY,
          provenance=_HALFCHEETAH_PROVENANCE),
-    Task("Humanoid-v5", "Humanoid-v5", _HUMANOID),
-    Task("Humanoid-v4", "Humanoid-v4", _HUMANOID),
+    Task("Humanoid-v5", "Humanoid-v5", _HUMANOID, family_ars=_HUMANOID_FAMILY, provenance=_HUMANOID_PROVENANCE),
+    Task("Humanoid-v4", "Humanoid-v4", _HUMANOID, family_ars=_HUMANOID_FAMILY, provenance=_HUMANOID_PROVENANCE),
     Task("HumanoidStandup-v5", "HumanoidStandup-v5", _STANDUP),
     Task("HumanoidStandup-v4", "HumanoidStandup-v4", _STANDUP),
 )}

@@ -302,7 +302,7 @@ def test_settings_per_row_name_each_rows_source():
     assert setting == "N=4, b=2, α=0.02, ν=0.03"
     assert get_task("HalfCheetah-v4").provenance["snn"] in source
     assert get_task("HalfCheetah-v4").provenance["mlp"] in setting_source(grid, "HalfCheetah-v4", "MLP-ARS")[1]
-    assert "never tuned" in setting_source(grid, "Humanoid-v4", "NET-46")[1]
+    assert get_task("Humanoid-v4").provenance["snn"] in setting_source(grid, "Humanoid-v4", "NET-46")[1]
     assert "never tuned" in setting_source(grid, "Humanoid-v4", "MLP-ARS")[1]
     assert "zoo" in setting_source(grid, "Humanoid-v4", "MLP-PPO")[0]
     table = settings_markdown(grid)
@@ -323,11 +323,12 @@ def test_rows_beyond_the_paper_are_marked_in_table1():
 
 def test_the_header_names_each_familys_setting():
     """Every ARS family's setting per task, families with one setting in one entry (HalfCheetah's LSTM
-    default differs from its MLP's; the Humanoid tasks share one for all)."""
+    default differs from its MLP's; on Humanoid the MLP and the LSTM share the task-wide one)."""
     from brain_topokit.study.report import _ars_text
 
     text = _ars_text(paper_grid(seeds=1, tasks=["HalfCheetah", "Humanoid"], architectures=["NET-46"]))
     assert "HalfCheetah-v4 (SNNs) N=4, b=2, α=0.02, ν=0.03" in text
     assert "HalfCheetah-v4 (LSTM) N=2, b=2, α=0.02, ν=0.042" in text
     assert "HalfCheetah-v4 (MLP) N=4, b=2, α=0.005386" in text
-    assert "Humanoid-v4 (SNNs, MLP, LSTM) N=4, b=4" in text
+    assert "Humanoid-v4 (SNNs) N=2, b=2, α=0.006899, ν=0.07233" in text
+    assert "Humanoid-v4 (MLP, LSTM) N=4, b=4" in text
