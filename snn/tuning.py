@@ -27,9 +27,12 @@ and running trials are fewer than ``n_trials`` (so none trains a trial beyond th
 running trial records optuna's heartbeat every :data:`HEARTBEAT_S` seconds; one silent for
 :data:`STALE_AFTER_S` (its process was killed or its machine lost) is marked failed by the next
 process that opens the study. Such a trial, and one stopped by Ctrl-C or SIGTERM (marked failed at
-once), is run again with its parameters, after the points queued before it (at most :data:`RETRIES`
-times; optuna's ``RetryHeartbeatStaleTrialCallback``): the retry takes the values of the seeds it had
-finished and trains from its first unfinished seed, so an interrupted long trial loses one seed's work.
+once), is run again with its parameters, after the points queued before it (optuna's
+``RetryHeartbeatStaleTrialCallback``): the retry takes the values of the seeds it had finished and
+trains from its first unfinished seed, so an interrupted long trial loses one seed's work. A stop is not
+the trial's fault, so a stopped trial is queued again however often it was stopped (a plan that lives
+across sessions is stopped at each one); a silent one is queued again while its chain of retries is at
+most :data:`RETRIES` long (a trial that kills its process every time is given up).
 
 A search-space entry maps a parameter name to a range:
 
@@ -69,7 +72,7 @@ PRUNERS = ("median", "halving", "none")
 #: a running trial's heartbeat period, and the silence after which it is taken for dead (seconds; long, since a
 #: process starved of CPU on a loaded machine beats late, and a trial taken for dead loses its running seed)
 HEARTBEAT_S, STALE_AFTER_S = 60, 1800
-#: how many times an interrupted trial is run again with its parameters
+#: how many times a silent trial (its process killed, its machine lost) is run again with its parameters
 RETRIES = 3
 #: a trial's value over its seeds
 AGGREGATES = {"mean": lambda values: sum(values) / len(values), "min": min}
@@ -385,17 +388,17 @@ def _storage(url: str | None):
                                           heartbeat_stale_trial_callback=_retry())
 
 
-def _retry():
+def _retry(max_retry: int | None = RETRIES):
     """optuna's callback that queues a failed trial again (WAITING), with its parameters and user attributes
-    (its finished seeds' values), up to :data:`RETRIES` times along one trial's chain of retries."""
+    (its finished seeds' values), up to ``max_retry`` times along one trial's chain of retries (None: always)."""
     import optuna
 
-    return optuna.storages.RetryHeartbeatStaleTrialCallback(max_retry=RETRIES)
+    return optuna.storages.RetryHeartbeatStaleTrialCallback(max_retry=max_retry)
 
 
 def _retry_interrupted(study) -> None:
     """Queue again every trial that Ctrl-C or SIGTERM stopped (user attribute ``interrupted``; optuna marks
-    it failed) and that has no retry yet."""
+    it failed) and that has no retry yet, however long its chain of retries (a stop is not the trial's fault)."""
     import optuna
 
     trials = study.get_trials(deepcopy=False)
@@ -403,7 +406,7 @@ def _retry_interrupted(study) -> None:
     for trial in trials:
         if trial.state == optuna.trial.TrialState.FAIL and trial.user_attrs.get("interrupted") \
                 and trial.number not in retried:
-            _retry()(study, trial)
+            _retry(max_retry=None)(study, trial)
 
 
 @contextmanager

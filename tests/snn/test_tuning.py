@@ -121,6 +121,39 @@ def test_an_interrupted_trial_is_run_again_from_its_first_unfinished_seed(tmp_pa
     assert len(again.trials) == 3 and "retry_history" not in again.trials[2].system_attrs   # retried once only
 
 
+def test_a_trial_stopped_more_often_than_retries_still_finishes(tmp_path, monkeypatch):
+    """A plan that lives across sessions is stopped at each one: a stop is not the trial's fault, so a
+    trial stopped RETRIES + 2 times (each stop during its first seed) is queued again every time and
+    finishes at the value an unstopped run gets (the cap is for trials whose process dies silently)."""
+    import optuna
+
+    import snn.training
+    from snn.tuning import RETRIES
+
+    kw = dict(n_trials=1, steps=2000, seeds=(1000,), space=SPACE, ars=ARSConfig(4, 2, 0.02, 0.3),
+              protocol=SHORT, pruner="none", study_name="mc", progress=False)
+    stops, real = [RETRIES + 2], snn.training.train
+
+    def stopped(*args, **kwargs):
+        if stops[0]:
+            stops[0] -= 1
+            raise KeyboardInterrupt
+        return real(*args, **kwargs)
+
+    monkeypatch.setattr(snn.training, "train", stopped)
+    storage = f"sqlite:///{tmp_path / 'study.db'}"
+    for _ in range(RETRIES + 2):
+        with pytest.raises(KeyboardInterrupt):
+            tune("linear", "MountainCarContinuous-v0", storage=storage, **kw)
+    study = tune("linear", "MountainCarContinuous-v0", storage=storage, **kw)
+    assert [t.state.name for t in study.trials] == ["FAIL"] * (RETRIES + 2) + ["COMPLETE"]
+    assert study.trials[-1].system_attrs["retry_history"] == list(range(RETRIES + 2))
+    assert {str(t.params) for t in study.trials} == {str(study.trials[0].params)}
+    alone = tune("linear", "MountainCarContinuous-v0", storage=f"sqlite:///{tmp_path / 'alone.db'}", **kw)
+    assert study.trials[-1].value == alone.trials[0].value
+    assert optuna.load_study(study_name="mc", storage=storage).best_trial.number == RETRIES + 2
+
+
 def test_snn_graph_tunes_a_policy_parameter(tmp_path):
     from atlas.presets import net46
 
