@@ -438,12 +438,15 @@ def ars_label(a) -> str:
 
 
 def settings_markdown(grid: Grid) -> str:
-    """Which setting trained each row of Table 1 on each task, and where it comes from (:func:`setting_source`)."""
-    lines = ["| task | row | rule | setting | source |", "|---|---|---|---|---|"]
+    """Which setting trained each row of Table 1 on each task, and where it comes from (:func:`setting_source`):
+    one line per task and (rule, setting, source), naming its rows in the grid's order."""
+    lines = ["| task | rows | rule | setting | source |", "|---|---|---|---|---|"]
     for task in grid.tasks:
+        groups: dict[tuple, list[str]] = {}
         for architecture in grid.architectures:
-            setting, source = setting_source(grid, task, architecture)
-            lines.append(f"| {paper_task(task)} | {architecture} | {rule(architecture)} | {setting} | {source} |")
+            groups.setdefault((rule(architecture), *setting_source(grid, task, architecture)), []).append(architecture)
+        lines += [f"| {paper_task(task)} | {', '.join(rows)} | {how} | {setting} | {source} |"
+                  for (how, setting, source), rows in groups.items()]
     return "\n".join(lines)
 
 

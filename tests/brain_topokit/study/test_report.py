@@ -305,8 +305,12 @@ def test_settings_per_row_name_each_rows_source():
     assert get_task("Humanoid-v4").provenance["snn"] in setting_source(grid, "Humanoid-v4", "NET-46")[1]
     assert "never tuned" in setting_source(grid, "Humanoid-v4", "MLP-ARS")[1]
     assert "zoo" in setting_source(grid, "Humanoid-v4", "MLP-PPO")[0]
-    table = settings_markdown(grid)
-    assert table.count("\n") == 1 + 2 * 5          # header rule + one line per task and row
+    table = settings_markdown(grid).splitlines()
+    # one line per task and (rule, setting, source): on HalfCheetah every row differs (NET-Rand tuned, its
+    # variant at NET-Rand's setting); on Humanoid the three SNN rows share the snn default
+    assert len(table) == 2 + 5 + 3
+    assert table[-3].startswith("| Humanoid | NET-46, NET-Rand, NET-Rand-M4 | ARS | N=2, b=2, α=0.006899, ν=0.07233 |")
+    assert [line.split(" | ")[1] for line in table[2:7]] == ["NET-46", "NET-Rand", "NET-Rand-M4", "MLP-ARS", "MLP-PPO"]
 
 
 def test_rows_beyond_the_paper_are_marked_in_table1():
