@@ -65,7 +65,7 @@ VARIANCE_KEYS = ("between_topology_sd", "between_topology_sd_ci", "icc", "icc_ci
                  "seeds_for_80pct_power", "n_topologies", "n_seeds", "method")
 #: one NET-46 job's wall time on one core at the paper's protocol (300k steps, 10 evaluation episodes
 #: every 10k: more evaluation than this design's), docs/study/report.md "Wall time per job"
-SECONDS_PER_JOB = {"MountainCarContinuous-v0": 31.1, "HalfCheetah-v4": 60.1, "Humanoid-v4": 134.0,
+SECONDS_PER_JOB = {"MountainCarContinuous-v0": 31.1, "HalfCheetah-v4": 60.1, "Humanoid-v4": 229.2,
                    "HumanoidStandup-v4": 532.1}
 
 

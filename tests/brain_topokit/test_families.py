@@ -47,14 +47,14 @@ def test_the_families_of_a_brain_topology():
 def test_core_hours_by_hand():
     jobs = [Job("MountainCarContinuous-v0", "a", 0)] * 981 + [Job("HalfCheetah-v4", "a", 0)] * 981 + \
         [Job("Humanoid-v4", "a", 0)] * 360
-    assert families.core_hours(jobs) == pytest.approx((981 * 31.1 + 981 * 60.1 + 360 * 134.0) / 3600)
+    assert families.core_hours(jobs) == pytest.approx((981 * 31.1 + 981 * 60.1 + 360 * 229.2) / 3600)
     assert families.core_hours([Job("Pendulum-v1", "a", 0)]) is None
     # measured on this machine's records: the median per task with at least 5 of them, else NET-46's
     records = [JobRecord(Job("MountainCarContinuous-v0", "a", 0), "done", w) for w in (10, 20, 15, 16, 90)] + \
         [JobRecord(Job("HalfCheetah-v4", "a", 0), "done", 1.0)]
     measured = families.measured_seconds_per_job(records)
     assert measured == {"MountainCarContinuous-v0": 16.0}
-    assert families.core_hours(jobs, measured) == pytest.approx((981 * 16.0 + 981 * 60.1 + 360 * 134.0) / 3600)
+    assert families.core_hours(jobs, measured) == pytest.approx((981 * 16.0 + 981 * 60.1 + 360 * 229.2) / 3600)
     assert families.core_hours([Job("Pendulum-v1", "a", 0)], {"Pendulum-v1": 36.0}) == pytest.approx(0.01)
 
 
