@@ -389,11 +389,11 @@ TUNING_TEXT = (
     "LSTM-PPO take rl-baselines3-zoo's hyperparameters, tuned by the zoo's authors for the zoo's own "
     "training budgets, not for this protocol: a PPO plan of the same trials costs ~15 core-hours on "
     "MountainCar and ~33 on HalfCheetah here, more than this machine has given it. What that leaves open: "
-    "where a PPO row at the zoo's settings already scores significantly above NET-46 (the three MuJoCo "
-    "tasks, claims table below), tuning it would not turn the verdict in NET-46's favour, since a plan "
-    "starts from the zoo's entry (its trial 0) and replaces it only by a setting that scores higher on the "
-    "tuning seeds; the verdicts it can change are MountainCar's, where the zoo's MLP-PPO fails on some "
-    "seeds, so MountainCar's PPO plans come first. "
+    "where a PPO row at the zoo's settings already scores significantly above NET-46 (HalfCheetah and "
+    "HumanoidStandup, claims table below), tuning it would not turn the verdict in NET-46's favour, since a "
+    "plan starts from the zoo's entry (its trial 0) and replaces it only by a setting that scores higher on "
+    "the tuning seeds; the verdicts it can change are MountainCar's, where the zoo's MLP-PPO fails on some "
+    "seeds, and Humanoid's, where the PPO rows are higher but not significantly, so those plans come first. "
     "`topokit study paper --tuned DIR` trains each row at its own best trial instead (a variant row such as "
     "NET-46-M4 at its row's).")
 
