@@ -279,17 +279,17 @@ def run_studies(grids, out, *, backend: str = "processes", jobs: int = 1, worker
         raise ConstraintError("grids repeats a grid (the same fingerprint, so the same record files); give each once")
     check, runner = runner is None, runner or run_job
     cache_dir = str(out / "cache")
-    known, records, pending = records, [], []
-    if known is not None and len(known) != len(grids):
-        raise ConstraintError(f"records gives {len(known)} grids' records for {len(grids)} grids; give one per grid")
-    for g, grid in enumerate(grids):
-        found, stale = known[g] if known is not None else current_records(grid, out, check_configuration=check)
+    if records is not None and len(records) != len(grids):
+        raise ConstraintError(f"records gives {len(records)} grids' records for {len(grids)} grids; give one per grid")
+    read = records if records is not None else [current_records(g, out, check_configuration=check) for g in grids]
+    kept, pending = [], []
+    for g, (grid, (found, stale)) in enumerate(zip(grids, read)):
         set_aside_stale((record_path(out, grid, job) for job in stale), out / "jobs")
-        records.append({job: r for job, r in found.items() if r.status == "done" or not retry_failed})
-        pending += [(g, job) for job in grid.jobs() if job not in records[g]]
+        kept.append({job: r for job, r in found.items() if r.status == "done" or not retry_failed})
+        pending += [(g, job) for job in grid.jobs() if job not in kept[g]]
 
     def finish(g: int, rec: JobRecord, bar) -> None:
-        records[g][rec.job] = rec
+        kept[g][rec.job] = rec
         write_job_record(record_path(out, grids[g], rec.job), rec.to_dict(grids[g]))
         if rec.status == "failed":
             bar.write(f"FAILED {rec.job.label}: {rec.error}")
@@ -303,5 +303,5 @@ def run_studies(grids, out, *, backend: str = "processes", jobs: int = 1, worker
             g, job = pending[index]
             finish(g, rec if error is None else JobRecord(job, "failed", 0.0,
                                                           error=f"{error.message}; rerun the study to retry"), bar)
-    return tuple(StudyRun(out, tuple(records[g][j] for j in grid.jobs() if j in records[g]),
+    return tuple(StudyRun(out, tuple(kept[g][j] for j in grid.jobs() if j in kept[g]),
                           sum(1 for h, _ in pending if h == g)) for g, grid in enumerate(grids))
