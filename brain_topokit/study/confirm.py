@@ -16,9 +16,14 @@ those runs only:
   1100-1102: at least 1000, none of the plan's, never reported), with the plan's budget and final
   evaluation;
 - racing, successive halving over seeds (Jamieson & Talwalkar 2016): after each seed but the last the
-  better half of the candidates by their mean so far go on (at least two), and the incumbent always
+  better half of the candidates by their score so far go on (at least two), and the incumbent always
   does, so the last seed compares the leader with the setting it would replace;
-- the winner: the best mean over rows and seeds after the last seed; beside it its paired difference
+- a candidate's score (``weighting``): ``"kinds"`` (the default), the mean over the kinds of topology among
+  the rows (:func:`~brain_topokit.study.grid.topology_kind`: brain-derived, random) of each kind's mean,
+  so that a family of three brain rows and one random row does not pick the setting its brain rows like
+  best, and the brain-vs-random comparison of Table 1 is not decided by the default; ``"rows"``, the mean
+  over every (row, seed) run (the same for rows of one kind, e.g. ``mlp``);
+- the winner: the best score after the last seed; beside it its paired difference
   to the incumbent over the same (row, seed) runs, with a 95% t interval and the t-test's p. Its
   setting becomes the family's default in :mod:`snn.tasks` (by hand, with the summary as provenance);
   once it is, the stage returns that race as it is instead of racing again around the new default.
@@ -26,7 +31,8 @@ those runs only:
 Records: study job records under ``OUT/confirm/jobs`` (one :class:`~brain_topokit.study.grid.Grid` per
 candidate and seed; the grid's fingerprint holds the setting), so the stage resumes on any machine and never
 retrains a run; a rung's runs share one pool of ``jobs`` worker processes; the race is recomputed from the
-records. ``OUT/confirm/<task>/<family>.json`` is its summary (:func:`confirm_family`); a race of other seeds,
+records. ``OUT/confirm/<task>/<family>.json`` is its summary (:func:`confirm_family`;
+``<family>-kinds.json`` for a race weighted by kind over rows of several kinds); a race of other seeds,
 rows or challengers than a stored summary's is refused, since it would overwrite it.
 """
 
@@ -39,14 +45,16 @@ from numbers import Integral
 from pathlib import Path
 
 from topokit.errors import ConstraintError
-from topokit.validation import Interval, Seeds, validate_params
+from topokit.validation import Interval, Seeds, check_choice, validate_params
 
-from brain_topokit.study.grid import Grid, check_architecture, policy_family, rule
+from brain_topokit.study.grid import Grid, check_architecture, policy_family, rule, topology_kind
 from brain_topokit.study.tuning import TuningPlan, plan_trials, read_summaries, setting_text
 from snn.tasks import TASKS, ARSConfig, get_task
 
 CONFIRM_SEEDS = (1100, 1101, 1102)
 N_CHALLENGERS = 4
+#: how a candidate's runs make its score (this module's docstring); the first is the default
+WEIGHTINGS = ("kinds", "rows")
 #: seeds below this are the study's report seeds (0-9): a confirmation seed never is one
 FIRST_TUNING_SEED = 1000
 
@@ -92,11 +100,11 @@ def candidates(out, task: str, rows, n_challengers: int = N_CHALLENGERS) -> list
     return chosen
 
 
-def survivors(alive: list[int], means: dict[int, float], incumbent: int = 0) -> list[int]:
-    """The candidates that go on after a rung: the better half of ``alive`` by mean (at least two; ties to
+def survivors(alive: list[int], scores: dict[int, float], incumbent: int = 0) -> list[int]:
+    """The candidates that go on after a rung: the better half of ``alive`` by score (at least two; ties to
     the earlier candidate) and the ``incumbent``, in candidate order."""
     keep = max(2, math.ceil(len(alive) / 2))
-    best = sorted(alive, key=lambda i: (-means[i], i))[:keep]
+    best = sorted(alive, key=lambda i: (-scores[i], i))[:keep]
     return sorted(set(best) | ({incumbent} & set(alive)))
 
 
@@ -140,7 +148,7 @@ def _check(task: str, rows, seeds, out) -> dict:
 
 @validate_params(seeds=Seeds(count_ok=False), n_challengers=Interval(Integral, 1), jobs=Interval(Integral, 1))
 def confirm_family(task: str, rows, out, *, seeds=CONFIRM_SEEDS, n_challengers: int = N_CHALLENGERS, jobs: int = 1,
-                   progress: bool = True, runner=None) -> dict:
+                   weighting: str = WEIGHTINGS[0], progress: bool = True, runner=None) -> dict:
     """Race the candidates of one policy family on ``task`` (this module's docstring) and write its summary.
 
     Parameters
@@ -159,15 +167,19 @@ def confirm_family(task: str, rows, out, *, seeds=CONFIRM_SEEDS, n_challengers: 
     jobs : int, default 1
         Jobs at a time: a rung's runs (every candidate alive on every row) share one pool of worker
         processes (:func:`brain_topokit.study.run.run_studies`).
+    weighting : {"kinds", "rows"}, default "kinds"
+        A candidate's score: the mean over kinds of topology of each kind's mean, or over every run
+        (:func:`score`).
     runner : callable, optional
         :func:`~brain_topokit.study.run.run_studies`'s job runner (tests).
 
     Returns
     -------
     dict
-        The summary written to ``OUT/confirm/<task>/<family>.json``: ``candidates`` (source, setting, seeds
-        raced, per-row means, mean), ``winner`` (its index) and ``versus_default`` (the winner minus the
-        incumbent over their common runs: ``difference``, ``ci_low``, ``ci_high``, ``p``, ``n``).
+        The summary written to :func:`summary_path`: ``weighting`` (``"rows"`` for rows of one kind),
+        ``candidates`` (source, setting, seeds raced, per-row means, mean over runs, score), ``winner`` (its
+        index) and ``versus_default`` (the winner minus the incumbent over their common runs: ``difference``,
+        ``ci_low``, ``ci_high``, ``p``, ``n``).
     """
     from topokit.files import write_text_atomic
 
@@ -178,7 +190,8 @@ def confirm_family(task: str, rows, out, *, seeds=CONFIRM_SEEDS, n_challengers: 
     seeds = [int(s) for s in seeds]
     plan = TuningPlan(**_check(task, rows, seeds, out))
     family = policy_family(rows[0])
-    path = Path(out) / "confirm" / task / f"{family}.json"
+    weighting = effective_weighting(rows, weighting)
+    path = summary_path(out, task, rows, weighting)
     decided = _decided(path, rows, seeds, n_challengers, _fields(get_task(task).ars_for(family)))
     if decided is not None:
         return decided
@@ -200,13 +213,14 @@ def confirm_family(task: str, rows, out, *, seeds=CONFIRM_SEEDS, n_challengers: 
         if progress:
             print(f"{task} {family}: seed {seed} done for {', '.join(cands[i].source for i in alive)}")
         if rung < len(seeds) - 1:
-            alive = survivors(alive, {i: _mean(finals, i) for i in alive})
-    means = {i: _mean(finals, i) for i in range(len(cands))}
-    winner = min(alive, key=lambda i: (-means[i], i))
-    summary = {"task": task, "family": family, "rows": rows, "seeds": seeds,
-               "n_challengers": n_challengers, "plan": {"steps": plan.steps, "eval_episodes": plan.eval_episodes},
+            alive = survivors(alive, {i: score(finals, i, rows, weighting) for i in alive})
+    scores = {i: score(finals, i, rows, weighting) for i in range(len(cands))}
+    winner = min(alive, key=lambda i: (-scores[i], i))
+    summary = {"task": task, "family": family, "rows": rows, "seeds": seeds, "n_challengers": n_challengers,
+               "weighting": weighting, "plan": {"steps": plan.steps, "eval_episodes": plan.eval_episodes},
                "candidates": [{"source": c.source, "ars": dict(c.ars), "seeds_raced": reached[i],
-                               "row_means": {row: _mean(finals, i, row) for row in rows}, "mean": means[i]}
+                               "row_means": {row: _mean(finals, i, [row]) for row in rows},
+                               "mean": _mean(finals, i, rows), "score": scores[i]}
                               for i, c in enumerate(cands)],
                "winner": winner, "versus_default": _paired(finals, winner, 0)}
     path.parent.mkdir(parents=True, exist_ok=True)
@@ -214,7 +228,8 @@ def confirm_family(task: str, rows, out, *, seeds=CONFIRM_SEEDS, n_challengers: 
     return summary
 
 
-def race_line(task: str, rows, out, *, seeds=CONFIRM_SEEDS, n_challengers: int = N_CHALLENGERS) -> str:
+def race_line(task: str, rows, out, *, seeds=CONFIRM_SEEDS, n_challengers: int = N_CHALLENGERS,
+              weighting: str = WEIGHTINGS[0]) -> str:
     """What :func:`confirm_family` would do, in one line, before it runs: the race's candidates, the most
     jobs its halving can run (rung sizes at their largest: the better half, at least two, plus the
     incumbent), those with a record in ``OUT/confirm``, and the core-hours of the rest at the plan's
@@ -225,8 +240,9 @@ def race_line(task: str, rows, out, *, seeds=CONFIRM_SEEDS, n_challengers: int =
     rows, seeds = list(rows), [int(s) for s in seeds]
     plan = TuningPlan(**_check(task, rows, seeds, out))
     family = policy_family(rows[0])
-    head = f"{task} {family}"
-    stored = _decided(Path(out) / "confirm" / task / f"{family}.json", rows, seeds, n_challengers,
+    weighting = effective_weighting(rows, weighting)
+    head = f"{task} {family}" + (" (weighted by kind)" if weighting == "kinds" else "")
+    stored = _decided(summary_path(out, task, rows, weighting), rows, seeds, n_challengers,
                       _fields(get_task(task).ars_for(family)))
     if stored is not None:
         return f"{head}: decided, the default is its winner ({stored['candidates'][stored['winner']]['source']})"
@@ -272,8 +288,36 @@ def _refuse_overwriting(path: Path, rows, seeds, n_challengers: int) -> None:
                                   f"or race with its {what}")
 
 
-def _mean(finals: dict, candidate: int, row: str | None = None) -> float:
-    values = [v for (i, r, _), v in finals.items() if i == candidate and row in (None, r)]
+def effective_weighting(rows, weighting: str) -> str:
+    """``weighting`` (one of :data:`WEIGHTINGS`), or ``"rows"`` where every kind of topology among the rows
+    (:func:`~brain_topokit.study.grid.topology_kind`) has as many rows (one kind, or NET-46 and NET-Rand), for
+    which the two weigh every run alike."""
+    from collections import Counter
+
+    check_choice("weighting", weighting, WEIGHTINGS)
+    return weighting if len(set(Counter(topology_kind(row) for row in rows).values())) > 1 else "rows"
+
+
+def summary_path(out, task: str, rows, weighting: str) -> Path:
+    """Where the race of ``rows`` (one family) on ``task`` keeps its summary: ``OUT/confirm/<task>/<family>.json``,
+    ``<family>-kinds.json`` for a race weighted by kind (:func:`effective_weighting`)."""
+    suffix = "-kinds" if effective_weighting(rows, weighting) == "kinds" else ""
+    return Path(out) / "confirm" / get_task(task).name / f"{policy_family(rows[0])}{suffix}.json"
+
+
+def score(finals: dict, candidate: int, rows, weighting: str) -> float:
+    """A candidate's score over its runs ``finals[candidate, row, seed]``: ``"rows"``, their mean;
+    ``"kinds"``, the mean over the kinds of topology among ``rows`` of the mean of that kind's runs."""
+    if effective_weighting(rows, weighting) == "rows":
+        return _mean(finals, candidate, rows)
+    kinds: dict[str | None, list[str]] = {}
+    for row in rows:
+        kinds.setdefault(topology_kind(row), []).append(row)
+    return sum(_mean(finals, candidate, group) for group in kinds.values()) / len(kinds)
+
+
+def _mean(finals: dict, candidate: int, rows) -> float:
+    values = [v for (i, r, _), v in finals.items() if i == candidate and r in rows]
     return sum(values) / len(values)
 
 
@@ -292,7 +336,8 @@ def _paired(finals: dict, a: int, b: int) -> dict:
 
 
 def read_confirmations(out) -> dict[tuple[str, str], dict]:
-    """Every confirmation summary under ``out``: ``{(task, family): summary}``."""
+    """Every confirmation summary under ``out``: ``{(task, file stem): summary}`` (the stem: the family,
+    ``<family>-kinds`` for a race weighted by kind)."""
     return {(p.parent.name, p.stem): json.loads(p.read_text()) for p in sorted(Path(out, "confirm").glob("*/*.json"))
             if p.parent.name in TASKS}   # not OUT/confirm/cache
 
@@ -305,12 +350,13 @@ def confirm_markdown(out) -> str:
     from brain_topokit.markdown import markdown_table
 
     rows = []
-    for (task, family), s in read_confirmations(out).items():
-        vs = s["versus_default"]
+    for task, s in ((task, s) for (task, _), s in read_confirmations(out).items()):
+        vs, weighting = s["versus_default"], s.get("weighting", "rows")   # a summary from before weighting: rows
         for i, c in enumerate(s["candidates"]):
             won = i == s["winner"]
-            rows.append({"task": task, "family": family, "candidate": c["source"], "seeds_raced": c["seeds_raced"],
-                         "runs": c["seeds_raced"] * len(s["rows"]), "mean": round(c["mean"], 2),
+            rows.append({"task": task, "family": s["family"], "weighting": weighting, "candidate": c["source"],
+                         "seeds_raced": c["seeds_raced"], "runs": c["seeds_raced"] * len(s["rows"]),
+                         "mean": round(c["mean"], 2), "score": round(c.get("score", c["mean"]), 2),
                          "setting": setting_text(c["ars"]),
                          "winner": "yes" if won else "",
                          "winner_minus_default": (f"{vs['difference']:.2f}" + (
@@ -321,5 +367,8 @@ def confirm_markdown(out) -> str:
     return ("**Confirmation stage** (`topokit study confirm`, `brain_topokit.study.confirm`): each family's default "
             "and its best trials (round robin over its rows) trained again on every row of the family, on seeds that "
             "chose none of them, racing by successive halving over seeds (the default always goes on); the winner is "
-            "the best mean after the last seed, beside its paired difference to the default (95% t interval).\n\n"
+            "the best score after the last seed, beside its paired difference to the default (95% t interval). `mean`: "
+            "over every (row, seed) run; `score`: what the race ranks by, that mean (weighting `rows`) or the mean over "
+            "the kinds of topology among the rows, brain-derived and random, of each kind's mean (weighting `kinds`, "
+            "so that a family of three brain rows and one random row does not pick what its brain rows like best).\n\n"
             + markdown_table(pd.DataFrame(rows)))

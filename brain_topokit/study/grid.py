@@ -305,3 +305,13 @@ def describe(name: str, netrand_seed: int = 0) -> str:
 
 def is_topology(name: str) -> bool:
     return name not in BASELINES
+
+
+def topology_kind(name: str) -> str | None:
+    """Where architecture ``name``'s wiring comes from: ``"random"`` for NET-Rand and its variants
+    (``NET-Rand-M4``), ``"brain"`` for a topology drawn from the connectome (NET-31/46/49, ``SELECT-k`` and
+    their variants), None for a baseline (no topology)."""
+    check_architecture(name)
+    if not is_topology(name):
+        return None
+    return "random" if tuning_row(name) == "NET-Rand" else "brain"

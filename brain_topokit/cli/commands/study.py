@@ -36,9 +36,12 @@ CONFIRM_DOC = """``topokit study confirm``: the confirmation stage of a finished
 (brain_topokit.study.confirm). Per policy family of the given rows (snn: NET-31/46/49, NET-Rand;
 mlp: MLP-ARS; lstm: LSTM-ARS), its current default and its best trials (round robin over its rows)
 train again on every row of the family, on seeds that chose none of them (default 1100-1102),
-racing by successive halving over seeds; the best mean after the last seed is the family's new
-default (snn/tasks.py takes it by hand, with its provenance). Resumable: study job records in
-OUT/confirm/jobs, summaries in OUT/confirm/<task>/<family>.json (commit them).
+racing by successive halving over seeds; the best score after the last seed is the family's new
+default (snn/tasks.py takes it by hand, with its provenance). The score weighs the kinds of topology
+equally (--weighting kinds: brain-derived rows and random rows, so the default of three brain rows and
+NET-Rand is not the one the brain rows like best), or every row (--weighting rows). Resumable: study
+job records in OUT/confirm/jobs, summaries in OUT/confirm/<task>/<family>.json (<family>-kinds.json
+for a race weighted by kind; commit them).
 
     topokit study confirm --tasks HalfCheetah --architectures NET-31 NET-46 NET-49 NET-Rand MLP-ARS LSTM-ARS --out docs/study/tuning
 """
@@ -46,7 +49,7 @@ HELP = "reproduce the paper's experiments (Table 1, Figures 5-7) as a resumable 
 
 
 def register(subparsers) -> None:
-    from brain_topokit.study.confirm import CONFIRM_SEEDS, N_CHALLENGERS
+    from brain_topokit.study.confirm import CONFIRM_SEEDS, N_CHALLENGERS, WEIGHTINGS
     from brain_topokit.study.grid import DEFAULT_SELECT_TOP, GYM_VERSIONS, PAPER_ARCHITECTURES, PAPER_TASKS
     from brain_topokit.study.tuning import DIRECTIONS, N_TRIALS, TUNING_SEEDS
     from snn.jobs import JOB_BACKENDS
@@ -125,6 +128,9 @@ def register(subparsers) -> None:
                    "none of the plan's; never report them)")
     c.add_argument("--challengers", type=int, default=N_CHALLENGERS,
                    help=f"best trials raced against each family's default (default {N_CHALLENGERS})")
+    c.add_argument("--weighting", default=WEIGHTINGS[0], choices=WEIGHTINGS,
+                   help="a candidate's score: the mean over kinds of topology (brain-derived, random) of each kind's "
+                   "mean (default kinds), or the mean over every row's runs (rows); the same for a family of one kind")
     c.add_argument("--gym-version", default="v4", choices=GYM_VERSIONS, help="gymnasium MuJoCo version (default v4)")
     c.add_argument("--out", type=Path, default=Path("results/study/tuning"), help="the plan's folder (`study tune --out`)")
     c.add_argument("--jobs", type=int, default=1,
@@ -224,12 +230,14 @@ def run_confirm(args) -> int:
                                   "1100 1101 1102)")
         for family, rows in families.items():
             if args.dry_run:
-                print(race_line(task, rows, args.out, seeds=args.seeds, n_challengers=args.challengers))
+                print(race_line(task, rows, args.out, seeds=args.seeds, n_challengers=args.challengers,
+                                weighting=args.weighting))
                 continue
             s = confirm_family(task, rows, args.out, seeds=args.seeds, n_challengers=args.challengers, jobs=args.jobs,
-                               progress=not args.quiet)
+                               weighting=args.weighting, progress=not args.quiet)
             win, vs = s["candidates"][s["winner"]], s["versus_default"]
-            head = f"{task} {family}: winner {win['source']} {win['ars']}, mean {win['mean']:.2f}"
+            head = (f"{task} {family}: winner {win['source']} {win['ars']}, mean {win['mean']:.2f}"
+                    + (f", score by kind {win['score']:.2f}" if s["weighting"] == "kinds" else ""))
             if s["winner"] == 0:
                 print(f"{head}: the default stays")
                 continue

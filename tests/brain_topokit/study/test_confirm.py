@@ -11,7 +11,7 @@ import pytest
 
 optuna = pytest.importorskip("optuna")
 
-from topokit.errors import ConstraintError
+from topokit.errors import ConstraintError, UnknownNameError
 
 from brain_topokit.study.confirm import candidates, confirm_family, confirm_markdown, read_confirmations, survivors
 from brain_topokit.study.tuning import TuningPlan, write_summary
@@ -190,3 +190,39 @@ def test_the_race_line_counts_the_jobs_halving_can_run_and_prices_them_at_the_pl
     task = tasks.TASKS[TASK]
     monkeypatch.setitem(tasks.TASKS, TASK, replace(task, ars=ARSConfig(**summary["candidates"][summary["winner"]]["ars"])))
     assert race_line(TASK, rows, plans) == f"{TASK} snn: decided, the default is its winner (NET-Rand trial 1)"
+
+
+def kind_planted(job, grid, cache_dir, *, workers=1, progress=False):
+    """0.05 suits the brain rows only (100 there, 0 on NET-Rand), 0.06 every row (65 on brain rows, 60 on
+    NET-Rand), every other setting 10; plus the seed, the same for all."""
+    step, brain = dict(grid.ars)["step_size"], job.architecture != "NET-Rand"
+    value = {0.05: 100.0 if brain else 0.0, 0.06: 65.0 if brain else 60.0}.get(step, 10.0)
+    result = fake_result(job, grid)
+    return replace(result, eval_mean=np.full(len(result.eval_steps), value + (job.seed - 1100)))
+
+
+def test_weighting_by_kind_picks_what_suits_both_kinds_and_by_row_what_suits_the_majority(plans):
+    _plan(plans, "NET-31", [("COMPLETE", 95.0, 0.05), ("COMPLETE", 5.0, 0.07), ("COMPLETE", 4.0, 0.08),
+                            ("COMPLETE", 3.0, 0.09)])
+    rows = ["NET-31", "NET-46", "NET-Rand"]     # two brain rows, one random
+    by_row = confirm_family(TASK, rows, plans, weighting="rows", progress=False, runner=kind_planted)
+    by_kind = confirm_family(TASK, rows, plans, progress=False, runner=kind_planted)   # the default: kinds
+    win = {s["weighting"]: s["candidates"][s["winner"]] for s in (by_row, by_kind)}
+    # by row: 0.05 scores (100 + 100 + 0) / 3 = 66.7 > 0.06's (65 + 65 + 60) / 3 = 63.3 (plus the mean seed offset 1)
+    assert win["rows"]["ars"]["step_size"] == 0.05 and win["rows"]["score"] == pytest.approx(100 * 2 / 3 + 1)
+    # by kind: 0.05 scores (100 + 0) / 2 = 50 < 0.06's (65 + 60) / 2 = 62.5
+    assert win["kinds"]["ars"]["step_size"] == 0.06 and win["kinds"]["score"] == pytest.approx(62.5 + 1)
+    assert win["kinds"]["mean"] == pytest.approx(190 / 3 + 1)      # the plain mean is kept beside the score
+    assert (plans / "confirm" / TASK / "snn.json").exists() and (plans / "confirm" / TASK / "snn-kinds.json").exists()
+    assert sorted(read_confirmations(plans)) == [(TASK, "snn"), (TASK, "snn-kinds")]
+    table = confirm_markdown(plans)
+    assert "| kinds |" in table and "| rows |" in table
+    with pytest.raises(UnknownNameError, match="weighting"):
+        confirm_family(TASK, rows, plans, weighting="seeds", progress=False, runner=kind_planted)
+
+
+@pytest.mark.parametrize("rows", [["NET-46"], ["NET-46", "NET-Rand"]])
+def test_kinds_of_as_many_rows_race_by_row_whatever_the_weighting(plans, rows):
+    by_kind = confirm_family(TASK, rows, plans, progress=False, runner=planted_only)
+    assert by_kind["weighting"] == "rows" and (plans / "confirm" / TASK / "snn.json").exists()
+    assert [c["score"] for c in by_kind["candidates"]] == [c["mean"] for c in by_kind["candidates"]]

@@ -10,7 +10,7 @@ import pytest
 from topokit.errors import ConstraintError, UnknownNameError
 
 from brain_topokit.study import stats
-from brain_topokit.study.grid import PAPER_ARCHITECTURES, paper_grid, paper_row, resolve, rule, task_id
+from brain_topokit.study.grid import PAPER_ARCHITECTURES, paper_grid, paper_row, resolve, rule, task_id, topology_kind
 
 
 def test_paper_grid_is_the_papers_protocol():
@@ -71,6 +71,14 @@ def test_rules_and_paper_rows_follow_the_papers_table():
         ["NET-46", "MLP", "MLP", "LSTM", None]
     with pytest.raises(UnknownNameError, match="MLP-PPO"):
         rule("MLP")
+
+
+def test_topology_kinds_random_for_netrand_and_its_variants_brain_for_the_rest_none_for_baselines():
+    names = ("NET-31", "NET-46", "NET-49", "SELECT-3", "NET-46-LIF", "NET-46-M4", "NET-Rand", "NET-Rand-M16", "MLP-ARS",
+             "LSTM-PPO")
+    assert [topology_kind(n) for n in names] == ["brain"] * 6 + ["random"] * 2 + [None] * 2
+    with pytest.raises(UnknownNameError, match="NET-46"):
+        topology_kind("NET-47")
 
 
 def test_welch_matches_the_formula_by_hand():
