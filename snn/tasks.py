@@ -425,10 +425,12 @@ _MOUNTAINCAR_FAMILY = {"snn": ARSConfig(4, 2, 0.01722904225059694, 0.15046201092
                        "lstm": ARSConfig(4, 2, 0.0069357994224274805, 0.1316515562780069)}
 
 _HC_PLAN = "docs/study/tuning/HalfCheetah-v4.db (16 trials, seeds 1000-1002, mean)"
-_HC_CONFIRM = "confirmed on seeds 1100-1102 (docs/study/tuning/confirm/HalfCheetah-v4"
+_HC_RACES = "docs/study/tuning/confirm/HalfCheetah-v4"
+_HC_CONFIRM = f"confirmed on seeds 1100-1102 ({_HC_RACES}"
 _HALFCHEETAH_PROVENANCE = {
     "snn": f"{_HC_PLAN}: trial 0 of NET-31, NET-46, NET-49 and NET-Rand, mean 1711 over their 12 tuning runs; "
-           f"{_HC_CONFIRM}/snn.json: mean 1511 over 12 runs, the best of 5)",
+           f"{_HC_CONFIRM}/snn.json: mean 1511 over 12 runs, the best of 5; kept when weighted by kind, "
+           f"{_HC_RACES}/snn-kinds.json: 1371, the best of 5)",
     "mlp": f"{_HC_PLAN}: MLP-ARS trial 10, mean 1876; {_HC_CONFIRM}/mlp.json: mean 2359, the best of 4)",
     "lstm": f"{_HC_PLAN}: LSTM-ARS trial 1, mean 1040; {_HC_CONFIRM}/lstm.json: mean 1265, the best of 4; "
             "trial 13, the plan's best, 417)"}
@@ -441,11 +443,13 @@ _MC_LEARNER = ("experiments/learner/results/tune.db, *-MountainCarContinuous-v0-
 _MC_PLAN = "docs/study/tuning/MountainCarContinuous-v0.db (16 trials, seeds 1000-1002, mean)"
 _MC_CONFIRM = "confirmed on seeds 1100-1102 (docs/study/tuning/confirm/MountainCarContinuous-v0"
 _MC_WIDE_PLAN = "docs/study/tuning-mc-wide/MountainCarContinuous-v0.db (16 trials, seeds 1000-1002, mean, N 2-16)"
-_MC_WIDE_RACE = "raced on seeds 1110-1119 (docs/study/tuning-mc-wide/confirm/MountainCarContinuous-v0"
+_MC_WIDE_RACES = "docs/study/tuning-mc-wide/confirm/MountainCarContinuous-v0"
+_MC_WIDE_RACE = f"raced on seeds 1110-1119 ({_MC_WIDE_RACES}"
 _MOUNTAINCAR_PROVENANCE = {
     "default": _MC_LEARNER,
     "snn": f"{_MC_WIDE_PLAN}: NET-46 trial 12, mean 97.37; {_MC_WIDE_RACE}/snn.json: mean 90.80 over 40 runs, the "
-           "best of 5; the old default 86.36)",
+           f"best of 5; the old default 86.36; kept when weighted by kind, {_MC_WIDE_RACES}/snn-kinds.json: "
+           "90.28, the best of 5)",
     "mlp": f"{_MC_WIDE_PLAN}: MLP-ARS trial 14, mean 97.70; {_MC_WIDE_RACE}/mlp.json: mean 97.87, the best of 5; "
            "the old default 96.85)",
     "lstm": f"{_MC_PLAN}: LSTM-ARS trial 13, mean 98.30; {_MC_CONFIRM}/lstm.json: mean 98.36, the best of 5; "

@@ -96,8 +96,8 @@ def test_train_warns_only_when_it_uses_an_untuned_default():
 
 
 def test_a_default_from_a_confirmation_stage_is_that_races_winner():
-    """A default whose provenance cites a race (docs/study/tuning*/confirm/<task>/<family>.json) has the
-    race's winning setting, exactly: the hand-copied values in snn/tasks.py match the record."""
+    """A default whose provenance cites races (docs/study/tuning*/confirm/<task>/<family>[-kinds].json) has
+    each cited race's winning setting, exactly: the hand-copied values in snn/tasks.py match the records."""
     import json
     import re
 
@@ -106,12 +106,12 @@ def test_a_default_from_a_confirmation_stage_is_that_races_winner():
     cited = 0
     for task in TASKS.values():
         for family in ("snn", "mlp", "lstm"):
-            found = re.search(r"(docs/study/tuning[\w-]*/confirm/[\w.-]+)/(\w+)\.json", task.provenance_of(family) or "")
-            if not found:
-                continue
-            assert found.group(2) == family, (task.name, family, found.group(0))
-            race = json.loads((ROOT / f"{found.group(1)}/{family}.json").read_text())
-            assert race["task"] == task.name.replace("-v5", "-v4")   # -v5 shares -v4's defaults
-            assert race["candidates"][race["winner"]]["ars"] == asdict(task.ars_for(family)), (task.name, family)
-            cited += 1
-    assert cited >= 6   # MountainCar's and HalfCheetah's three families
+            for found in re.finditer(r"(docs/study/tuning[\w-]*/confirm/[\w.-]+)/(\w+)(-kinds)?\.json",
+                                     task.provenance_of(family) or ""):
+                assert found.group(2) == family, (task.name, family, found.group(0))
+                race = json.loads((ROOT / found.group(0)).read_text())
+                assert race["task"] == task.name.replace("-v5", "-v4")   # -v5 shares -v4's defaults
+                assert race.get("weighting", "rows") == ("kinds" if found.group(3) else "rows"), found.group(0)
+                assert race["candidates"][race["winner"]]["ars"] == asdict(task.ars_for(family)), (task.name, family)
+                cited += 1
+    assert cited >= 8   # MountainCar's and HalfCheetah's three families, their snn races weighted by kind
