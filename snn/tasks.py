@@ -406,11 +406,13 @@ _HALFCHEETAH = ARSConfig(4, 2, 0.02, 0.03)
 _HALFCHEETAH_FAMILY = {"snn": _HALFCHEETAH, "mlp": ARSConfig(4, 2, 0.005386206540096608, 0.012993886335421081),
                        "lstm": ARSConfig(2, 2, 0.02, 0.042)}
 _HUMANOID = ARSConfig(4, 4, 0.02, 0.0075, reward_shift=5.0)  # ARS paper's alpha/nu/shift, N=230 -> 4 (unmeasured)
-# Humanoid (the same plan as HalfCheetah's, docs/study/tuning/Humanoid-v4.db): the snn family's race
-# (docs/study/tuning/confirm/Humanoid-v4/snn.json: the default and each row's best, on every row, seeds
-# 1100-1102) chose NET-31's trial 13 (mean 492 over 12 runs; the default 388; NET-49's trial 14, 484, was
-# the most even across rows). -v5 shares -v4's defaults (not tuned on -v5).
-_HUMANOID_FAMILY = {"snn": ARSConfig(2, 2, 0.0068987147409938785, 0.07233368804150758, reward_shift=5.0)}
+# Humanoid (the same plan as HalfCheetah's, docs/study/tuning/Humanoid-v4.db): the snn family's race by row
+# (confirm/Humanoid-v4/snn.json: the default and each row's best, on every row, seeds 1100-1102) chose NET-31's
+# trial 13 (mean 492 over 12 runs; the default 388), the candidate its three brain rows liked best (NET-Rand 368
+# there; at NET-49's trial 14 NET-Rand scored 514 on the report's seeds, docs/study/tuning/sensitivity). The
+# race weighted by kind (brain rows and NET-Rand alike; trial 13 the incumbent) chose NET-31's trial 19.
+# -v5 shares -v4's defaults (not tuned on -v5).
+_HUMANOID_FAMILY = {"snn": ARSConfig(2, 2, 0.01746775534588929, 0.08266756093074355, reward_shift=5.0)}
 _STANDUP = ARSConfig(4, 4, 0.02, 0.0075)                     # (unmeasured)
 _MOUNTAINCAR = ARSConfig(4, 2, 0.02, 0.3)                    # N=8 -> 4 (37 updates)
 # MountainCar: the learner study's setting for every family, until every ARS row's plan (docs/study/tuning,
@@ -435,9 +437,10 @@ _HALFCHEETAH_PROVENANCE = {
     "lstm": f"{_HC_PLAN}: LSTM-ARS trial 1, mean 1040; {_HC_CONFIRM}/lstm.json: mean 1265, the best of 4; "
             "trial 13, the plan's best, 417)"}
 _HUMANOID_PROVENANCE = {
-    "snn": "docs/study/tuning/Humanoid-v4.db (16 trials, seeds 1000-1002, mean): NET-31 trial 13, mean 571; raced on "
-           "seeds 1100-1102 (docs/study/tuning/confirm/Humanoid-v4/snn.json: mean 492 over 12 runs, the best of 5; "
-           "the default 388, paired difference +104, 95% CI 50 to 158)"}
+    "snn": "docs/study/tuning/Humanoid-v4.db (16 trials, seeds 1000-1002, mean): NET-31 trial 19, mean 541; raced on "
+           "seeds 1100-1102, weighted by kind (docs/study/tuning/confirm/Humanoid-v4/snn-kinds.json: 493 by kind, mean "
+           "543 over 12 runs, the best of 5; the incumbent, NET-31's trial 13, 451 by kind, paired difference +51, 95% "
+           "CI -8 to 111)"}
 _MC_LEARNER = ("experiments/learner/results/tune.db, *-MountainCarContinuous-v0-300000-mc trial 0 (enqueued; the "
                "tuned winners scored lower on seeds 0-9, findings.md)")
 _MC_PLAN = "docs/study/tuning/MountainCarContinuous-v0.db (16 trials, seeds 1000-1002, mean)"

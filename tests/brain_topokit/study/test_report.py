@@ -309,7 +309,7 @@ def test_settings_per_row_name_each_rows_source():
     # one line per task and (rule, setting, source): on HalfCheetah every row differs (NET-Rand tuned, its
     # variant at NET-Rand's setting); on Humanoid the three SNN rows share the snn default
     assert len(table) == 2 + 5 + 3
-    assert table[-3].startswith("| Humanoid | NET-46, NET-Rand, NET-Rand-M4 | ARS | N=2, b=2, α=0.006899, ν=0.07233 |")
+    assert table[-3].startswith("| Humanoid | NET-46, NET-Rand, NET-Rand-M4 | ARS | N=2, b=2, α=0.01747, ν=0.08267 |")
     assert [line.split(" | ")[1] for line in table[2:7]] == ["NET-46", "NET-Rand", "NET-Rand-M4", "MLP-ARS", "MLP-PPO"]
 
 
@@ -334,5 +334,5 @@ def test_the_header_names_each_familys_setting():
     assert "HalfCheetah-v4 (SNNs) N=4, b=2, α=0.02, ν=0.03" in text
     assert "HalfCheetah-v4 (LSTM) N=2, b=2, α=0.02, ν=0.042" in text
     assert "HalfCheetah-v4 (MLP) N=4, b=2, α=0.005386" in text
-    assert "Humanoid-v4 (SNNs) N=2, b=2, α=0.006899, ν=0.07233" in text
+    assert "Humanoid-v4 (SNNs) N=2, b=2, α=0.01747, ν=0.08267" in text
     assert "Humanoid-v4 (MLP, LSTM) N=4, b=4" in text
