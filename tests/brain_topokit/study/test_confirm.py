@@ -13,7 +13,8 @@ optuna = pytest.importorskip("optuna")
 
 from topokit.errors import ConstraintError, UnknownNameError
 
-from brain_topokit.study.confirm import candidates, confirm_family, confirm_markdown, read_confirmations, survivors
+from brain_topokit.study.confirm import (candidates, confirm_family, confirm_markdown, race_line, read_confirmations,
+                                         survivors)
 from brain_topokit.study.tuning import TuningPlan, write_summary
 from snn import tasks
 from snn.tasks import ARSConfig, get_task
@@ -174,7 +175,6 @@ def test_refusals(plans):
 
 
 def test_the_race_line_counts_the_jobs_halving_can_run_and_prices_them_at_the_plans_seed_time(plans, monkeypatch):
-    from brain_topokit.study.confirm import race_line
 
     for row, trials in (("NET-46", [(600.0, 2), (300.0, 1)]), ("NET-Rand", [(900.0, 3)])):   # 1800 s over 6 seeds
         path = plans / TASK / f"{row}.json"
@@ -205,6 +205,8 @@ def test_weighting_by_kind_picks_what_suits_both_kinds_and_by_row_what_suits_the
     _plan(plans, "NET-31", [("COMPLETE", 95.0, 0.05), ("COMPLETE", 5.0, 0.07), ("COMPLETE", 4.0, 0.08),
                             ("COMPLETE", 3.0, 0.09)])
     rows = ["NET-31", "NET-46", "NET-Rand"]     # two brain rows, one random
+    assert "(weighted by kind)" in race_line(TASK, rows, plans)
+    assert "(weighted by kind)" not in race_line(TASK, rows, plans, weighting="rows")
     by_row = confirm_family(TASK, rows, plans, weighting="rows", progress=False, runner=kind_planted)
     by_kind = confirm_family(TASK, rows, plans, progress=False, runner=kind_planted)   # the default: kinds
     win = {s["weighting"]: s["candidates"][s["winner"]] for s in (by_row, by_kind)}
