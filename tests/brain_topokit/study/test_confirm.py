@@ -13,8 +13,7 @@ optuna = pytest.importorskip("optuna")
 
 from topokit.errors import ConstraintError, UnknownNameError
 
-from brain_topokit.study.confirm import (candidates, confirm_family, confirm_markdown, race_line, read_confirmations,
-                                         survivors)
+from brain_topokit.study.confirm import candidates, confirm_family, confirm_markdown, race_line, read_confirmations, survivors
 from brain_topokit.study.tuning import TuningPlan, write_summary
 from snn import tasks
 from snn.tasks import ARSConfig, get_task
@@ -175,7 +174,6 @@ def test_refusals(plans):
 
 
 def test_the_race_line_counts_the_jobs_halving_can_run_and_prices_them_at_the_plans_seed_time(plans, monkeypatch):
-
     for row, trials in (("NET-46", [(600.0, 2), (300.0, 1)]), ("NET-Rand", [(900.0, 3)])):   # 1800 s over 6 seeds
         path = plans / TASK / f"{row}.json"
         data = json.loads(path.read_text())
