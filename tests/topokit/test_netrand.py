@@ -4,7 +4,7 @@ import warnings
 
 import numpy as np
 import pytest
-from hypothesis import given, settings
+from hypothesis import example, given, settings
 from hypothesis import strategies as st
 
 from topokit import LayeredGraph
@@ -23,24 +23,36 @@ def graphs(draw):
                         w, [1] * len(chosen))
 
 
-def rewirable(lg, model) -> bool:
-    """Whether the degree chains can switch anything: two edges with four distinct end nodes whose switched
-    edges are absent (else the engine says the degree sequence admits only the graph itself)."""
-    edges = lg.edge_set()
-    pairs = [(a, b, c, d) for (a, b) in edges for (c, d) in edges
-             if len({a, b, c, d}) == 4 and (a, d) not in edges and (c, b) not in edges]
-    return model == "erdos_renyi" or bool(pairs)
+def refusal_odds(lg, model) -> float:
+    """How likely a correct degree chain is to refuse ``lg``: it gives up after 10 proposals per edge with none
+    accepted (topokit.nulls), so with p the share of its proposals (ordered pairs of distinct edges) that a
+    switch accepts (four distinct end nodes, both switched edges absent), (1 - p) ** (10 m); 0 for G(n, m)."""
+    edges, m = lg.edge_set(), lg.n_edges
+    if model == "erdos_renyi":
+        return 0.0
+    if m < 2:
+        return 1.0
+    valid = sum(1 for (a, b) in edges for (c, d) in edges
+                if len({a, b, c, d}) == 4 and (a, d) not in edges and (c, b) not in edges)
+    return (1 - valid / (m * (m - 1))) ** (10 * m)
+
+
+#: a near-rigid graph (4 of 240 degree proposals switch): seed 1's chain gives up, as 7% of them do
+NEAR_RIGID = LayeredGraph(tuple(f"n{i}" for i in range(5)), ("input",) * 5,
+                          [0, 0, 0, 0, 1, 1, 1, 1, 2, 2, 2, 3, 3, 3, 3, 4], [1, 2, 3, 4, 0, 2, 3, 4, 1, 3, 4, 0, 1, 2, 4, 0],
+                          [1.0] * 16, [1] * 16)
 
 
 @settings(max_examples=60, deadline=None)
 @given(graphs(), st.integers(0, 2**32 - 1), st.sampled_from(["erdos_renyi", "degree", "degree_reciprocal"]))
+@example(NEAR_RIGID, 1, "degree")
 def test_invariants(lg, seed, model):
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")  # few accepted switches on tiny graphs
         try:
             r = net_rand(lg, null_model=model, seed=seed)
-        except ConstraintError:  # the chain can switch nothing: the degree sequence admits only the graph
-            assert model == "degree_reciprocal" or not rewirable(lg, model)
+        except ConstraintError:  # the chain switched nothing: the degree sequence admits (almost) only the graph
+            assert model == "degree_reciprocal" or refusal_odds(lg, model) > 1e-9
             return
     assert r.nodes == lg.nodes and r.layers == lg.layers and r.n_edges == lg.n_edges
     assert not np.any(r.sources == r.targets)
