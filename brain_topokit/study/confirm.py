@@ -40,6 +40,7 @@ from __future__ import annotations
 
 import json
 import math
+from collections import Counter
 from dataclasses import asdict, dataclass
 from numbers import Integral
 from pathlib import Path
@@ -292,8 +293,6 @@ def effective_weighting(rows, weighting: str) -> str:
     """``weighting`` (one of :data:`WEIGHTINGS`), or ``"rows"`` where every kind of topology among the rows
     (:func:`~brain_topokit.study.grid.topology_kind`) has as many rows (one kind, or NET-46 and NET-Rand), for
     which the two weigh every run alike."""
-    from collections import Counter
-
     check_choice("weighting", weighting, WEIGHTINGS)
     return weighting if len(set(Counter(topology_kind(row) for row in rows).values())) > 1 else "rows"
 
