@@ -315,6 +315,36 @@ def score(finals: dict, candidate: int, rows, weighting: str) -> float:
     return sum(_mean(finals, candidate, group) for group in kinds.values()) / len(kinds)
 
 
+def row_picks(summary: dict) -> dict[str, int]:
+    """Each row's own pick from a race (a summary of :func:`confirm_family`): among the candidates raced on
+    every seed, the one with the best mean on that row (ties: the earlier candidate, the incumbent first).
+
+    The family's winner is the pick of a row unless the row prefers another finalist. A pick is made on
+    the race's seeds and so is optimistic there: its reward is for the report's seeds to tell
+    (``topokit study paper --tuned DIR --tuned-by race``). Every row picks among the same finalists,
+    which the family's score chose."""
+    last = len(summary["seeds"])
+    finalists = [i for i, c in enumerate(summary["candidates"]) if c["seeds_raced"] == last]
+    return {row: min(finalists, key=lambda i: (-summary["candidates"][i]["row_means"][row], i))
+            for row in summary["rows"]}
+
+
+def race_picks(out) -> dict[tuple[str, str], dict]:
+    """``{(task, row): ARSConfig fields}``: every raced row's pick (:func:`row_picks`) from the race in
+    ``out`` that decided its family's default in :mod:`snn.tasks` now (the race by kind where there are
+    both, as for an SNN family whose race by row is kept beside it); rows of a race whose winner is no
+    longer the default are left out (they train their family default)."""
+    decided: dict[tuple[str, str], dict] = {}
+    for (task, stem), s in read_confirmations(out).items():
+        if s["candidates"][s["winner"]]["ars"] != dict(_fields(get_task(task).ars_for(s["family"]))):
+            continue
+        key = (task, s["family"])
+        if key not in decided or stem.endswith("-kinds"):
+            decided[key] = s
+    return {(s["task"], row): dict(s["candidates"][i]["ars"]) for s in decided.values()
+            for row, i in row_picks(s).items()}
+
+
 def _mean(finals: dict, candidate: int, rows) -> float:
     values = [v for (i, r, _), v in finals.items() if i == candidate and r in rows]
     return sum(values) / len(values)
@@ -351,6 +381,7 @@ def confirm_markdown(out) -> str:
     rows = []
     for task, s in ((task, s) for (task, _), s in read_confirmations(out).items()):
         vs, weighting = s["versus_default"], s.get("weighting", "rows")   # a summary from before weighting: rows
+        picks = row_picks(s)
         for i, c in enumerate(s["candidates"]):
             won = i == s["winner"]
             rows.append({"task": task, "family": s["family"], "weighting": weighting, "candidate": c["source"],
@@ -358,6 +389,7 @@ def confirm_markdown(out) -> str:
                          "mean": round(c["mean"], 2), "score": round(c.get("score", c["mean"]), 2),
                          "setting": setting_text(c["ars"]),
                          "winner": "yes" if won else "",
+                         "picked_by": ", ".join(row for row in s["rows"] if picks[row] == i),
                          "winner_minus_default": (f"{vs['difference']:.2f}" + (
                              f" ({vs['ci_low']:.2f} to {vs['ci_high']:.2f}, p {vs['p']:.2g}, n {vs['n']})"
                              if vs["p"] is not None else "")) if won and i != 0 else ""})
@@ -369,5 +401,7 @@ def confirm_markdown(out) -> str:
             "the best score after the last seed, beside its paired difference to the default (95% t interval). `mean`: "
             "over every (row, seed) run; `score`: what the race ranks by, that mean (weighting `rows`) or the mean over "
             "the kinds of topology among the rows, brain-derived and random, of each kind's mean (weighting `kinds`, "
-            "so that a family of three brain rows and one random row does not pick what its brain rows like best).\n\n"
+            "so that a family of three brain rows and one random row does not pick what its brain rows like best). "
+            "`picked_by`: the rows whose own pick it is, the finalist with the best mean on that row "
+            "(`topokit study paper --tuned DIR --tuned-by race` trains each row at its pick).\n\n"
             + markdown_table(pd.DataFrame(rows)))

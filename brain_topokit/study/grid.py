@@ -52,6 +52,10 @@ BASELINES = {
 PAPER_TASKS = ("MountainCarContinuous", "HalfCheetah", "Humanoid", "HumanoidStandup")
 GYM_VERSIONS = ("v4", "v5")
 DEFAULT_SELECT_TOP = 2
+#: where a row's own tuned setting (:attr:`Grid.tuned`) comes from: the best trial of its plan
+#: (:func:`brain_topokit.study.tuning.tuned_settings`) or its pick in its family's race
+#: (:func:`brain_topokit.study.confirm.race_picks`)
+TUNED_SOURCES = ("plan", "race")
 
 
 @dataclass(frozen=True)
@@ -80,8 +84,10 @@ class Grid:
     #: (task, architecture, ((field, value), ...)): a row's own tuned ARS setting (brain_topokit.study.tuning),
     #: replacing its family default; not in the fingerprint (each job's configuration hash covers it)
     tuned: tuple[tuple[str, str, tuple[tuple[str, float], ...]], ...] = ()
+    tuned_by: str = TUNED_SOURCES[0]   # where the tuned settings come from (TUNED_SOURCES), for the report
 
     def __post_init__(self):
+        check_choice("tuned_by", self.tuned_by, TUNED_SOURCES)
         if not self.architectures or not self.tasks or not self.seeds:
             raise ConstraintError("a study needs at least one architecture, one task and one seed")
         known = [f.name for f in fields(ARSConfig)]
@@ -179,13 +185,15 @@ def check_architecture(name: str) -> str:
 def paper_grid(seeds: int = PAPER_N_SEEDS, steps: int = PAPER_STEPS, tasks=None, architectures=None, *,
                eval_every: int = PAPER_EVAL_EVERY, eval_episodes: int = PAPER_EVAL_EPISODES,
                max_episode_steps: int = 1000, gym_version: str = "v4", select_top: int = DEFAULT_SELECT_TOP,
-               netrand_seed: int = 0, ars: dict | None = None, tuned: dict | None = None) -> Grid:
+               netrand_seed: int = 0, ars: dict | None = None, tuned: dict | None = None,
+               tuned_by: str = TUNED_SOURCES[0]) -> Grid:
     """The paper's grid (defaults: all six architectures plus ``select_top`` selected candidates,
     the four tasks, 10 seeds, 300k steps, evaluation of 10 episodes every 10k steps).
     ``tasks``: paper names or gymnasium ids; ``architectures``: names (see :func:`check_architecture`);
     ``ars``: :class:`~snn.tasks.ARSConfig` fields to override on every task, e.g. ``{"n_directions": 8}``;
     ``tuned``: ``{(task, architecture): ARSConfig fields}``, rows' own tuned settings
-    (:func:`brain_topokit.study.tuning.tuned_settings`), for the rows and tasks of the grid."""
+    (:func:`brain_topokit.study.tuning.tuned_settings`, or :func:`brain_topokit.study.confirm.race_picks`
+    with ``tuned_by="race"``), for the rows and tasks of the grid."""
     for name, given in (("architectures", architectures), ("tasks", tasks)):
         if given is not None and (isinstance(given, str) or not len(given)):
             raise ConstraintError(f"{name} must be a non-empty list of names (None for the paper's), got {given!r}")
@@ -198,7 +206,7 @@ def paper_grid(seeds: int = PAPER_N_SEEDS, steps: int = PAPER_STEPS, tasks=None,
     archs = tuple(dict.fromkeys(archs))
     rows = tuple(sorted((t, a, tuple(sorted(fields.items()))) for (t, a), fields in (tuned or {}).items()
                         if t in ids and a in {tuning_row(x) for x in archs}))
-    return Grid(archs, ids, tuple(range(seeds)), protocol, netrand_seed, overrides, rows)
+    return Grid(archs, ids, tuple(range(seeds)), protocol, netrand_seed, overrides, rows, tuned_by)
 
 
 def resolve(name: str, netrand_seed: int = 0):

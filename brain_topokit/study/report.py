@@ -437,6 +437,9 @@ def setting_source(grid: Grid, task: str, architecture: str) -> tuple[str, str]:
     if grid.tuned_fields(task, architecture) is not None:
         row = tuning_row(architecture)
         owner = "its own" if row == architecture else f"{row}'s"
+        if grid.tuned_by == "race":
+            return setting, (f"{owner} race pick (`study paper --tuned DIR --tuned-by race`): the finalist of its family's "
+                             f"race with the best mean on {row} (Tuning fairness, confirmation stage)")
         return setting, f"{owner} tuned setting (`study paper --tuned`): the best trial of {row}'s plan (Tuning fairness)"
     where = get_task(task).provenance_of(family)
     overrides = f"; overridden here: {', '.join(f'{k}={v:g}' for k, v in grid.ars)}" if grid.ars else ""
@@ -473,7 +476,8 @@ def _ars_text(grid: Grid) -> str:
                             + (f", survival bonus {a.reward_shift:g} removed in training" if a.reward_shift else ""))
         for _, arch, _ in (t for t in grid.tuned if t[0] == task):
             a = grid.row_ars(task, arch)
-            per_task.append(f"{task} {arch} (its own tuned setting, see Tuning fairness) {ars_label(a)}")
+            own = "race pick" if grid.tuned_by == "race" else "tuned setting"
+            per_task.append(f"{task} {arch} (its own {own}, see Tuning fairness) {ars_label(a)}")
     source = "each task's defaults (`snn.tasks`) with " + ", ".join(f"{k}={v:g}" for k, v in grid.ars) \
         if grid.ars else "each task's defaults (`snn.tasks`)"
     return f"{source}: " + "; ".join(per_task) + " (2N episodes per update)"

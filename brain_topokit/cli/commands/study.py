@@ -50,7 +50,7 @@ HELP = "reproduce the paper's experiments (Table 1, Figures 5-7) as a resumable 
 
 def register(subparsers) -> None:
     from brain_topokit.study.confirm import CONFIRM_SEEDS, N_CHALLENGERS, WEIGHTINGS
-    from brain_topokit.study.grid import DEFAULT_SELECT_TOP, GYM_VERSIONS, PAPER_ARCHITECTURES, PAPER_TASKS
+    from brain_topokit.study.grid import DEFAULT_SELECT_TOP, GYM_VERSIONS, PAPER_ARCHITECTURES, PAPER_TASKS, TUNED_SOURCES
     from brain_topokit.study.tuning import DIRECTIONS, N_TRIALS, TUNING_SEEDS
     from snn.jobs import JOB_BACKENDS
 
@@ -77,6 +77,9 @@ def register(subparsers) -> None:
     q.add_argument("--tuned", type=Path, default=None, metavar="DIR",
                    help="train each row with its own tuned ARS setting from `topokit study tune --out DIR` (rows "
                    "whose tuning is complete; the others keep their family default)")
+    q.add_argument("--tuned-by", default=TUNED_SOURCES[0], choices=TUNED_SOURCES,
+                   help="with --tuned: plan, each row's best trial of its plan (default); race, each row's pick in its "
+                   "family's race of `topokit study confirm --out DIR` (the finalist with its best mean; raced rows only)")
     add_ars_arguments(q)
     q.add_argument("--out", type=Path, default=Path("results/study"), help="study folder (default results/study)")
     q.add_argument("--backend", default="processes", choices=JOB_BACKENDS,
@@ -256,26 +259,18 @@ def run(args) -> int:
                       ("--workers", 1)):
         at_least(flag, getattr(args, flag[2:].replace("-", "_")), low)
     check_ars_arguments(args)
+    tuned = _tuned(args)
     output_folder(args.out, create=not args.dry_run)
     if args.report_dir is not None:
         output_folder(args.report_dir, flag="--report-dir", create=not args.dry_run)
     from brain_topokit.study.report import write_report
     from brain_topokit.study.run import current_records, pending_line, run_study
 
-    tuned = None
-    if args.tuned is not None:
-        from brain_topokit.study.tuning import tuned_settings
-
-        if not args.tuned.is_dir():
-            from topokit.errors import ConstraintError
-
-            raise ConstraintError(f"--tuned {args.tuned}: no such folder; give the --out folder of `topokit study tune`")
-        tuned = tuned_settings(args.tuned)
     grid = paper_grid(seeds=args.seeds, steps=args.steps, tasks=args.tasks, architectures=args.architectures,
                       eval_every=args.eval_every, eval_episodes=args.eval_episodes,
                       max_episode_steps=args.max_episode_steps, gym_version=args.gym_version,
                       select_top=args.select_top, netrand_seed=args.netrand_seed,
-                      ars=ars_overrides(args), tuned=tuned)
+                      ars=ars_overrides(args), tuned=tuned, tuned_by=args.tuned_by)
     if args.dry_run or not args.report_only:
         records = current_records(grid, args.out)   # read once: for the plan line and for the run
         print(pending_line(grid, args.out, records), flush=True)
@@ -291,3 +286,27 @@ def run(args) -> int:
     path = write_report(grid, args.out, report_dir=args.report_dir, nulls=args.nulls)
     print(f"report: {path}")
     return status
+
+
+def _tuned(args) -> dict | None:
+    """``--tuned DIR``'s settings per (task, row): each row's best plan trial, or with ``--tuned-by race``
+    its race pick; None without ``--tuned``."""
+    from topokit.errors import ConstraintError
+
+    if args.tuned is None:
+        if args.tuned_by != "plan":
+            raise ConstraintError("--tuned-by says where --tuned DIR's settings come from: give --tuned DIR as well")
+        return None
+    if not args.tuned.is_dir():
+        raise ConstraintError(f"--tuned {args.tuned}: no such folder; give the --out folder of `topokit study tune`")
+    if args.tuned_by == "plan":
+        from brain_topokit.study.tuning import tuned_settings
+
+        return tuned_settings(args.tuned)
+    from brain_topokit.study.confirm import race_picks
+
+    picks = race_picks(args.tuned)
+    if not picks:
+        raise ConstraintError(f"--tuned {args.tuned} --tuned-by race: no race there decided a default of snn.tasks; "
+                              f"run `topokit study confirm --out {args.tuned}` first, or give --tuned-by plan")
+    return picks

@@ -60,3 +60,15 @@ def test_motor_population_flag_is_checked_before_training(argv, expected, capsys
                              *(["--cache", str(tmp_path / "c")] if argv[0] == "score" else ["--out", str(tmp_path / "o")])],
                     expected)
     assert not (tmp_path / "o" / "policy.npz").exists()
+
+
+def test_tuned_by_race_needs_a_tuning_folder_with_a_deciding_race(capsys, tmp_path):
+    """``--tuned-by`` alone, or a folder whose races decided no default (here none ran), is refused before
+    the study folder is made."""
+    base = ["study", "paper", "--seeds", "1", "--tasks", "MountainCarContinuous", "--architectures", "NET-46",
+            "--out", str(tmp_path / "study")]
+    _one_line_error(capsys, [*base, "--tuned-by", "race"], "give --tuned DIR as well")
+    (tmp_path / "plan").mkdir()
+    _one_line_error(capsys, [*base, "--tuned", str(tmp_path / "plan"), "--tuned-by", "race"],
+                    "no race there decided a default")
+    assert not (tmp_path / "study").exists()

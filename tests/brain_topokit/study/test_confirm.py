@@ -13,7 +13,16 @@ optuna = pytest.importorskip("optuna")
 
 from topokit.errors import ConstraintError, UnknownNameError
 
-from brain_topokit.study.confirm import candidates, confirm_family, confirm_markdown, race_line, read_confirmations, survivors
+from brain_topokit.study.confirm import (
+    candidates,
+    confirm_family,
+    confirm_markdown,
+    race_line,
+    race_picks,
+    read_confirmations,
+    row_picks,
+    survivors,
+)
 from brain_topokit.study.tuning import TuningPlan, write_summary
 from snn import tasks
 from snn.tasks import ARSConfig, get_task
@@ -217,6 +226,12 @@ def test_weighting_by_kind_picks_what_suits_both_kinds_and_by_row_what_suits_the
     assert sorted(read_confirmations(plans)) == [(TASK, "snn"), (TASK, "snn-kinds")]
     table = confirm_markdown(plans)
     assert "| kinds |" in table and "| rows |" in table
+    # every candidate reached the last seed but the two planted at 10 everywhere (0.07 and 0.04, dropped after
+    # seed 1): the finalists are 0.02, 0.05, 0.06; the brain rows' own pick is 0.05 (100), NET-Rand's 0.06 (60)
+    assert [c["ars"]["step_size"] for c in by_kind["candidates"]] == [0.02, 0.05, 0.06, 0.07, 0.04]
+    assert [c["seeds_raced"] for c in by_kind["candidates"]] == [3, 3, 3, 1, 1]
+    assert row_picks(by_kind) == {"NET-31": 1, "NET-46": 1, "NET-Rand": 2}
+    assert "| NET-31, NET-46 |" in table and "| NET-Rand |" in table        # the picked_by column
     with pytest.raises(UnknownNameError, match="weighting"):
         confirm_family(TASK, rows, plans, weighting="seeds", progress=False, runner=kind_planted)
 
@@ -226,3 +241,44 @@ def test_kinds_of_as_many_rows_race_by_row_whatever_the_weighting(plans, rows):
     by_kind = confirm_family(TASK, rows, plans, progress=False, runner=planted_only)
     assert by_kind["weighting"] == "rows" and (plans / "confirm" / TASK / "snn.json").exists()
     assert [c["score"] for c in by_kind["candidates"]] == [c["mean"] for c in by_kind["candidates"]]
+
+
+def _summary(rows, candidates, winner=0, seeds=(1100, 1101, 1102), weighting="kinds"):
+    """A race summary by hand: ``candidates`` is a list of (step_size, seeds_raced, {row: mean})."""
+    return {"task": TASK, "family": "snn", "rows": rows, "seeds": list(seeds), "n_challengers": len(candidates) - 1,
+            "weighting": weighting, "winner": winner,
+            "versus_default": {"difference": 0.0, "ci_low": None, "ci_high": None, "p": None, "n": 0},
+            "candidates": [{"source": f"c{i}", "ars": _ars(step), "seeds_raced": raced, "row_means": means,
+                            "mean": 0.0, "score": 0.0} for i, (step, raced, means) in enumerate(candidates)]}
+
+
+def test_a_rows_pick_is_its_best_finalist_ties_to_the_earlier_one():
+    rows = ["NET-46", "NET-Rand"]
+    summary = _summary(rows, [(0.02, 3, {"NET-46": 50.0, "NET-Rand": 40.0}),
+                              (0.05, 1, {"NET-46": 99.0, "NET-Rand": 99.0}),    # best on both, but out after seed 1
+                              (0.06, 3, {"NET-46": 60.0, "NET-Rand": 40.0}),    # NET-Rand: ties with the incumbent
+                              (0.04, 2, {"NET-46": 70.0, "NET-Rand": 80.0})])   # out after seed 2
+    assert row_picks(summary) == {"NET-46": 2, "NET-Rand": 0}
+    assert row_picks({**summary, "seeds": [1100, 1101]}) == {"NET-46": 3, "NET-Rand": 3}   # a two-seed race
+
+
+def test_race_picks_come_from_the_race_that_decided_the_default(plans, monkeypatch):
+    rows = ["NET-31", "NET-46", "NET-Rand"]
+    folder = plans / "confirm" / TASK
+    folder.mkdir(parents=True)
+    picks = {"NET-31": 50.0, "NET-46": 10.0, "NET-Rand": 10.0}
+    kinds = _summary(rows, [(0.02, 3, {"NET-31": 40.0, "NET-46": 40.0, "NET-Rand": 40.0}),
+                            (0.05, 3, picks), (0.06, 3, {"NET-31": 10.0, "NET-46": 10.0, "NET-Rand": 60.0})])
+    by_row = _summary(rows, [(0.02, 3, {"NET-31": 40.0, "NET-46": 40.0, "NET-Rand": 40.0}),
+                             (0.07, 3, {"NET-31": 90.0, "NET-46": 90.0, "NET-Rand": 90.0})], weighting="rows")
+    (folder / "snn.json").write_text(json.dumps(by_row))
+    (folder / "snn-kinds.json").write_text(json.dumps(kinds))
+    # both races kept the default (0.02, the fixture's): the race by kind decides, each row its own finalist
+    assert race_picks(plans) == {(TASK, "NET-31"): _ars(0.05), (TASK, "NET-46"): _ars(0.02),
+                                 (TASK, "NET-Rand"): _ars(0.06)}
+    (folder / "snn-kinds.json").unlink()
+    assert race_picks(plans) == {(TASK, row): _ars(0.07) for row in rows}
+    # a default changed since the race (its winner is no longer the default): no picks from it
+    task = tasks.TASKS[TASK]
+    monkeypatch.setitem(tasks.TASKS, TASK, replace(task, ars=ARSConfig(4, 2, 0.03, 0.3)))
+    assert race_picks(plans) == {}

@@ -2,8 +2,12 @@
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
 import pytest
+
+from topokit.errors import UnknownNameError
 
 from brain_topokit.cli.main import main
 from brain_topokit.study.grid import paper_grid
@@ -298,6 +302,12 @@ def test_settings_per_row_name_each_rows_source():
     assert setting == "N=2, b=1, α=0.0125, ν=0.08" and "its own tuned setting" in source
     setting, source = setting_source(grid, "HalfCheetah-v4", "NET-Rand-M4")
     assert setting == "N=2, b=1, α=0.0125, ν=0.08" and "NET-Rand's tuned setting" in source
+    raced = replace(grid, tuned_by="race")    # the same setting, picked in NET-Rand's family race
+    assert setting_source(raced, "HalfCheetah-v4", "NET-Rand") == (
+        "N=2, b=1, α=0.0125, ν=0.08", "its own race pick (`study paper --tuned DIR --tuned-by race`): the finalist "
+        "of its family's race with the best mean on NET-Rand (Tuning fairness, confirmation stage)")
+    with pytest.raises(UnknownNameError, match="tuned_by"):
+        replace(grid, tuned_by="best")
     setting, source = setting_source(grid, "HalfCheetah-v4", "NET-46")
     assert setting == "N=4, b=2, α=0.02, ν=0.03"
     assert get_task("HalfCheetah-v4").provenance["snn"] in source
