@@ -402,7 +402,8 @@ TUNING_TEXT = (
     "the tuning seeds; the verdicts it can change are MountainCar's, where the zoo's MLP-PPO fails on some "
     "seeds, and Humanoid's, where the PPO rows are higher but not significantly, so those plans come first. "
     "`topokit study paper --tuned DIR` trains each row at its own best trial instead (a variant row such as "
-    "NET-46-M4 at its row's).")
+    "NET-46-M4 at its row's), and with `--tuned-by race` at its own pick in its family's race (the finalist with "
+    "its best mean on that row; `picked_by` in the confirmation table).")
 
 
 def tuning_sections(out, results: StudyResults) -> list[str]:
