@@ -121,24 +121,55 @@ def read_job_record(path: Path) -> JobRecord | None:
     ``*.corrupt``), or it was made by another algorithm version (:data:`snn.training.ALGORITHM_VERSION`;
     moved aside as ``*.stale``). Every None case warns (but a missing file) and the job is run again. A
     record of another configuration than its job has now is returned: :func:`current_records` tells it apart."""
-    from topokit.files import move_aside, read_checked_json
+    from topokit.files import move_aside
+
+    record, why, suffix = _load_record(path)
+    if why is not None:
+        move_aside(path, why, suffix=suffix)
+    return record
+
+
+def _load_record(path: Path) -> tuple[JobRecord | None, str | None, str]:
+    """``(record, None, "")``; ``(None, None, "")`` for a missing file; ``(None, why, suffix)`` for one that
+    :func:`read_job_record` sets aside (as ``path + suffix``). Nothing is moved."""
+    from topokit.files import read_checked_json
 
     try:
         data = read_checked_json(path)
         record = JobRecord.from_dict(data)
     except FileNotFoundError:
-        return None
+        return None, None, ""
     except (ValueError, KeyError, TypeError) as exc:
-        move_aside(path, f"cannot be read ({exc})")
-        return None
+        return None, f"cannot be read ({exc})", ".corrupt"
     if record.result is not None and data.get("config_hash") != config_hash(record.result.config):
-        move_aside(path, "has a configuration hash that does not match its configuration")
-        return None
+        return None, "has a configuration hash that does not match its configuration", ".corrupt"
     if data.get("algorithm_version") != ALGORITHM_VERSION:
-        move_aside(path, f"was made by algorithm version {data.get('algorithm_version')}, this is {ALGORITHM_VERSION}",
-                   suffix=".stale")
-        return None
-    return record
+        return None, f"was made by algorithm version {data.get('algorithm_version')}, this is {ALGORITHM_VERSION}", ".stale"
+    return record, None, ""
+
+
+def adopt_records(grid: Grid, out, sources, *, copy: bool = True) -> dict[Job, Path]:
+    """Copy into ``out`` every done record of the study folders ``sources`` that trained a job of ``grid``
+    with no record in ``out`` under the very configuration the job has now (:func:`job_hashes`), whatever
+    the folder's grid fingerprint (its ARS overrides): a study of other settings (``--tuned``) then trains
+    only the jobs whose configuration changed. The sources are read, never changed. Returns
+    ``{job: the record copied}``, the first match in ``sources`` order (``copy=False``: found, not copied)."""
+    import shutil
+
+    todo = [job for job in grid.jobs() if not record_path(out, grid, job).exists()]
+    want = job_hashes(grid, todo)
+    adopted = {}
+    for job in todo:
+        folder = record_path(Path(), grid, job).parent
+        for path in (p for src in sources for p in sorted((Path(src) / folder).glob(f"seed{job.seed}-*.json"))):
+            record = _load_record(path)[0]
+            if record is not None and record.status == "done" and config_hash(record.result.config) == want[job]:
+                if copy:
+                    record_path(out, grid, job).parent.mkdir(parents=True, exist_ok=True)
+                    shutil.copyfile(path, record_path(out, grid, job))
+                adopted[job] = path
+                break
+    return adopted
 
 
 def write_job_record(path: Path, data: dict) -> None:

@@ -80,6 +80,9 @@ def register(subparsers) -> None:
     q.add_argument("--tuned-by", default=TUNED_SOURCES[0], choices=TUNED_SOURCES,
                    help="with --tuned: plan, each row's best trial of its plan (default); race, each row's pick in its "
                    "family's race of `topokit study confirm --out DIR` (the finalist with its best mean; raced rows only)")
+    q.add_argument("--reuse", nargs="+", type=Path, default=(), metavar="DIR",
+                   help="other study folders: a done record there whose job configuration equals one of this study's "
+                   "is copied into --out instead of training it again (e.g. Table 1's rows under --tuned)")
     add_ars_arguments(q)
     q.add_argument("--out", type=Path, default=Path("results/study"), help="study folder (default results/study)")
     q.add_argument("--backend", default="processes", choices=JOB_BACKENDS,
@@ -260,17 +263,28 @@ def run(args) -> int:
         at_least(flag, getattr(args, flag[2:].replace("-", "_")), low)
     check_ars_arguments(args)
     tuned = _tuned(args)
+    for folder in args.reuse:
+        if not (folder / "jobs").is_dir():
+            from topokit.errors import ConstraintError
+
+            raise ConstraintError(f"--reuse {folder}: no study folder there (no {folder / 'jobs'}); give the --out "
+                                  "folder of another `topokit study paper` run")
     output_folder(args.out, create=not args.dry_run)
     if args.report_dir is not None:
         output_folder(args.report_dir, flag="--report-dir", create=not args.dry_run)
     from brain_topokit.study.report import write_report
-    from brain_topokit.study.run import current_records, pending_line, run_study
+    from brain_topokit.study.run import adopt_records, current_records, pending_line, run_study
 
     grid = paper_grid(seeds=args.seeds, steps=args.steps, tasks=args.tasks, architectures=args.architectures,
                       eval_every=args.eval_every, eval_episodes=args.eval_episodes,
                       max_episode_steps=args.max_episode_steps, gym_version=args.gym_version,
                       select_top=args.select_top, netrand_seed=args.netrand_seed,
                       ars=ars_overrides(args), tuned=tuned, tuned_by=args.tuned_by)
+    if args.reuse and not args.report_only:
+        found = adopt_records(grid, args.out, args.reuse, copy=not args.dry_run)
+        verb = "would be copied" if args.dry_run else "copied"
+        print(f"{len(found)} done records of the same configuration {verb} from --reuse "
+              f"{' '.join(map(str, args.reuse))}", flush=True)
     if args.dry_run or not args.report_only:
         records = current_records(grid, args.out)   # read once: for the plan line and for the run
         print(pending_line(grid, args.out, records), flush=True)

@@ -62,13 +62,14 @@ def test_motor_population_flag_is_checked_before_training(argv, expected, capsys
     assert not (tmp_path / "o" / "policy.npz").exists()
 
 
-def test_tuned_by_race_needs_a_tuning_folder_with_a_deciding_race(capsys, tmp_path):
-    """``--tuned-by`` alone, or a folder whose races decided no default (here none ran), is refused before
-    the study folder is made."""
+def test_tuned_by_race_and_reuse_need_their_folders(capsys, tmp_path):
+    """``--tuned-by`` alone, a folder whose races decided no default (here none ran), or a ``--reuse`` folder
+    that is no study's, is refused before the study folder is made."""
     base = ["study", "paper", "--seeds", "1", "--tasks", "MountainCarContinuous", "--architectures", "NET-46",
             "--out", str(tmp_path / "study")]
     _one_line_error(capsys, [*base, "--tuned-by", "race"], "give --tuned DIR as well")
     (tmp_path / "plan").mkdir()
     _one_line_error(capsys, [*base, "--tuned", str(tmp_path / "plan"), "--tuned-by", "race"],
                     "no race there decided a default")
+    _one_line_error(capsys, [*base, "--reuse", str(tmp_path / "plan")], f"--reuse {tmp_path / 'plan'}: no study folder")
     assert not (tmp_path / "study").exists()

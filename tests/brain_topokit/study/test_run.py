@@ -346,3 +346,33 @@ def test_the_pending_line_prices_each_cell_at_its_records_median_wall_time(tmp_p
     assert pending_line(grid, tmp_path) == (
         "9 jobs, 2 with a current record in --out; 4 of the other 7 take about 3.0 core-hours (per cell, the median "
         "wall time of its records in --out); 3 in cells with no record in --out (not estimated)")
+
+
+def test_records_of_the_same_configuration_are_adopted_from_another_folder_and_nothing_else(tmp_path):
+    """A row tuned to the very setting another folder trained it with (there by an ARS override, so under
+    another grid fingerprint) is copied, not retrained; a row whose configuration differs trains; the
+    source folder is left as it was, even a damaged record in it."""
+    from dataclasses import asdict, replace
+
+    from brain_topokit.study.run import adopt_records
+    from snn.tasks import get_task
+
+    tiny = {**TINY, "steps": 800, "eval_every": 400}
+    task = "MountainCarContinuous-v0"
+    source = paper_grid(architectures=["Linear-ARS", "MLP-ARS"], ars={"noise": 0.2}, **tiny)
+    assert run_study(source, tmp_path / "src", progress=False).executed == 4
+    damaged = tmp_path / "src" / "jobs" / task / "Linear-ARS" / "seed0-0000000000.json"
+    damaged.write_text("{")
+    before = sorted(p.relative_to(tmp_path) for p in (tmp_path / "src" / "jobs").rglob("*"))
+    own = asdict(replace(get_task(task).ars_for("linear"), noise=0.2))
+    target = paper_grid(architectures=["Linear-ARS", "MLP-ARS"], tuned={(task, "Linear-ARS"): own}, **tiny)
+    assert target.fingerprint() != source.fingerprint()
+    assert adopt_records(target, tmp_path / "dst", [tmp_path / "src"], copy=False) and not (tmp_path / "dst").exists()
+    adopted = adopt_records(target, tmp_path / "dst", [tmp_path / "src"])
+    assert sorted((j.architecture, j.seed) for j in adopted) == [("Linear-ARS", 0), ("Linear-ARS", 1)]
+    assert all(p.parent.name == "Linear-ARS" and p.name != damaged.name for p in adopted.values())
+    assert sorted(p.relative_to(tmp_path) for p in (tmp_path / "src" / "jobs").rglob("*")) == before
+    run = run_study(target, tmp_path / "dst", progress=False)
+    assert sorted((r.job.architecture, r.job.seed) for r in run.records if r.job not in adopted) == [
+        ("MLP-ARS", 0), ("MLP-ARS", 1)] and run.executed == 2      # the MLP's default noise: another configuration
+    assert adopt_records(target, tmp_path / "dst", [tmp_path / "src"]) == {}   # every job has its record now
