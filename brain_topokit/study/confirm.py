@@ -345,6 +345,16 @@ def race_picks(out) -> dict[tuple[str, str], dict]:
             for row, i in row_picks(s).items()}
 
 
+def _kind_gap(row_means: dict) -> float | str:
+    """The mean of the brain rows' means minus that of the random rows' ("" unless both kinds are there)."""
+    kinds: dict[str | None, list[float]] = {}
+    for row, value in row_means.items():
+        kinds.setdefault(topology_kind(row), []).append(value)
+    if "brain" not in kinds or "random" not in kinds:
+        return ""
+    return round(sum(kinds["brain"]) / len(kinds["brain"]) - sum(kinds["random"]) / len(kinds["random"]), 2)
+
+
 def _mean(finals: dict, candidate: int, rows) -> float:
     values = [v for (i, r, _), v in finals.items() if i == candidate and r in rows]
     return sum(values) / len(values)
@@ -390,6 +400,7 @@ def confirm_markdown(out) -> str:
                          "setting": setting_text(c["ars"]),
                          "winner": "yes" if won else "",
                          "picked_by": ", ".join(row for row in s["rows"] if picks[row] == i),
+                         "brain_minus_random": _kind_gap(c["row_means"]),
                          "winner_minus_default": (f"{vs['difference']:.2f}" + (
                              f" ({vs['ci_low']:.2f} to {vs['ci_high']:.2f}, p {vs['p']:.2g}, n {vs['n']})"
                              if vs["p"] is not None else "")) if won and i != 0 else ""})
@@ -403,5 +414,7 @@ def confirm_markdown(out) -> str:
             "the kinds of topology among the rows, brain-derived and random, of each kind's mean (weighting `kinds`, "
             "so that a family of three brain rows and one random row does not pick what its brain rows like best). "
             "`picked_by`: the rows whose own pick it is, the finalist with the best mean on that row "
-            "(`topokit study paper --tuned DIR --tuned-by race` trains each row at its pick).\n\n"
+            "(`topokit study paper --tuned DIR --tuned-by race` trains each row at its pick). `brain_minus_random`: "
+            "the brain rows' mean minus the random rows' at that setting, on the seeds it was raced (how much the "
+            "brain-vs-random comparison depends on the shared setting).\n\n"
             + markdown_table(pd.DataFrame(rows)))

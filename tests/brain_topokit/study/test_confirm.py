@@ -232,6 +232,8 @@ def test_weighting_by_kind_picks_what_suits_both_kinds_and_by_row_what_suits_the
     assert [c["seeds_raced"] for c in by_kind["candidates"]] == [3, 3, 3, 1, 1]
     assert row_picks(by_kind) == {"NET-31": 1, "NET-46": 1, "NET-Rand": 2}
     assert "| NET-31, NET-46 |" in table and "| NET-Rand |" in table        # the picked_by column
+    # brain_minus_random: 0.05 gives the brain rows 100 and NET-Rand 0, 0.06 65 and 60 (the seed offsets cancel)
+    assert "| 100.000 |" in table and "| 5.000 |" in table
     with pytest.raises(UnknownNameError, match="weighting"):
         confirm_family(TASK, rows, plans, weighting="seeds", progress=False, runner=kind_planted)
 
