@@ -74,15 +74,17 @@ def register(subparsers) -> None:
     q.add_argument("--gym-version", default="v4", choices=GYM_VERSIONS,
                    help="gymnasium MuJoCo version (default v4, closest to the paper's mujoco-py v2; see the report)")
     q.add_argument("--netrand-seed", type=int, default=0, help="seed of the NET-Rand topology (default 0)")
-    q.add_argument("--tuned", type=Path, default=None, metavar="DIR",
+    q.add_argument("--tuned", type=Path, nargs="+", default=None, metavar="DIR",
                    help="train each row with its own tuned ARS setting from `topokit study tune --out DIR` (rows "
-                   "whose tuning is complete; the others keep their family default)")
+                   "whose tuning is complete; the others keep their family default); several folders: each (task, "
+                   "row) from the one that has it")
     q.add_argument("--tuned-by", default=TUNED_SOURCES[0], choices=TUNED_SOURCES,
                    help="with --tuned: plan, each row's best trial of its plan (default); race, each row's pick in its "
                    "family's race of `topokit study confirm --out DIR` (the finalist with its best mean; raced rows only)")
     q.add_argument("--reuse", nargs="+", type=Path, default=(), metavar="DIR",
                    help="other study folders: a done record there whose job configuration equals one of this study's "
-                   "is copied into --out instead of training it again (e.g. Table 1's rows under --tuned)")
+                   "is copied into --out instead of training it again (e.g. Table 1's rows under --tuned; with "
+                   "--report-only: copied, nothing trained)")
     add_ars_arguments(q)
     q.add_argument("--out", type=Path, default=Path("results/study"), help="study folder (default results/study)")
     q.add_argument("--backend", default="processes", choices=JOB_BACKENDS,
@@ -280,7 +282,7 @@ def run(args) -> int:
                       max_episode_steps=args.max_episode_steps, gym_version=args.gym_version,
                       select_top=args.select_top, netrand_seed=args.netrand_seed,
                       ars=ars_overrides(args), tuned=tuned, tuned_by=args.tuned_by)
-    if args.reuse and not args.report_only:
+    if args.reuse:   # also with --report-only: a study assembled from other folders' records, nothing trained
         found = adopt_records(grid, args.out, args.reuse, copy=not args.dry_run)
         verb = "would be copied" if args.dry_run else "copied"
         print(f"{len(found)} done records of the same configuration {verb} from --reuse "
@@ -303,24 +305,34 @@ def run(args) -> int:
 
 
 def _tuned(args) -> dict | None:
-    """``--tuned DIR``'s settings per (task, row): each row's best plan trial, or with ``--tuned-by race``
-    its race pick; None without ``--tuned``."""
+    """``--tuned DIR ...``'s settings per (task, row) of the study's tasks and rows: each row's best plan trial, or with
+    ``--tuned-by race`` its race pick; None without ``--tuned``. A (task, row) that two folders give is refused."""
     from topokit.errors import ConstraintError
+
+    from brain_topokit.study.grid import PAPER_ARCHITECTURES, PAPER_TASKS, task_id, tuning_row
 
     if args.tuned is None:
         if args.tuned_by != "plan":
             raise ConstraintError("--tuned-by says where --tuned DIR's settings come from: give --tuned DIR as well")
         return None
-    if not args.tuned.is_dir():
-        raise ConstraintError(f"--tuned {args.tuned}: no such folder; give the --out folder of `topokit study tune`")
     if args.tuned_by == "plan":
-        from brain_topokit.study.tuning import tuned_settings
-
-        return tuned_settings(args.tuned)
-    from brain_topokit.study.confirm import race_picks
-
-    picks = race_picks(args.tuned)
-    if not picks:
-        raise ConstraintError(f"--tuned {args.tuned} --tuned-by race: no race there decided a default of snn.tasks; "
-                              f"run `topokit study confirm --out {args.tuned}` first, or give --tuned-by plan")
-    return picks
+        from brain_topokit.study.tuning import tuned_settings as settings
+    else:
+        from brain_topokit.study.confirm import race_picks as settings
+    tasks = {task_id(t, args.gym_version) for t in args.tasks or PAPER_TASKS}
+    rows = {tuning_row(a) for a in args.architectures or PAPER_ARCHITECTURES}
+    merged: dict = {}
+    for folder in args.tuned:
+        if not folder.is_dir():
+            raise ConstraintError(f"--tuned {folder}: no such folder; give the --out folder of `topokit study tune`")
+        found = {(t, a): value for (t, a), value in settings(folder).items() if t in tasks and a in rows}
+        if args.tuned_by == "race" and not found:
+            raise ConstraintError(f"--tuned {folder} --tuned-by race: no race there decided a default of snn.tasks "
+                                  "for these --tasks and --architectures; "
+                                  f"run `topokit study confirm --out {folder}` first, or give --tuned-by plan")
+        both = sorted(set(found) & set(merged))
+        if both:
+            raise ConstraintError(f"--tuned: {' '.join(map(str, args.tuned))} give {both[0][1]} on {both[0][0]} more "
+                                  "than once; give each task's rows from one folder (or fewer --tasks)")
+        merged.update(found)
+    return merged

@@ -3,6 +3,8 @@ before any job starts, in the flag's own words, exit 2 with one line (``--direct
 inside every job with ZeroDivisionError and the study recorded each job as failed; ``--step-size nan``
 trained and reported 0.00)."""
 
+import json
+
 import pytest
 
 from brain_topokit.cli.main import main
@@ -72,4 +74,10 @@ def test_tuned_by_race_and_reuse_need_their_folders(capsys, tmp_path):
     _one_line_error(capsys, [*base, "--tuned", str(tmp_path / "plan"), "--tuned-by", "race"],
                     "no race there decided a default")
     _one_line_error(capsys, [*base, "--reuse", str(tmp_path / "plan")], f"--reuse {tmp_path / 'plan'}: no study folder")
+    for plan in ("plan", "plan2"):     # two folders that both finished NET-46's MountainCar plan
+        (tmp_path / plan / "MountainCarContinuous-v0").mkdir(parents=True, exist_ok=True)
+        (tmp_path / plan / "MountainCarContinuous-v0" / "NET-46.json").write_text(json.dumps(
+            {"plan": {"n_trials": 1}, "n_finished": 1, "best": {"ars": {"step_size": 0.01}}}))
+    _one_line_error(capsys, [*base, "--tuned", str(tmp_path / "plan"), str(tmp_path / "plan2")],
+                    "give NET-46 on MountainCarContinuous-v0 more than once")
     assert not (tmp_path / "study").exists()

@@ -376,3 +376,20 @@ def test_records_of_the_same_configuration_are_adopted_from_another_folder_and_n
     assert sorted((r.job.architecture, r.job.seed) for r in run.records if r.job not in adopted) == [
         ("MLP-ARS", 0), ("MLP-ARS", 1)] and run.executed == 2      # the MLP's default noise: another configuration
     assert adopt_records(target, tmp_path / "dst", [tmp_path / "src"]) == {}   # every job has its record now
+
+
+def test_study_paper_reuse_with_report_only_assembles_a_study_without_training(tmp_path, capsys):
+    from brain_topokit.cli.main import main
+
+    flags = ["--seeds", "2", "--steps", "800", "--eval-every", "400", "--eval-episodes", "2", "--max-episode-steps",
+             "100", "--tasks", "MountainCarContinuous", "--architectures", "Linear-ARS", "--nulls", "10", "--quiet"]
+    assert main(["study", "paper", *flags, "--out", str(tmp_path / "src")]) == 0
+    capsys.readouterr()
+    assert main(["study", "paper", *flags, "--out", str(tmp_path / "dst"), "--reuse", str(tmp_path / "src"),
+                 "--report-only"]) == 0
+    out = capsys.readouterr().out
+    assert out.splitlines()[0] == f"2 done records of the same configuration copied from --reuse {tmp_path / 'src'}"
+    copied = sorted(p.name for p in (tmp_path / "dst" / "jobs").rglob("*.json"))
+    assert copied == sorted(p.name for p in (tmp_path / "src" / "jobs").rglob("*.json")) and len(copied) == 2
+    assert not (tmp_path / "dst" / "cache").exists()       # nothing trained
+    assert "Jobs finished: 2 of 2" in (tmp_path / "dst" / "report" / "report.md").read_text()
