@@ -37,7 +37,8 @@ extensions = [
     "sphinx.ext.viewcode",
 ]
 
-exclude_patterns = ["_build", "**/.ipynb_checkpoints", "**/cache", "study/tuning", "study/tuning-*",  # tuning records: data, not pages
+exclude_patterns = ["_build", "**/.ipynb_checkpoints", "**/cache",
+                    "study/tuning", "study/tuning-*", "study/row_picks",  # records and their READMEs: data, not pages
                     "study/report"]  # the report a partial study run writes of its own grid (ignored by git)
 suppress_warnings = ["myst.header"]  # the study reports start sections at ##, written for GitHub
 
