@@ -313,7 +313,8 @@ def test_settings_per_row_name_each_rows_source():
     assert get_task("HalfCheetah-v4").provenance["snn"] in source
     assert get_task("HalfCheetah-v4").provenance["mlp"] in setting_source(grid, "HalfCheetah-v4", "MLP-ARS")[1]
     assert get_task("Humanoid-v4").provenance["snn"] in setting_source(grid, "Humanoid-v4", "NET-46")[1]
-    assert "never tuned" in setting_source(grid, "Humanoid-v4", "MLP-ARS")[1]
+    assert get_task("Humanoid-v4").provenance["mlp"] in setting_source(grid, "Humanoid-v4", "MLP-ARS")[1]
+    assert "never tuned" in setting_source(grid, "HumanoidStandup-v4", "MLP-ARS")[1]
     assert "zoo" in setting_source(grid, "Humanoid-v4", "MLP-PPO")[0]
     table = settings_markdown(grid).splitlines()
     # one line per task and (rule, setting, source): on HalfCheetah every row differs (NET-Rand tuned, its
@@ -337,7 +338,7 @@ def test_rows_beyond_the_paper_are_marked_in_table1():
 
 def test_the_header_names_each_familys_setting():
     """Every ARS family's setting per task, families with one setting in one entry (HalfCheetah's LSTM
-    default differs from its MLP's; on Humanoid the MLP and the LSTM share the task-wide one)."""
+    default differs from its MLP's; on Humanoid the LSTM has the task-wide one, the MLP its race's)."""
     from brain_topokit.study.report import _ars_text
 
     text = _ars_text(paper_grid(seeds=1, tasks=["HalfCheetah", "Humanoid"], architectures=["NET-46"]))
@@ -345,4 +346,5 @@ def test_the_header_names_each_familys_setting():
     assert "HalfCheetah-v4 (LSTM) N=2, b=2, α=0.02, ν=0.042" in text
     assert "HalfCheetah-v4 (MLP) N=4, b=2, α=0.005386" in text
     assert "Humanoid-v4 (SNNs) N=2, b=2, α=0.01747, ν=0.08267" in text
-    assert "Humanoid-v4 (MLP, LSTM) N=4, b=4" in text
+    assert "Humanoid-v4 (MLP) N=4, b=2, α=0.008674, ν=0.0907" in text
+    assert "Humanoid-v4 (LSTM) N=4, b=4, α=0.02, ν=0.0075" in text
