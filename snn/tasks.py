@@ -9,8 +9,8 @@ survival bonus (5 per step) subtracted during training only) left about 5 and fe
 in 300k steps. HalfCheetah has per-family defaults (:meth:`Task.ars_for`, keyed by
 ``Policy.config()["kind"]``) from the shared tuning plan of Table 1's rows (``topokit study tune``,
 the rule in the comment above ``_HALFCHEETAH``);
-Humanoid's snn and mlp families have their defaults from the same plan and races (above
-``_HUMANOID_FAMILY``); lstm keeps the ARS paper's alpha/nu/shift with N=b=4 (not measured) until its race ends. HumanoidStandup and
+Humanoid's snn, mlp and lstm families have their defaults from the same plan and races (above
+``_HUMANOID_FAMILY``); its task-wide setting is the ARS paper's alpha/nu/shift with N=b=4 (not measured). HumanoidStandup and
 MountainCarContinuous are not in the ARS paper: HumanoidStandup uses Humanoid's step/noise with
 N=b=4 (no shift, it has no termination), MountainCarContinuous a small N=4, b=2 and a large
 noise nu=0.3 (its reward is sparse: small perturbations never reach the flag and ARS then only
@@ -411,9 +411,11 @@ _HUMANOID = ARSConfig(4, 4, 0.02, 0.0075, reward_shift=5.0)  # ARS paper's alpha
 # trial 13 (mean 492 over 12 runs; the default 388), the candidate its three brain rows liked best (NET-Rand 368
 # there; at NET-49's trial 14 NET-Rand scored 514 on the report's seeds, docs/study/tuning/sensitivity). The
 # race weighted by kind (brain rows and NET-Rand alike; trial 13 the incumbent) chose NET-31's trial 19. The mlp
-# race (confirm/Humanoid-v4/mlp.json) chose MLP-ARS's trial 19. -v5 shares -v4's defaults (not tuned on -v5).
+# race (confirm/Humanoid-v4/mlp.json) chose MLP-ARS's trial 19, the lstm race (lstm.json) LSTM-ARS's trial 1, the
+# snn default enqueued as every plan's second point. -v5 shares -v4's defaults (not tuned on -v5).
 _HUMANOID_FAMILY = {"snn": ARSConfig(2, 2, 0.01746775534588929, 0.08266756093074355, reward_shift=5.0),
-                    "mlp": ARSConfig(4, 2, 0.008674288579514003, 0.09070010198703858, reward_shift=5.0)}
+                    "mlp": ARSConfig(4, 2, 0.008674288579514003, 0.09070010198703858, reward_shift=5.0),
+                    "lstm": ARSConfig(2, 2, 0.01746775534588929, 0.08266756093074355, reward_shift=5.0)}
 _STANDUP = ARSConfig(4, 4, 0.02, 0.0075)                     # (unmeasured)
 _MOUNTAINCAR = ARSConfig(4, 2, 0.02, 0.3)                    # N=8 -> 4 (37 updates)
 # MountainCar: the learner study's setting for every family, until every ARS row's plan (docs/study/tuning,
@@ -444,7 +446,10 @@ _HUMANOID_PROVENANCE = {
            "CI -8 to 111)",
     "mlp": "docs/study/tuning/Humanoid-v4.db (16 trials, seeds 1000-1002, mean): MLP-ARS trial 19, mean 532; raced on "
            "seeds 1100-1102 (docs/study/tuning/confirm/Humanoid-v4/mlp.json: mean 533 over 3 runs, the best of 5; the old "
-           "default 263, paired difference +270, 95% CI 245 to 295)"}
+           "default 263, paired difference +270, 95% CI 245 to 295)",
+    "lstm": "docs/study/tuning/Humanoid-v4.db (16 trials, seeds 1000-1002, mean): LSTM-ARS trial 1 (the snn default, "
+            "enqueued), mean 551; raced on seeds 1100-1102 (docs/study/tuning/confirm/Humanoid-v4/lstm.json: mean 513 "
+            "over 3 runs, the best of 4; the old default 432, paired difference +81, 95% CI -91 to 253)"}
 _MC_LEARNER = ("experiments/learner/results/tune.db, *-MountainCarContinuous-v0-300000-mc trial 0 (enqueued; the "
                "tuned winners scored lower on seeds 0-9, findings.md)")
 _MC_PLAN = "docs/study/tuning/MountainCarContinuous-v0.db (16 trials, seeds 1000-1002, mean)"

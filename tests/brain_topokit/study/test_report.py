@@ -338,13 +338,13 @@ def test_rows_beyond_the_paper_are_marked_in_table1():
 
 def test_the_header_names_each_familys_setting():
     """Every ARS family's setting per task, families with one setting in one entry (HalfCheetah's LSTM
-    default differs from its MLP's; on Humanoid the LSTM has the task-wide one, the MLP its race's)."""
+    default differs from its MLP's; on Humanoid the LSTM's race chose the SNNs' setting, the MLP's another)."""
     from brain_topokit.study.report import _ars_text
 
     text = _ars_text(paper_grid(seeds=1, tasks=["HalfCheetah", "Humanoid"], architectures=["NET-46"]))
     assert "HalfCheetah-v4 (SNNs) N=4, b=2, α=0.02, ν=0.03" in text
     assert "HalfCheetah-v4 (LSTM) N=2, b=2, α=0.02, ν=0.042" in text
     assert "HalfCheetah-v4 (MLP) N=4, b=2, α=0.005386" in text
-    assert "Humanoid-v4 (SNNs) N=2, b=2, α=0.01747, ν=0.08267" in text
+    assert "Humanoid-v4 (SNNs, LSTM) N=2, b=2, α=0.01747, ν=0.08267" in text
     assert "Humanoid-v4 (MLP) N=4, b=2, α=0.008674, ν=0.0907" in text
-    assert "Humanoid-v4 (LSTM) N=4, b=4, α=0.02, ν=0.0075" in text
+    assert "N=4, b=4" not in text.split("Humanoid-v4", 1)[1]      # no Humanoid family keeps the untuned setting
