@@ -309,10 +309,16 @@ def score(finals: dict, candidate: int, rows, weighting: str) -> float:
     ``"kinds"``, the mean over the kinds of topology among ``rows`` of the mean of that kind's runs."""
     if effective_weighting(rows, weighting) == "rows":
         return _mean(finals, candidate, rows)
+    kinds = _by_kind(rows)
+    return sum(_mean(finals, candidate, group) for group in kinds.values()) / len(kinds)
+
+
+def _by_kind(rows) -> dict[str | None, list[str]]:
+    """``rows`` grouped by kind of topology (:func:`~brain_topokit.study.grid.topology_kind`), in order."""
     kinds: dict[str | None, list[str]] = {}
     for row in rows:
         kinds.setdefault(topology_kind(row), []).append(row)
-    return sum(_mean(finals, candidate, group) for group in kinds.values()) / len(kinds)
+    return kinds
 
 
 def row_picks(summary: dict) -> dict[str, int]:
@@ -347,12 +353,11 @@ def race_picks(out) -> dict[tuple[str, str], dict]:
 
 def _kind_gap(row_means: dict) -> float | str:
     """The mean of the brain rows' means minus that of the random rows' ("" unless both kinds are there)."""
-    kinds: dict[str | None, list[float]] = {}
-    for row, value in row_means.items():
-        kinds.setdefault(topology_kind(row), []).append(value)
+    kinds = _by_kind(row_means)
     if "brain" not in kinds or "random" not in kinds:
         return ""
-    return round(sum(kinds["brain"]) / len(kinds["brain"]) - sum(kinds["random"]) / len(kinds["random"]), 2)
+    brain, random = ([row_means[row] for row in kinds[k]] for k in ("brain", "random"))
+    return round(sum(brain) / len(brain) - sum(random) / len(random), 2)
 
 
 def _mean(finals: dict, candidate: int, rows) -> float:
